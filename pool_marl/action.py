@@ -1,0 +1,98 @@
+"""The shot a player asks for: five numbers, their bounds, validation and clipping."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import attrs
+import numpy as np
+from numpy.typing import NDArray
+
+FIELDS: tuple[str, ...] = ("V0", "phi", "theta", "a", "b")
+LOW = np.array([0.5, 0.0, 0.0, -0.5, -0.5], dtype=np.float64)
+HIGH = np.array([8.0, 360.0, 90.0, 0.5, 0.5], dtype=np.float64)
+"""Classroom bounds: V0 m/s, phi deg, theta deg, a and b as fractions of R."""
+
+
+@attrs.frozen
+class Action:
+    """One cue strike.
+
+    Attributes:
+        V0: cue speed in m/s, [0.5, 8].
+        phi: aim angle in degrees, [0, 360) (pooltool's convention).
+        theta: cue elevation in degrees, [0, 90].
+        a: horizontal tip offset as a fraction of the ball radius, [-0.5, 0.5].
+        b: vertical tip offset as a fraction of the ball radius, [-0.5, 0.5].
+    """
+
+    V0: float
+    phi: float
+    theta: float = 0.0
+    a: float = 0.0
+    b: float = 0.0
+
+    def to_array(self) -> NDArray[np.float64]:
+        return np.array([self.V0, self.phi, self.theta, self.a, self.b], dtype=np.float64)
+
+    def to_dict(self) -> dict[str, float]:
+        return {f: float(getattr(self, f)) for f in FIELDS}
+
+    @classmethod
+    def from_array(cls, a: NDArray) -> Action:
+        return cls(*(float(v) for v in a))
+
+
+def parse_action(action: Any) -> NDArray[np.float64]:
+    """Turn an action of any accepted form into a float64 array of five, or raise.
+
+    Accepted: an :class:`Action`, a mapping with the five field names, or a sequence /
+    array of five real numbers. Values are not range-checked here.
+
+    Raises:
+        ValueError: wrong type or shape, a missing field, or a NaN / infinite value
+            (the message names the field).
+    """
+    if isinstance(action, Action):
+        arr = action.to_array()
+    elif isinstance(action, Mapping):
+        missing = [f for f in FIELDS if f not in action]
+        extra = [k for k in action if k not in FIELDS]
+        if missing or extra:
+            raise ValueError(f"action: expected keys {FIELDS}, missing {missing}, unknown {extra}")
+        arr = _as_float_array([action[f] for f in FIELDS])
+    else:
+        if isinstance(action, (str, bytes)) or action is None:
+            raise ValueError(f"action: expected 5 numbers {FIELDS}, got {action!r}")
+        arr = _as_float_array(action)
+    if arr.shape != (5,):
+        raise ValueError(f"action: expected shape (5,) for {FIELDS}, got shape {arr.shape}")
+    for name, v in zip(FIELDS, arr):
+        if not np.isfinite(v):
+            raise ValueError(f"action.{name} is {v}: every field must be finite")
+    return arr
+
+
+def _as_float_array(x: Any) -> NDArray[np.float64]:
+    try:
+        arr = np.asarray(x)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"action: expected 5 numbers {FIELDS}, got {x!r}") from e
+    if arr.dtype == bool or not np.issubdtype(arr.dtype, np.number) or np.iscomplexobj(arr):
+        raise ValueError(f"action: expected real numbers {FIELDS}, got dtype {arr.dtype}")
+    return arr.astype(np.float64)
+
+
+def check_bounds(arr: NDArray[np.float64]) -> None:
+    """Raise ``ValueError`` naming the first field outside the classroom bounds."""
+    for name, v, lo, hi in zip(FIELDS, arr, LOW, HIGH):
+        if not lo <= v <= hi:
+            raise ValueError(f"action.{name}={v} is outside [{lo}, {hi}]")
+
+
+def clip(arr: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Clip to the bounds as the environment does: phi modulo 360, the rest clipped."""
+    out = np.clip(arr, LOW, HIGH)
+    out[1] = float(np.mod(arr[1], 360.0))
+    return out

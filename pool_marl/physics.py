@@ -1,0 +1,157 @@
+"""The physics bridge: simulate one shot of a :class:`TableState` with pooltool.
+
+Physics is pooltool's. This module builds a ``System`` straight from the state's arrays
+(no deep copy of a table per call), runs ``pooltool.simulate`` with a deterministic
+``max_events`` cap, and reads the events back as a :class:`ShotEvents`.
+"""
+
+from __future__ import annotations
+
+import attrs
+import numpy as np
+
+import pooltool as pt
+from pooltool.events import EventType
+from pooltool.objects.ball.datatypes import BallOrientation, BallState
+
+from pool_marl.action import Action, parse_action
+from pool_marl.noise import NoiseModel
+from pool_marl.table_state import BALL_IDS, BALL_INDEX, BALL_PARAMS, CUE, R, TABLE, TableState
+
+MAX_EVENTS: int = 2000
+"""Default event cap of one shot. pooltool stops every ball where it stands once a shot
+has more events; a full-rack break has 150-200. Deterministic, unlike a wall clock."""
+
+_ORIENTATION = BallOrientation(pos=(1.0, 1.0, 1.0, 1.0), sphere=(1.0, 0.0, 0.0, 0.0))
+_CUSHION_EVENTS = (EventType.BALL_LINEAR_CUSHION, EventType.BALL_CIRCULAR_CUSHION)
+
+
+@attrs.frozen
+class ShotEvents:
+    """What happened in one simulated shot, as plain data.
+
+    Attributes:
+        action: the action actually played (after noise and clipping).
+        first_contact: the first object ball the cue ball hit, or None.
+        cushions: ``(ball_id, time)`` of every ball-cushion contact, in time order.
+        pocketed: ``(ball_id, pocket_id, time)`` of every ball pocketed, in time order.
+        final: the state after the shot: balls where they stopped, game fields
+            unchanged (judging the shot is the ruleset's job).
+        n_events: pooltool events in the shot.
+        capped: the shot reached the event cap and its balls were stopped.
+        error: the message if pooltool raised; then ``final`` is the state before.
+    """
+
+    action: Action
+    first_contact: str | None
+    cushions: tuple[tuple[str, float], ...]
+    pocketed: tuple[tuple[str, str, float], ...]
+    final: TableState
+    n_events: int = 0
+    capped: bool = False
+    error: str | None = None
+
+    @property
+    def pocketed_ids(self) -> tuple[str, ...]:
+        return tuple(b for b, _, _ in self.pocketed)
+
+    def touched_cushion(self, ball_id: str) -> bool:
+        return any(b == ball_id for b, _ in self.cushions)
+
+
+def build_system(state: TableState, action: Action | None = None) -> pt.System:
+    """A fresh pooltool ``System`` holding the balls on the table (pocketed ones left
+    out), the default table with its own pockets, and the cue set to ``action``."""
+    balls = {}
+    for i in np.flatnonzero(~state.pocketed):
+        rvw = np.zeros((3, 3))
+        rvw[0, :2] = state.xy[i]
+        rvw[0, 2] = R
+        bid = BALL_IDS[i]
+        balls[bid] = pt.Ball(
+            id=bid,
+            state=BallState(rvw, 0, 0.0),
+            params=BALL_PARAMS,
+            initial_orientation=_ORIENTATION,
+        )
+    # Pockets are the only part of a table a simulation mutates (their ``contains``).
+    table = attrs.evolve(TABLE, pockets={k: p.copy() for k, p in TABLE.pockets.items()})
+    cue = pt.Cue(cue_ball_id=CUE)
+    if action is not None:
+        cue.set_state(V0=action.V0, phi=action.phi, theta=action.theta, a=action.a, b=action.b)
+    return pt.System(cue=cue, table=table, balls=balls)
+
+
+def read_events(state: TableState, action: Action, system: pt.System, max_events: int) -> ShotEvents:
+    """Read a simulated ``system`` back into a :class:`ShotEvents`."""
+    first = None
+    cushions, pocketed = [], []
+    for e in system.events:
+        et = e.event_type
+        if et == EventType.BALL_BALL:
+            if first is None and CUE in e.ids:
+                first = e.ids[1] if e.ids[0] == CUE else e.ids[0]
+        elif et in _CUSHION_EVENTS:
+            cushions.append((e.ids[0], float(e.time)))
+        elif et == EventType.BALL_POCKET:
+            pocketed.append((e.ids[0], e.ids[1], float(e.time)))
+    xy = state.xy.copy()
+    pk = state.pocketed.copy()
+    for bid, ball in system.balls.items():
+        i = BALL_INDEX[bid]
+        if ball.state.s == pt.constants.pocketed:
+            pk[i] = True
+            xy[i] = 0.0
+        else:
+            xy[i] = ball.state.rvw[0][:2]
+    n = len(system.events)
+    return ShotEvents(
+        action=action,
+        first_contact=first,
+        cushions=tuple(cushions),
+        pocketed=tuple(pocketed),
+        final=state.with_balls(xy, pk),
+        n_events=n,
+        capped=max_events > 0 and n > max_events,
+    )
+
+
+def simulate(
+    state: TableState,
+    action: Action | np.ndarray | tuple,
+    rng: np.random.Generator | None = None,
+    noise: NoiseModel | bool | float | dict | None = None,
+    *,
+    max_events: int = MAX_EVENTS,
+    return_system: bool = False,
+) -> ShotEvents | tuple[ShotEvents, pt.System]:
+    """Simulate one shot from ``state``.
+
+    Args:
+        state: the table before the shot.
+        action: the intended action (any form :func:`~pool_marl.action.parse_action`
+            takes; not range-checked, clip it first if needed).
+        rng: the generator the noise is drawn from (required when noise is on).
+        noise: a :class:`NoiseModel` or a spec for :meth:`NoiseModel.from_spec`
+            (default: no noise).
+        max_events: pooltool's deterministic event cap (0 = none).
+        return_system: also return the simulated pooltool ``System`` (for rendering).
+
+    Returns:
+        The shot's :class:`ShotEvents` (and the ``System`` if asked). A pooltool
+        exception does not propagate: it is reported in ``ShotEvents.error``.
+    """
+    arr = parse_action(action)
+    model = NoiseModel.from_spec(noise)
+    if model is not None:
+        if rng is None:
+            raise ValueError("simulate: noise is on but no rng was given")
+        arr = model.apply(arr, rng)
+    played = Action.from_array(arr)
+    system = build_system(state, played)
+    try:
+        pt.simulate(system, inplace=True, max_events=max_events)
+        shot = read_events(state, played, system, max_events)
+    except Exception as e:  # pooltool failing must not kill a game
+        shot = ShotEvents(played, None, (), (), state, error=f"{type(e).__name__}: {e}")
+    return (shot, system) if return_system else shot

@@ -1,0 +1,26 @@
+"""Rulesets: one module a game, behind the :class:`Ruleset` protocol.
+
+>>> from pool_marl.rules import get_ruleset
+>>> get_ruleset("classroom").max_shots
+60
+"""
+
+from __future__ import annotations
+
+from pool_marl.rules.classroom import Classroom
+from pool_marl.rules.core import EndReason, Foul, Ruleset, ShotOutcome
+
+RULESETS: dict[str, type] = {"classroom": Classroom}
+
+
+def get_ruleset(rules: str | Ruleset = "classroom", **kwargs) -> Ruleset:
+    """A ruleset by name (``"classroom"``), or ``rules`` itself if already one."""
+    if isinstance(rules, Ruleset):
+        return rules
+    try:
+        return RULESETS[rules](**kwargs)
+    except KeyError:
+        raise ValueError(f"unknown ruleset {rules!r}; known: {sorted(RULESETS)}") from None
+
+
+__all__ = ["Classroom", "EndReason", "Foul", "Ruleset", "ShotOutcome", "RULESETS", "get_ruleset"]

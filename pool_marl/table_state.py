@@ -1,0 +1,209 @@
+"""The table at rest between two shots, and the game facts a judge needs.
+
+A :class:`TableState` is immutable and cheap: two small numpy arrays (positions and
+pocketed flags, indexed by :data:`BALL_IDS`) plus a few scalars. It is what the physics
+bridge simulates from, what a ruleset judges against, and what an observation decodes
+back into.
+"""
+
+from __future__ import annotations
+
+import random
+from collections.abc import Mapping
+from enum import StrEnum
+from typing import Any
+
+import attrs
+import numpy as np
+from numpy.typing import NDArray
+
+import pooltool as pt
+
+BALL_IDS: tuple[str, ...] = ("cue",) + tuple(str(i) for i in range(1, 16))
+"""Every ball id, in the order of the state arrays and the observation."""
+BALL_INDEX: dict[str, int] = {b: i for i, b in enumerate(BALL_IDS)}
+SOLIDS: tuple[str, ...] = tuple(str(i) for i in range(1, 8))
+STRIPES: tuple[str, ...] = tuple(str(i) for i in range(9, 16))
+EIGHT = "8"
+CUE = "cue"
+
+TABLE: pt.Table = pt.Table.default()
+"""pooltool's default 7-ft pocket table, the table of both rulesets."""
+BALL_PARAMS: pt.objects.BallParams = pt.objects.BallParams.default(
+    game_type=pt.GameType.EIGHTBALL
+)
+R: float = BALL_PARAMS.R
+"""Ball radius in metres (0.028575)."""
+POCKETS: dict[str, tuple[float, float]] = {
+    pid: (float(p.center[0]), float(p.center[1])) for pid, p in TABLE.pockets.items()
+}
+"""Pocket id (``lb lc lt rb rc rt``) to the (x, y) of its centre."""
+
+
+class Group(StrEnum):
+    """A ball group a seat can own."""
+
+    SOLID = "solid"
+    STRIPE = "stripe"
+
+    @property
+    def balls(self) -> tuple[str, ...]:
+        return SOLIDS if self is Group.SOLID else STRIPES
+
+    @property
+    def other(self) -> Group:
+        return Group.STRIPE if self is Group.SOLID else Group.SOLID
+
+
+def _readonly(a: NDArray) -> NDArray:
+    a.flags.writeable = False
+    return a
+
+
+@attrs.frozen(eq=False)
+class TableState:
+    """The table at rest and whose turn it is.
+
+    Attributes:
+        xy: ``(16, 2)`` float64 ball positions in metres, rows in :data:`BALL_IDS`
+            order; a pocketed ball's row is ``(0, 0)``. Read-only.
+        pocketed: ``(16,)`` bool, True for a ball off the table. Read-only.
+        shooter: the seat to shoot next (0 breaks, 1 trails).
+        groups: each seat's group; ``None`` for an open table (standard rules).
+        shot_count: shots already played in this game, fouls included.
+    """
+
+    xy: NDArray[np.float64] = attrs.field(
+        converter=lambda a: _readonly(np.array(a, dtype=np.float64).reshape(16, 2))
+    )
+    pocketed: NDArray[np.bool_] = attrs.field(
+        converter=lambda a: _readonly(np.array(a, dtype=bool).reshape(16))
+    )
+    shooter: int = 0
+    groups: tuple[Group | None, Group | None] = (Group.SOLID, Group.STRIPE)
+    shot_count: int = 0
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, TableState):
+            return NotImplemented
+        return (
+            np.array_equal(self.xy, other.xy)
+            and np.array_equal(self.pocketed, other.pocketed)
+            and (self.shooter, self.groups, self.shot_count)
+            == (other.shooter, other.groups, other.shot_count)
+        )
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def copy(self) -> TableState:
+        """Return ``self``: the state is immutable."""
+        return self
+
+    # -- queries ---------------------------------------------------------------------
+    def on_table(self, ball_id: str) -> bool:
+        return not self.pocketed[BALL_INDEX[ball_id]]
+
+    def position(self, ball_id: str) -> tuple[float, float]:
+        x, y = self.xy[BALL_INDEX[ball_id]]
+        return float(x), float(y)
+
+    def balls_on_table(self) -> tuple[str, ...]:
+        return tuple(b for b, p in zip(BALL_IDS, self.pocketed) if not p)
+
+    def remaining(self, group: Group | None) -> tuple[str, ...]:
+        """Balls of ``group`` still on the table (empty for ``None``)."""
+        return tuple(b for b in (group.balls if group else ()) if self.on_table(b))
+
+    def group_of(self, seat: int) -> Group | None:
+        return self.groups[seat]
+
+    def is_cleared(self, seat: int) -> bool:
+        """True when ``seat`` owns a group and all of it is pocketed."""
+        g = self.groups[seat]
+        return g is not None and not self.remaining(g)
+
+    # -- building --------------------------------------------------------------------
+    def with_balls(self, xy: NDArray, pocketed: NDArray) -> TableState:
+        return attrs.evolve(self, xy=xy, pocketed=pocketed)
+
+    @classmethod
+    def from_layout(
+        cls,
+        layout: Mapping[str, Any],
+        *,
+        shooter: int = 0,
+        groups: tuple[Group | None, Group | None] = (Group.SOLID, Group.STRIPE),
+        shot_count: int = 0,
+    ) -> TableState:
+        """Build a state from ``{ball_id: (x, y)}``; balls not named are pocketed.
+
+        Raises:
+            ValueError: an unknown ball id, a non-finite or off-table position, two
+                balls overlapping, or no cue ball.
+        """
+        xy = np.zeros((16, 2))
+        pocketed = np.ones(16, dtype=bool)
+        for ball_id, pos in layout.items():
+            ball_id = str(ball_id)
+            if ball_id not in BALL_INDEX:
+                raise ValueError(f"layout: unknown ball id {ball_id!r} (use {BALL_IDS})")
+            try:
+                p = np.asarray(pos, dtype=np.float64).reshape(2)
+            except (TypeError, ValueError):
+                raise ValueError(f"layout[{ball_id!r}]: expected (x, y), got {pos!r}")
+            if not np.all(np.isfinite(p)):
+                raise ValueError(f"layout[{ball_id!r}]: position {pos!r} is not finite")
+            if not (R <= p[0] <= TABLE.w - R and R <= p[1] <= TABLE.l - R):
+                raise ValueError(
+                    f"layout[{ball_id!r}]: {tuple(p)} is off the playing surface "
+                    f"(x in [{R:.4f}, {TABLE.w - R:.4f}], y in [{R:.4f}, {TABLE.l - R:.4f}])"
+                )
+            xy[BALL_INDEX[ball_id]] = p
+            pocketed[BALL_INDEX[ball_id]] = False
+        if pocketed[0]:
+            raise ValueError("layout: the cue ball must be on the table")
+        on = np.flatnonzero(~pocketed)
+        for k, i in enumerate(on):
+            for j in on[k + 1 :]:
+                if np.hypot(*(xy[i] - xy[j])) < 2 * R:
+                    raise ValueError(
+                        f"layout: balls {BALL_IDS[i]!r} and {BALL_IDS[j]!r} overlap "
+                        f"(centres {np.hypot(*(xy[i] - xy[j])):.4f} m apart, < 2R)"
+                    )
+        return cls(xy, pocketed, shooter, groups, shot_count)
+
+    def to_layout(self) -> dict[str, tuple[float, float]]:
+        """The inverse of :meth:`from_layout` (ball positions only)."""
+        return {b: self.position(b) for b in self.balls_on_table()}
+
+
+def rack(
+    rng: np.random.Generator,
+    *,
+    groups: tuple[Group | None, Group | None] = (Group.SOLID, Group.STRIPE),
+) -> TableState:
+    """pooltool's 8-ball rack, drawn reproducibly from ``rng``.
+
+    pooltool's ``get_rack`` draws from the global ``random``/``np.random`` and picks
+    ball ids from Python sets (so its result depends on ``PYTHONHASHSEED``). We seed
+    both globals from ``rng`` for the call, restore the caller's state afterwards, and
+    then re-deal the ids of each slot class (solid slots, stripe slots) from ``rng`` in
+    sorted order, so the rack depends on ``rng`` alone.
+    """
+    py_state, np_state = random.getstate(), np.random.get_state()
+    try:
+        seed = int(rng.integers(2**32))
+        random.seed(seed)
+        np.random.seed(seed)
+        balls = pt.get_rack(pt.GameType.EIGHTBALL, TABLE)
+    finally:
+        random.setstate(py_state)
+        np.random.set_state(np_state)
+    xy = np.zeros((16, 2))
+    for ball_id, ball in balls.items():
+        xy[BALL_INDEX[ball_id]] = ball.state.rvw[0][:2]
+    for ids in (SOLIDS, STRIPES):
+        idx = [BALL_INDEX[b] for b in ids]
+        slots = xy[idx][np.lexsort((xy[idx][:, 0], xy[idx][:, 1]))]  # canonical order
+        xy[idx] = slots[rng.permutation(len(ids))]
+    return TableState(xy, np.zeros(16, dtype=bool), 0, groups, 0)

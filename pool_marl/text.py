@@ -1,0 +1,45 @@
+"""Plain-text descriptions of a table and of a judged shot (``render_mode="ansi"``,
+the ``play`` example, logs)."""
+
+from __future__ import annotations
+
+from pool_marl.rules.core import ShotOutcome
+from pool_marl.table_state import EIGHT, TableState
+
+SEATS = ("player_0", "player_1")
+
+
+def describe_shot(o: ShotOutcome) -> str:
+    """One line: who shot, the action played, what happened."""
+    a = o.shot.action
+    parts = [
+        f"#{o.next_state.shot_count:>2} {SEATS[o.shooter]}",
+        f"V0={a.V0:4.2f} phi={a.phi:6.2f} theta={a.theta:5.2f} a={a.a:+.3f} b={a.b:+.3f}",
+        f"first={o.shot.first_contact or '-':>3}",
+    ]
+    if o.shot.pocketed:
+        parts.append("pocketed " + ",".join(f"{b}@{p}" for b, p, _ in o.shot.pocketed))
+    if o.fouls:
+        parts.append("FOUL " + ",".join(o.fouls))
+    if o.end is not None:
+        who = "draw" if o.winner is None else f"{SEATS[o.winner]} wins"
+        parts.append(f"GAME OVER ({o.end}): {who}")
+    elif o.keeps_turn:
+        parts.append("shoots again")
+    return "  ".join(parts)
+
+
+def describe_table(state: TableState, last: ShotOutcome | None = None) -> str:
+    """A one-screen summary of the table and the last shot."""
+    lines = [f"shot {state.shot_count}, {SEATS[state.shooter]} to shoot"]
+    for seat in (0, 1):
+        g = state.groups[seat]
+        left = state.remaining(g)
+        target = EIGHT if state.is_cleared(seat) else ",".join(left) or "-"
+        lines.append(f"  {SEATS[seat]} ({g or 'open'}): {len(left)} left, targets {target}")
+    on = [b for b in state.balls_on_table()]
+    lines.append("  on table: " + " ".join(f"{b}({x:.3f},{y:.3f})" for b, (x, y) in
+                                           ((b, state.position(b)) for b in on)))
+    if last is not None:
+        lines.append("  last: " + describe_shot(last))
+    return "\n".join(lines)
