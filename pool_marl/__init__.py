@@ -16,6 +16,7 @@ from pool_marl.noise import NoiseModel
 from pool_marl.observation import decode as decode_observation
 from pool_marl.observation import encode as encode_observation
 from pool_marl.physics import MAX_EVENTS, ShotEvents, simulate
+from pool_marl.planning import simulate_and_judge
 from pool_marl.rules import EndReason, Foul, Ruleset, ShotOutcome, get_ruleset
 from pool_marl.table_state import BALL_IDS, POCKETS, R, TABLE, Group, TableState, rack
 
@@ -23,6 +24,7 @@ __all__ = [
     "Action", "BALL_IDS", "EndReason", "Foul", "Group", "MAX_EVENTS", "NoiseModel",
     "POCKETS", "R", "Ruleset", "ShotEvents", "ShotOutcome", "TABLE", "TableState",
     "decode_observation", "encode_observation", "get_ruleset", "rack", "simulate",
+    "simulate_and_judge",
 ]
 
 

@@ -1,0 +1,41 @@
+"""The player interface every agent implements."""
+
+from __future__ import annotations
+
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+
+@runtime_checkable
+class Policy(Protocol):
+    """A player: maps what it sees to an action.
+
+    ``act`` receives the environment's observation (see
+    :mod:`pool_marl.observation`; :func:`pool_marl.decode_observation` gives the
+    :class:`pool_marl.TableState` to plan from) and returns the five action numbers
+    ``(V0, phi, theta, a, b)`` as an array, sequence or :class:`pool_marl.Action`. It must
+    not mutate the observation. ``reset(seed)`` is called before each game with a seed
+    for the player's own randomness (same seed, same decisions).
+    """
+
+    name: str
+
+    def act(self, observation: np.ndarray) -> np.ndarray: ...
+
+    def reset(self, seed: int | None = None) -> None: ...
+
+
+class BasePolicy:
+    """Convenience base: a ``name`` and a seeded ``self.rng`` renewed by ``reset``."""
+
+    name: str = "policy"
+
+    def __init__(self, seed: int | None = None):
+        self.reset(seed)
+
+    def reset(self, seed: int | None = None) -> None:
+        self.rng = np.random.default_rng(seed)
+
+    def act(self, observation: np.ndarray) -> np.ndarray:  # pragma: no cover - abstract
+        raise NotImplementedError
