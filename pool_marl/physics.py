@@ -37,7 +37,7 @@ class ShotEvents:
         pocketed: ``(ball_id, pocket_id, time)`` of every ball pocketed, in time order.
         final: the state after the shot: balls where they stopped, game fields
             unchanged (judging the shot is the ruleset's job).
-        n_events: pooltool events in the shot.
+        n_events: pooltool events in the shot (the null markers not counted).
         capped: the shot reached the event cap and its balls were stopped.
         error: the message if pooltool raised; then ``final`` is the state before.
     """
@@ -104,7 +104,9 @@ def read_events(state: TableState, action: Action, system: pt.System, max_events
             xy[i] = 0.0
         else:
             xy[i] = ball.state.rvw[0][:2]
-    n = len(system.events)
+    # pooltool stops a shot once its (max_events + 2)-th event is resolved; a shot that
+    # ends by itself has at most max_events + 1 (the two null markers not counted).
+    n = sum(e.event_type != EventType.NONE for e in system.events)
     return ShotEvents(
         action=action,
         first_contact=first,
@@ -112,7 +114,7 @@ def read_events(state: TableState, action: Action, system: pt.System, max_events
         pocketed=tuple(pocketed),
         final=state.with_balls(xy, pk),
         n_events=n,
-        capped=max_events > 0 and n > max_events,
+        capped=max_events > 0 and n > max_events + 1,
     )
 
 
