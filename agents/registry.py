@@ -9,6 +9,9 @@ from agents.core import Policy
 
 REGISTRY: dict[str, str] = {
     "random": "agents.random_agent:RandomAgent",
+    "basic": "agents.basic:BasicAgent",
+    "basic_pro": "agents.basic_pro:BasicAgentPro",
+    "new": "agents.new_agent:NewAgent",
 }
 """Short names to ``module:Class`` paths (imported lazily)."""
 

@@ -1,0 +1,207 @@
+"""NewAgent: the seed paper's hybrid player (geometry, fast screening, noise robustness,
+local optimisation, fallback).
+
+The pipeline, with the seed's parameters (24 candidates, 6 noise-tested, 3 noisy trials,
+10 local rounds); ``docs/agents.md`` maps each step of the spec to the code below.
+"""
+
+from __future__ import annotations
+
+import attrs
+import numpy as np
+
+from agents.core import BasePolicy
+from agents.geometry import aim_phi, cut_angle, distance, ghost_ball, min_path_distance
+from agents.lookahead import score_shot
+from pool_marl.noise import NoiseModel
+from pool_marl.observation import decode
+from pool_marl.physics import MAX_EVENTS
+from pool_marl.rewards import NEW_AGENT
+from pool_marl.rules import get_ruleset
+from pool_marl.table_state import BALL_INDEX, CUE, EIGHT, POCKETS, R, TableState
+
+SPEED_VARIANTS: tuple[float, ...] = (-0.3, 0.0, 0.3, 0.6)
+LOCAL_MOVES: tuple[tuple[float, float], ...] = ((2.0, 0.0), (0.0, 0.4), (1.0, 0.2), (0.5, 0.0))
+"""Local-optimisation rounds cycle through these (phi half-range deg, V0 half-range m/s):
+phi U(-2, 2); V0 U(-0.4, 0.4); both with smaller ranges (half: phi 1, V0 0.2, our
+choice, the seed gives no numbers); fine phi U(-0.5, 0.5)."""
+
+
+@attrs.frozen
+class PairPlan:
+    """The geometric pre-analysis of one (target ball, pocket) pair.
+
+    Attributes:
+        target: the object ball id.
+        pocket: the pocket id.
+        phi: aim angle from the cue ball to the ghost ball (degrees).
+        d_cue: cue ball to ghost ball distance (m).
+        d_pocket: target to pocket distance (m).
+        cut: cut angle (degrees).
+        n_clear: how many of the two paths are clear (0, 1, 2).
+        eight_risk: the 8 lies within 3.5 R of either path.
+        s_geo: the geometric score.
+    """
+
+    target: str
+    pocket: str
+    phi: float
+    d_cue: float
+    d_pocket: float
+    cut: float
+    n_clear: int
+    eight_risk: bool
+    s_geo: float
+
+
+@attrs.frozen
+class Candidate:
+    """One candidate shot and its scores so far."""
+
+    action: np.ndarray = attrs.field(eq=False)
+    pair: PairPlan | None
+    s_ideal: float = 0.0
+
+
+S_PATH: dict[int, float] = {2: 100.0, 1: 50.0, 0: 25.0}
+"""S_path by the number of clear paths (both, one, none)."""
+
+
+def analyse_pairs(state: TableState, targets: tuple[str, ...]) -> list[PairPlan]:
+    """Step 1: the geometric pre-analysis of every (target, pocket) pair, best first."""
+    on = state.balls_on_table()
+    cue = state.xy[BALL_INDEX[CUE]]
+    eight_on = EIGHT in on
+    eight = state.xy[BALL_INDEX[EIGHT]]
+    plans = []
+    for t in targets:
+        tp = state.xy[BALL_INDEX[t]]
+        others = np.array([state.xy[BALL_INDEX[b]] for b in on if b not in (CUE, t)]).reshape(-1, 2)
+        for pid, pxy in POCKETS.items():
+            pk = np.asarray(pxy)
+            ghost = ghost_ball(tp, pk)
+            d_cue, d_pocket = distance(cue, ghost), distance(tp, pk)
+            n_clear = int(min_path_distance(cue, ghost, others) >= 2.5 * R) + int(
+                min_path_distance(tp, pk, others) >= 2.5 * R
+            )
+            risk = eight_on and t != EIGHT and (
+                min(min_path_distance(cue, ghost, eight), min_path_distance(tp, pk, eight)) < 3.5 * R
+            )
+            cut = cut_angle(cue, ghost, tp, pk)
+            s_geo = S_PATH[n_clear] - 8.0 * (d_cue + d_pocket) + 25.0 * (1 - abs(cut) / 180.0) - (300.0 if risk else 0.0)
+            plans.append(PairPlan(t, pid, aim_phi(cue, ghost), d_cue, d_pocket, cut, n_clear, risk, s_geo))
+    plans.sort(key=lambda p: -p.s_geo)
+    return plans
+
+
+def base_speed(plan: PairPlan) -> float:
+    """Step 2: V0 = min(4.5, max(1.8, 1.5 + 0.7 (d_cue + d_pocket)))."""
+    return min(4.5, max(1.8, 1.5 + 0.7 * (plan.d_cue + plan.d_pocket)))
+
+
+class NewAgent(BasePolicy):
+    """The seed's four-stage hybrid planner (plus local optimisation and a fallback).
+
+    Args:
+        seed: seed of the agent's own generator (noise trials, local perturbations).
+        n_candidates: candidates built from the best pairs (24).
+        n_robust: candidates noise-tested (6).
+        n_noisy: noisy simulations per tested candidate (3).
+        n_local: local-optimisation rounds (10).
+        early_stop: stop noise-testing at the first S_combined >= this (40).
+        fallback_below: fall back when the best score is <= this (-200).
+        noise: the noise model of the robustness trials (the environment's Table I).
+        max_events: pooltool event cap of a look-ahead shot.
+    """
+
+    name = "new"
+
+    def __init__(
+        self,
+        seed: int | None = None,
+        *,
+        n_candidates: int = 24,
+        n_robust: int = 6,
+        n_noisy: int = 3,
+        n_local: int = 10,
+        early_stop: float = 40.0,
+        fallback_below: float = -200.0,
+        noise: NoiseModel | None = None,
+        max_events: int = MAX_EVENTS,
+    ):
+        self.n_candidates, self.n_robust, self.n_noisy, self.n_local = n_candidates, n_robust, n_noisy, n_local
+        self.early_stop, self.fallback_below = early_stop, fallback_below
+        self.noise = NoiseModel() if noise is None else noise
+        self.max_events = max_events
+        self.rules = get_ruleset("classroom")
+        super().__init__(seed)
+
+    def _score(self, state: TableState, action: np.ndarray, noisy: bool = False) -> float:
+        return score_shot(
+            state, action, NEW_AGENT, rng=self.rng if noisy else None,
+            noise=self.noise if noisy else None, max_events=self.max_events,
+        )
+
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        state = decode(observation)
+        targets = self.rules.legal_targets(state)
+        plans = analyse_pairs(state, targets)
+
+        # Step 2: aim at the ghost ball, four speeds a pair, best pairs first.
+        cands: list[Candidate] = []
+        for plan in plans:
+            v = base_speed(plan)
+            for dv in SPEED_VARIANTS:
+                if len(cands) < self.n_candidates:
+                    cands.append(Candidate(np.array([v + dv, plan.phi, 0.0, 0.0, 0.0]), plan))
+
+        # Step 3: noise-free screening; 8-risk candidates scoring below 50 lose 100.
+        screened = []
+        for c in cands:
+            s = self._score(state, c.action)
+            if c.pair.eight_risk and s < 50:
+                s -= 100.0
+            screened.append(attrs.evolve(c, s_ideal=s))
+        screened.sort(key=lambda c: -c.s_ideal)
+
+        # Step 4: noise robustness, S_combined = 0.4 S_ideal + 0.6 mean(S_noisy).
+        best, best_comb = None, -np.inf
+        for c in screened[: self.n_robust]:
+            noisy = [self._score(state, c.action, noisy=True) for _ in range(self.n_noisy)]
+            comb = 0.4 * c.s_ideal + 0.6 * float(np.mean(noisy))
+            if comb > best_comb:
+                best, best_comb = c, comb
+            if comb >= self.early_stop:
+                break
+
+        # Step 5: local optimisation when no candidate was good enough.
+        if best is not None and best_comb < self.early_stop:
+            best, best_comb = self._local(state, best, best_comb)
+
+        # Step 6: fallback.
+        if best is None or best_comb <= self.fallback_below:
+            return self._fallback(state, targets)
+        return best.action.copy()
+
+    def _local(self, state: TableState, best: Candidate, best_comb: float) -> tuple[Candidate, float]:
+        """Random perturbations of the best action, each scored noise-free against the
+        best's noise-free score; an improvement replaces it (its score gains the same
+        difference in the combined score the fallback reads)."""
+        for i in range(self.n_local):
+            dphi, dv = LOCAL_MOVES[i % len(LOCAL_MOVES)]
+            a = best.action.copy()
+            a[1] = (a[1] + self.rng.uniform(-dphi, dphi)) % 360.0 if dphi else a[1]
+            a[0] = float(np.clip(a[0] + self.rng.uniform(-dv, dv), 0.5, 8.0)) if dv else a[0]
+            s = self._score(state, a)
+            if best.pair is not None and best.pair.eight_risk and s < 50:
+                s -= 100.0
+            if s > best.s_ideal:
+                best_comb += s - best.s_ideal
+                best = Candidate(a, best.pair, s)
+        return best, best_comb
+
+    def _fallback(self, state: TableState, targets: tuple[str, ...]) -> np.ndarray:
+        """Aim straight at the nearest legal target with V0 = 2.0."""
+        cue = state.xy[BALL_INDEX[CUE]]
+        nearest = min(targets, key=lambda t: distance(cue, state.xy[BALL_INDEX[t]]))
+        return np.array([2.0, aim_phi(cue, state.xy[BALL_INDEX[nearest]]), 0.0, 0.0, 0.0])

@@ -1,0 +1,69 @@
+import numpy as np
+import pytest
+
+from agents.geometry import aim_phi
+from agents.new_agent import NewAgent, analyse_pairs, base_speed
+from tests.agents.conftest import (
+    EARLY_EIGHT, EIGHT_HANGER, MID_GAME, STRAIGHT_IN, in_bounds, obs_of, outcome, rack_obs, state_of,
+)
+
+
+def test_pair_analysis_prefers_the_straight_in_pot():
+    plans = analyse_pairs(state_of(STRAIGHT_IN), ("1",))
+    best = plans[0]
+    assert (best.target, best.pocket) == ("1", "rc")
+    assert best.n_clear == 2 and not best.eight_risk
+    assert best.cut == pytest.approx(0.0, abs=1e-6)
+    assert best.phi == pytest.approx(0.0, abs=1e-6)
+    assert 1.8 <= base_speed(best) <= 4.5
+
+
+def test_eight_on_a_path_is_flagged():
+    plans = analyse_pairs(state_of(EIGHT_HANGER), ("1",))
+    assert any(p.eight_risk for p in plans)
+    assert all(p.s_geo < -100 for p in plans if p.eight_risk)
+
+
+def test_pots_a_straight_in_shot_noise_off():
+    potted = 0
+    for seed in range(5):
+        a = NewAgent(seed=seed).act(obs_of(STRAIGHT_IN))
+        o = outcome(STRAIGHT_IN, a)
+        potted += o.own_pocketed == ("1",) and not o.fouls
+    assert potted >= 4
+
+
+@pytest.mark.parametrize("layout", [EARLY_EIGHT, EIGHT_HANGER])
+def test_avoids_an_early_eight(layout):
+    aim = "1" if layout is EARLY_EIGHT else "8"  # straight at 1 / at the hanging 8
+    naive = [2.5, aim_phi(layout["cue"], layout[aim]), 0, 0, 0]
+    assert outcome(layout, naive).eight_pocketed  # the trap is real
+    for seed in range(3):
+        a = NewAgent(seed=seed).act(obs_of(layout))
+        assert not outcome(layout, a).eight_pocketed
+
+
+def test_mid_game_and_stripes_in_bounds():
+    for group in ("solid", "stripe"):
+        assert in_bounds(NewAgent(seed=0).act(obs_of(MID_GAME, group)))
+
+
+def test_fresh_rack_in_bounds():
+    assert in_bounds(NewAgent(seed=0, n_candidates=8, n_robust=2, n_local=2).act(rack_obs(1)))
+
+
+def test_seeded_decisions_repeat_and_obs_untouched():
+    obs = obs_of(MID_GAME)
+    before = obs.copy()
+    a1 = NewAgent(seed=5).act(obs)
+    agent = NewAgent(seed=99)
+    agent.reset(5)
+    a2 = agent.act(obs)
+    np.testing.assert_array_equal(a1, a2)
+    np.testing.assert_array_equal(obs, before)
+
+
+def test_fallback_when_nothing_scores():
+    agent = NewAgent(seed=0, fallback_below=1e9)  # force the fallback
+    a = agent.act(obs_of(STRAIGHT_IN))
+    np.testing.assert_allclose(a, [2.0, 0.0, 0.0, 0.0, 0.0], atol=1e-9)
