@@ -72,7 +72,7 @@ No truncation under the classroom rules.
 See `pool_marl.rules.classroom`: a foul (cue pocketed, no contact, wrong first ball,
 no pocket and no rail) restores the table and passes the turn; no ball in hand. A
 simulation that raises is a void shot (foul `sim_error`); a shot is capped at
-`max_events` pooltool events (default 2000, deterministic) and judged where its balls
+`max_events` pooltool events (default 5000, deterministic) and judged where its balls
 stopped.
 
 ## Infos
@@ -87,8 +87,8 @@ shot_count, n_events, capped, error.
 | `rules`        | str or Ruleset            | `"classroom"` | the ruleset |
 | `reward`       | `"terminal"` / `"shaped"` | `"terminal"`  | opt-in per-shot shaped reward |
 | `shaped_scale` | float                     | `0.01`        | points to reward |
-| `max_events`   | int                       | `2000`        | pooltool event cap per shot |
-| `render_mode`  | `None` / `"ansi"`         | `None`        | text summary |
+| `max_events`   | int                       | `5000`        | pooltool event cap per shot |
+| `render_mode`  | `None` / `"ansi"` / `"rgb_array"` | `None` | text summary / top-down table image (uint8 HxWx3) with the last shot's paths |
 
 ## Version History
 * v0: initial release (classroom rules, Table I noise, 52-value observation).
@@ -124,7 +124,7 @@ class raw_env(AECEnv, EzPickle):
     """Two-player 8-ball (see the module docstring). Out-of-range actions raise."""
 
     metadata = {
-        "render_modes": ["ansi"],
+        "render_modes": ["ansi", "rgb_array"],
         "name": "eight_ball_v0",
         "is_parallelizable": False,
         "render_fps": 1,
@@ -164,6 +164,7 @@ class raw_env(AECEnv, EzPickle):
         self.observation_spaces = {a: obs_space for a in self.possible_agents}
         self.state_: TableState | None = None
         self.last_outcome: ShotOutcome | None = None
+        self.last_system = None  # the last shot's pooltool System, kept for rgb_array only
         self.np_random, _ = seeding.np_random(None)
 
     def observation_space(self, agent: str):
@@ -189,6 +190,7 @@ class raw_env(AECEnv, EzPickle):
         # Unknown keys are ignored (PettingZoo's api_test passes some).
         self.state_ = self.rules.initial_state(self.np_random, options)
         self.last_outcome = None
+        self.last_system = None
         self.agents = list(self.possible_agents)
         self.rewards = {a: 0.0 for a in self.agents}
         self._cumulative_rewards = {a: 0.0 for a in self.agents}
@@ -202,7 +204,11 @@ class raw_env(AECEnv, EzPickle):
             self._was_dead_step(action)
             return
         state, strike = self.rules.prepare(self.table_state, action, clip=self.clip_actions)
-        shot = simulate(state, strike, self.np_random, self.noise, max_events=self.max_events)
+        if self.render_mode == "rgb_array":
+            shot, self.last_system = simulate(state, strike, self.np_random, self.noise,
+                                              max_events=self.max_events, return_system=True)
+        else:
+            shot = simulate(state, strike, self.np_random, self.noise, max_events=self.max_events)
         outcome = self.rules.judge(state, shot)
         self._apply(outcome)
 
@@ -224,9 +230,13 @@ class raw_env(AECEnv, EzPickle):
         self._accumulate_rewards()
         self.agent_selection = AGENTS[self.state_.shooter]
 
-    def render(self) -> str | None:
+    def render(self) -> str | np.ndarray | None:
         if self.render_mode is None:
             return None
+        if self.render_mode == "rgb_array":
+            from pool_marl.render.frame import env_frame
+
+            return env_frame(self.table_state, self.last_outcome, self.last_system)
         from pool_marl.text import describe_table
 
         return describe_table(self.table_state, self.last_outcome)

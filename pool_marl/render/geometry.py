@@ -72,7 +72,8 @@ def table_geometry() -> TableGeometry:
         poly = (o1, i1, p1, p2, i2, o2)
         cushions.append(tuple((float(x), float(y)) for x, y in poly))
         u = (p2 - p1) / np.hypot(*(p2 - p1))
-        depth = max(depth, abs(float(np.cross(u, o1 - p1))))  # the cushion's width
+        d = o1 - p1
+        depth = max(depth, abs(float(u[0] * d[1] - u[1] * d[0])))  # the cushion's width
     pockets = {k: (float(p.center[0]), float(p.center[1]), float(p.radius)) for k, p in TABLE.pockets.items()}
     w, l = float(TABLE.w), float(TABLE.l)
     cloth = (-depth, -depth, w + depth, l + depth)
