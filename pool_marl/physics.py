@@ -18,9 +18,11 @@ from pool_marl.action import Action, parse_action
 from pool_marl.noise import NoiseModel
 from pool_marl.table_state import BALL_IDS, BALL_INDEX, BALL_PARAMS, CUE, R, TABLE, TableState
 
-MAX_EVENTS: int = 2000
-"""Default event cap of one shot. pooltool stops every ball where it stands once a shot
-has more events; a full-rack break has 150-200. Deterministic, unlike a wall clock."""
+MAX_EVENTS: int = 5000
+"""Default event cap of one shot: pooltool stops every ball where it stands once a shot
+has more events. Deterministic, unlike a wall clock. Measured on 150 random shots into a
+full rack: median 146 events, p99 about 1300, max 3769 (2.9 s); so the cap almost never
+binds and bounds a runaway shot to a few seconds."""
 
 _ORIENTATION = BallOrientation(pos=(1.0, 1.0, 1.0, 1.0), sphere=(1.0, 0.0, 0.0, 0.0))
 _CUSHION_EVENTS = (EventType.BALL_LINEAR_CUSHION, EventType.BALL_CIRCULAR_CUSHION)

@@ -12,7 +12,7 @@ import pytest
 
 import pooltool as pt
 from pool_marl import Action, TableState, rack, simulate
-from pool_marl.physics import build_system, read_events
+from pool_marl.physics import MAX_EVENTS, build_system, read_events
 from pool_marl.table_state import BALL_IDS, TABLE
 
 _RACK_SCRIPT = "import json,numpy as np;from pool_marl import rack;print(json.dumps(rack(np.random.default_rng(11)).xy.tolist()))"
@@ -58,7 +58,7 @@ def _raw_pooltool(state, action):
     balls = {b: pt.Ball.create(b, xy=state.position(b)) for b in state.balls_on_table()}
     system = pt.System(cue=pt.Cue(cue_ball_id="cue"), table=pt.Table.default(), balls=balls)
     system.cue.set_state(V0=action.V0, phi=action.phi, theta=action.theta, a=action.a, b=action.b)
-    return pt.simulate(system, inplace=True, max_events=2000)
+    return pt.simulate(system, inplace=True, max_events=MAX_EVENTS)
 
 
 @pytest.mark.parametrize("seed", range(3))
@@ -69,7 +69,7 @@ def test_bridge_matches_plain_pooltool(seed):
     shot, system = simulate(state, action, return_system=True)
     ref = _raw_pooltool(state, action)
     assert [(e.event_type, e.ids, e.time) for e in system.events] == [(e.event_type, e.ids, e.time) for e in ref.events]
-    ref_shot = read_events(state, action, ref, 2000)
+    ref_shot = read_events(state, action, ref, MAX_EVENTS)
     assert shot.final == ref_shot.final and shot.pocketed == ref_shot.pocketed
     assert shot.first_contact == ref_shot.first_contact and shot.cushions == ref_shot.cushions
 

@@ -1,0 +1,78 @@
+"""BasicAgent: Bayesian optimisation over the whole action box (the course baseline).
+
+``docs/agents.md`` maps each step of the spec to the code below.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from bayes_opt import BayesianOptimization, SequentialDomainReductionTransformer
+from sklearn.gaussian_process.kernels import Matern
+
+from agents.core import BasePolicy
+from agents.lookahead import score_shot
+from pool_marl.action import FIELDS, HIGH, LOW
+from pool_marl.observation import decode
+from pool_marl.physics import MAX_EVENTS
+from pool_marl.rewards import BASIC
+
+PBOUNDS: dict[str, tuple[float, float]] = {f: (float(lo), float(hi)) for f, lo, hi in zip(FIELDS, LOW, HIGH)}
+"""The search space: V0 0.5-8, phi 0-360, theta 0-90, a and b +-0.5."""
+
+
+class BasicAgent(BasePolicy):
+    """Gaussian-process Bayesian optimisation of one noise-free simulated shot.
+
+    Args:
+        seed: seed of the agent's own generator (a fresh optimiser seed per decision,
+            the random fallback).
+        init_points: random points probed first (20).
+        n_iter: guided iterations after them (10).
+        threshold: below this best score the agent plays a uniform random action (10).
+        max_events: pooltool event cap of a look-ahead shot.
+    """
+
+    name = "basic"
+
+    def __init__(
+        self,
+        seed: int | None = None,
+        *,
+        init_points: int = 20,
+        n_iter: int = 10,
+        threshold: float = 10.0,
+        max_events: int = MAX_EVENTS,
+    ):
+        self.init_points, self.n_iter, self.threshold = init_points, n_iter, threshold
+        self.max_events = max_events
+        super().__init__(seed)
+
+    def optimiser(self, objective, seed: int) -> BayesianOptimization:
+        """The course's optimiser: GP with a Matern(nu=2.5) kernel, alpha 1e-2,
+        10 restarts (sklearn defaults otherwise, as the course code built it), and
+        sequential domain reduction (gamma_osc 0.8, gamma_pan 1.0)."""
+        opt = BayesianOptimization(
+            f=objective,
+            pbounds=PBOUNDS,
+            random_state=seed,
+            verbose=0,
+            bounds_transformer=SequentialDomainReductionTransformer(gamma_osc=0.8, gamma_pan=1.0),
+        )
+        opt.set_gp_params(
+            kernel=Matern(nu=2.5), alpha=1e-2, n_restarts_optimizer=10, normalize_y=False,
+            random_state=seed,
+        )
+        return opt
+
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        state = decode(observation)
+
+        def objective(V0, phi, theta, a, b):
+            return score_shot(state, np.array([V0, phi, theta, a, b]), BASIC, max_events=self.max_events)
+
+        opt = self.optimiser(objective, int(self.rng.integers(1_000_000)))
+        opt.maximize(init_points=self.init_points, n_iter=self.n_iter)
+        best = opt.max
+        if best is None or best["target"] < self.threshold:
+            return self.rng.uniform(LOW, HIGH)
+        return np.array([float(best["params"][f]) for f in FIELDS])

@@ -1,0 +1,95 @@
+"""BasicAgentPro: a UCB bandit over ghost-ball candidates (the course's "MCTS, 50
+simulations"). ``docs/agents.md`` maps each step of the spec to the code below."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from agents.core import BasePolicy
+from agents.geometry import aim_phi, distance, ghost_ball
+from agents.lookahead import score_shot
+from pool_marl.noise import NoiseModel
+from pool_marl.observation import decode
+from pool_marl.physics import MAX_EVENTS
+from pool_marl.rewards import BASIC_PRO
+from pool_marl.rules import get_ruleset
+from pool_marl.table_state import BALL_INDEX, CUE, POCKETS, TableState
+
+PRO_NOISE = NoiseModel(sigma=(0.1, 0.15, 0.1, 0.005, 0.005))
+"""BasicAgentPro's own look-ahead noise (V0, phi, theta, a, b), not the environment's."""
+
+
+def ghost_candidates(state: TableState, targets: tuple[str, ...]) -> list[np.ndarray]:
+    """Four actions per (target, pocket) ghost-ball aim: base speed v = clip(1.5 + 1.5 d,
+    1, 6) with d the cue-to-ghost distance; (v, phi), (min(v + 1.5, 7.5), phi),
+    (v, phi + 0.5), (v, phi - 0.5); theta = a = b = 0."""
+    cue = state.xy[BALL_INDEX[CUE]]
+    out = []
+    for t in targets:
+        tp = state.xy[BALL_INDEX[t]]
+        for pxy in POCKETS.values():
+            ghost = ghost_ball(tp, np.asarray(pxy))
+            phi = aim_phi(cue, ghost)
+            v = float(np.clip(1.5 + 1.5 * distance(cue, ghost), 1.0, 6.0))
+            for V0, p in ((v, phi), (min(v + 1.5, 7.5), phi), (v, phi + 0.5), (v, phi - 0.5)):
+                out.append(np.array([V0, p % 360.0, 0.0, 0.0, 0.0]))
+    return out
+
+
+def normalise(score: float) -> float:
+    """(score + 500) / 650, clipped to [0, 1]."""
+    return min(1.0, max(0.0, (score + 500.0) / 650.0))
+
+
+class BasicAgentPro(BasePolicy):
+    """UCB1 over shuffled ghost-ball candidates with noisy simulations.
+
+    Args:
+        seed: seed of the agent's own generator (shuffle, look-ahead noise).
+        n_candidates: candidates kept after the shuffle (30).
+        n_sims: noisy simulations a decision (50).
+        c: the UCB exploration constant (1.414).
+        noise: the look-ahead noise (:data:`PRO_NOISE`).
+        max_events: pooltool event cap of a look-ahead shot.
+    """
+
+    name = "basic_pro"
+
+    def __init__(
+        self,
+        seed: int | None = None,
+        *,
+        n_candidates: int = 30,
+        n_sims: int = 50,
+        c: float = 1.414,
+        noise: NoiseModel = PRO_NOISE,
+        max_events: int = MAX_EVENTS,
+    ):
+        self.n_candidates, self.n_sims, self.c = n_candidates, n_sims, c
+        self.noise, self.max_events = noise, max_events
+        self.rules = get_ruleset("classroom")
+        super().__init__(seed)
+
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        state = decode(observation)
+        cands = ghost_candidates(state, self.rules.legal_targets(state))
+        order = self.rng.permutation(len(cands))[: self.n_candidates]
+        cands = [cands[i] for i in order]
+        n = len(cands)
+        visits = np.zeros(n)
+        total = np.zeros(n)
+        for k in range(self.n_sims):
+            if k < n:
+                i = k
+            else:
+                mean = total / visits
+                i = int(np.argmax(mean + self.c * np.sqrt(math.log(visits.sum() + 1) / visits)))
+            s = score_shot(state, cands[i], BASIC_PRO, rng=self.rng, noise=self.noise,
+                           max_events=self.max_events)
+            visits[i] += 1
+            total[i] += normalise(s)
+        seen = visits > 0
+        mean = np.where(seen, total / np.maximum(visits, 1), -np.inf)
+        return cands[int(np.argmax(mean))].copy()

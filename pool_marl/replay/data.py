@@ -1,0 +1,147 @@
+"""A recorded game turned into what the replay page animates.
+
+Every shot is re-simulated from the recorded table before it (the ``initial`` layout for
+the first shot, then the previous shot's ``after``) with the recorded *played* action
+and no noise: pooltool is deterministic, so this is the shot that was played. Its
+trajectory is sampled every ``dt`` seconds (:func:`pool_marl.render.sample_shot`), and
+the re-simulated resting positions are checked against the recorded ``rest``.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from pool_marl.physics import MAX_EVENTS
+from pool_marl.render import DT, simulate_trajectory, table_geometry
+from pool_marl.render.style import palette
+from pool_marl.table_state import BALL_IDS, BALL_INDEX, SOLIDS, STRIPES, R, TableState
+
+REST_TOLERANCE = 1e-9
+"""Largest difference (m) allowed between a re-simulated and a recorded resting position."""
+UNITS = 1e5
+"""Trajectory samples are stored as integers in 1e-5 m (0.01 mm)."""
+
+
+def _state(layout: Mapping[str, Any]) -> TableState:
+    """The table holding ``layout`` (balls not named are pocketed), unvalidated: a
+    recorded table is one the physics produced, touching balls included."""
+    xy = np.zeros((16, 2))
+    pocketed = np.ones(16, dtype=bool)
+    for b, (x, y) in layout.items():
+        xy[BALL_INDEX[b]] = (x, y)
+        pocketed[BALL_INDEX[b]] = False
+    return TableState(xy, pocketed)
+
+
+def rest_error(final: Mapping[str, Any], rest: Mapping[str, Any]) -> float:
+    """Largest position difference between two ``{ball: [x, y]}`` tables (inf if the
+    sets of balls on the table differ)."""
+    if set(final) != set(rest):
+        return float("inf")
+    diffs = [abs(a - b) for k in final for a, b in zip(final[k], rest[k])]
+    return float(max(diffs, default=0.0))
+
+
+def _left(layout: Mapping[str, Any]) -> dict[str, int]:
+    return {
+        "solid": sum(b in layout for b in SOLIDS),
+        "stripe": sum(b in layout for b in STRIPES),
+        "8": int("8" in layout),
+    }
+
+
+def _shot_entry(k: int, shot: Mapping[str, Any], before: Mapping[str, Any], players, dt: float,
+                max_events: int) -> dict[str, Any]:
+    events, tr = simulate_trajectory(_state(before), shot["action"], dt=dt, max_events=max_events)
+    final = {b: list(p) for b, p in events.final.to_layout().items()}
+    err = rest_error(final, shot["rest"]) if "rest" in shot else None
+    tracks, pocketed_frame = {}, {}
+    for b in tr.moved():
+        path = tr.path(b)
+        if b not in tr.pocketed_frame:  # drop the frames after it stopped
+            still = np.flatnonzero(np.abs(path - path[-1]).max(axis=1) > 0)
+            path = path[: (still[-1] + 2) if len(still) else 1]
+        else:
+            pocketed_frame[b] = tr.pocketed_frame[b]
+        tracks[b] = np.rint(path * UNITS).astype(np.int64).ravel().tolist()
+    seat = shot.get("agent", f"player_{shot.get('shooter', 0)}")
+    return {
+        "n": k + 1,
+        "agent": seat,
+        "player": players.get(seat, seat),
+        "action": shot["action"],
+        "requested": shot.get("requested"),
+        "first_contact": shot.get("first_contact"),
+        "pocketed": shot.get("pocketed", []),
+        "fouls": shot.get("fouls", []),
+        "keeps_turn": shot.get("keeps_turn"),
+        "end": shot.get("end"),
+        "winner": shot.get("winner"),
+        "error": shot.get("error"),
+        "after": shot["after"],
+        "left": _left(shot["after"]),
+        "dt": dt,
+        "duration": tr.duration,
+        "n_frames": tr.n_frames,
+        "tracks": tracks,
+        "pocketed_frame": pocketed_frame,
+        "rest_error": err,
+    }
+
+
+def replay_data(record: Mapping[str, Any], *, dt: float = DT, max_events: int | None = None) -> dict:
+    """Everything the replay page needs, as plain JSON-able data.
+
+    Args:
+        record: a GameRecord dict (or an object with ``to_dict()``).
+        dt: the trajectory sampling step (s).
+        max_events: the event cap the game was played with (default: the record's
+            ``meta["max_events"]``, else the environment's default).
+
+    Returns:
+        ``{"table", "palette", "game", "initial", "shots", "warnings"}``; each shot holds
+        its trajectory (``tracks``: ball -> flat ``[x0, y0, x1, y1, ...]`` in 1e-5 m, the
+        balls that moved only), its ``after`` table and its ``rest_error``.
+    """
+    if hasattr(record, "to_dict"):
+        record = record.to_dict()
+    meta = record.get("meta") or {}
+    cap = int(max_events if max_events is not None else meta.get("max_events", MAX_EVENTS))
+    players = dict(record.get("players") or {})
+    before = record["initial"]
+    shots, notes = [], []
+    for k, shot in enumerate(record.get("shots", [])):
+        entry = _shot_entry(k, shot, before, players, dt, cap)
+        if entry["rest_error"] is not None and not entry["rest_error"] <= REST_TOLERANCE:
+            notes.append(f"shot {k + 1}: re-simulated rest differs from the record by "
+                         f"{entry['rest_error']:.3g} m")
+        shots.append(entry)
+        before = shot["after"]
+    for n in notes:
+        warnings.warn("replay: " + n, stacklevel=2)
+    return {
+        "table": table_geometry().to_dict() | {"R": float(R)},
+        "palette": palette(),
+        "balls": list(BALL_IDS),
+        "units": UNITS,
+        "game": {
+            "seed": record.get("seed"),
+            "players": players,
+            "groups": record.get("groups") or {},
+            "rules": record.get("rules"),
+            "noise": record.get("noise"),
+            "winner": record.get("winner"),
+            "end": record.get("end"),
+            "forfeit": record.get("forfeit"),
+            "meta": meta,
+        },
+        "initial": record["initial"],
+        "initial_left": _left(record["initial"]),
+        "shots": shots,
+        "warnings": notes,
+    }
+
