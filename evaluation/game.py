@@ -8,7 +8,12 @@ deterministically (see ``pool_marl.replay``) or to recompute every statistic.
 
 from __future__ import annotations
 
+import contextlib
+import signal
+import threading
 import time
+import traceback
+from collections.abc import Iterator
 from typing import Any
 
 import attrs
@@ -16,9 +21,49 @@ import numpy as np
 
 from agents.core import Policy
 from pool_marl import eight_ball_v0
+from pool_marl.action import parse_action
 from pool_marl.table_state import Group
 
 SEATS = ("player_0", "player_1")
+DECISION_TIMEOUT = 60.0
+"""Default per-decision time limit (s): a player over it forfeits the game."""
+
+
+class DecisionTimeout(BaseException):
+    """Raised inside a policy's ``act`` when it runs past the decision time limit.
+
+    A ``BaseException`` so that a policy's own ``except Exception`` cannot swallow it.
+    """
+
+
+@contextlib.contextmanager
+def _deadline(seconds: float | None) -> Iterator[None]:
+    """Interrupt the block with :class:`DecisionTimeout` after ``seconds`` (SIGALRM).
+
+    Only possible in the main thread of a process (where the evaluator's workers run
+    games); elsewhere the block runs unbounded and the caller checks the elapsed time
+    afterwards. Code stuck in native code is interrupted when it returns to Python.
+    """
+    if not seconds or seconds <= 0 or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def _alarm(signum, frame):
+        raise DecisionTimeout(f"decision exceeded {seconds:g} s")
+
+    previous = signal.signal(signal.SIGALRM, _alarm)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def _error_text(e: BaseException) -> str:
+    last = traceback.extract_tb(e.__traceback__)[-1:] if e.__traceback__ else []
+    where = f" at {last[0].filename}:{last[0].lineno}" if last else ""
+    return f"{type(e).__name__}: {e}{where}"
 
 
 def derive_seed(*keys: int) -> int:
@@ -46,7 +91,10 @@ class GameRecord:
             foul) and ``rest`` (where the balls physically stopped).
         winner: the winning seat, or None for a draw.
         end: the EndReason value (``eight_legal``, ``shot_limit``, ``forfeit`` ...).
-        forfeit: why a player forfeited (``{"seat", "reason"}``), else None.
+        forfeit: why a player forfeited, else None: ``{"seat", "reason", "kind",
+            "shot"}`` with kind ``error`` (``act`` raised), ``timeout`` (over the
+            decision time limit) or ``invalid_action`` (the environment refused the
+            action, e.g. NaN), and the index of the shot it failed to play.
         meta: free-form extras (match id, game index, ...).
     """
 
@@ -59,7 +107,7 @@ class GameRecord:
     shots: list[dict[str, Any]] = attrs.field(factory=list)
     winner: str | None = None
     end: str | None = None
-    forfeit: dict[str, str] | None = None
+    forfeit: dict[str, Any] | None = None
     meta: dict[str, Any] = attrs.field(factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
@@ -68,6 +116,12 @@ class GameRecord:
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> GameRecord:
         return cls(**{f.name: d[f.name] for f in attrs.fields(cls) if f.name in d})
+
+
+def _forfeit(record: GameRecord, seat: int, kind: str, reason: str) -> None:
+    record.forfeit = {"seat": SEATS[seat], "reason": reason, "kind": kind, "shot": len(record.shots)}
+    record.winner = SEATS[1 - seat]
+    record.end = "forfeit"
 
 
 def play_game(
@@ -79,11 +133,18 @@ def play_game(
     rules: str = "classroom",
     layout: dict | None = None,
     meta: dict[str, Any] | None = None,
+    decision_timeout: float | None = DECISION_TIMEOUT,
+    names: tuple[str, str] | None = None,
 ) -> GameRecord:
     """Play one game: ``policies[0]`` breaks as ``player_0`` and owns ``group``.
 
     Each policy is reset with a seed derived from ``seed`` and its seat, so the game is
     a function of ``seed`` (and the policies) alone.
+
+    A policy whose ``act`` raises, runs past ``decision_timeout`` seconds (None: no
+    limit) or returns an action the environment refuses loses the game: ``end`` is
+    ``"forfeit"`` and ``forfeit`` says who and why. ``names`` labels the seats in the
+    record (default: each policy's ``name``).
     """
     env = eight_ball_v0.env(noise=noise, rules=rules)
     options: dict[str, Any] = {"group": group}
@@ -91,29 +152,52 @@ def play_game(
         options["layout"] = layout
     env.reset(seed=seed, options=options)
     raw = env.unwrapped
-    for seat, p in enumerate(policies):
-        p.reset(derive_seed(seed, seat + 1))
     g0 = Group(group)
     record = GameRecord(
         seed=int(seed),
-        players={s: getattr(p, "name", type(p).__name__) for s, p in zip(SEATS, policies)},
+        players=dict(zip(SEATS, names or [getattr(p, "name", type(p).__name__) for p in policies])),
         groups={SEATS[0]: str(g0), SEATS[1]: str(g0.other)},
         rules=raw.rules.name,
         noise=raw.noise is not None,
         initial=_layout_json(raw.table_state.to_layout()),
         meta=dict(meta or {}),
     )
+    for seat, p in enumerate(policies):
+        try:
+            with _deadline(decision_timeout):
+                p.reset(derive_seed(seed, seat + 1))
+        except (Exception, DecisionTimeout) as e:  # noqa: BLE001
+            kind = "timeout" if isinstance(e, DecisionTimeout) else "error"
+            _forfeit(record, seat, kind, f"reset: {_error_text(e)}")
+            env.close()
+            return record
     for agent in env.agent_iter():
         obs, _, term, trunc, _ = env.last()
         if term or trunc:
             env.step(None)
             continue
         seat = SEATS.index(agent)
+        failure: tuple[str, str] | None = None
         t0 = time.perf_counter()
-        action = policies[seat].act(obs.copy())
+        try:
+            with _deadline(decision_timeout):
+                action = policies[seat].act(obs.copy())
+        except DecisionTimeout as e:
+            failure = ("timeout", str(e))
+        except Exception as e:  # noqa: BLE001 - any policy error forfeits the game
+            failure = ("error", _error_text(e))
         dt = time.perf_counter() - t0
-        requested = [float(v) for v in np.ravel(getattr(action, "to_array", lambda: action)())]
-        env.step(action)
+        if failure is None and decision_timeout and dt > decision_timeout:
+            failure = ("timeout", f"decision took {dt:.3g} s > {decision_timeout:g} s")
+        if failure is None:
+            try:
+                requested = [float(v) for v in parse_action(action)]
+                env.step(action)
+            except (ValueError, TypeError) as e:
+                failure = ("invalid_action", _error_text(e))
+        if failure is not None:
+            _forfeit(record, seat, *failure)
+            break
         o = raw.last_outcome
         shot = o.to_info()
         shot.update(

@@ -62,3 +62,22 @@ def outcome(layout, action, group="solid"):
 @pytest.fixture
 def straight_obs():
     return obs_of(STRAIGHT_IN)
+
+
+def straight_in_pots(make_agent, seeds=range(5)) -> int:
+    """How many seeded agents pot ball 1 cleanly from :data:`STRAIGHT_IN` (noise off)."""
+    potted = 0
+    for seed in seeds:
+        o = outcome(STRAIGHT_IN, make_agent(seed).act(obs_of(STRAIGHT_IN)))
+        potted += o.own_pocketed == ("1",) and not o.fouls
+    return potted
+
+
+def assert_repeats_and_leaves_obs(make_agent, obs, seed=3) -> None:
+    """Same seed (fresh or by ``reset``), same decision; the observation is untouched."""
+    before = obs.copy()
+    a1 = make_agent(seed).act(obs)
+    agent = make_agent(seed + 1)
+    agent.reset(seed)
+    np.testing.assert_array_equal(a1, agent.act(obs))
+    np.testing.assert_array_equal(obs, before)

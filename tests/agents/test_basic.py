@@ -4,7 +4,9 @@ from sklearn.gaussian_process.kernels import Matern
 from agents.basic import PBOUNDS, BasicAgent
 from pool_marl.action import HIGH, LOW
 from pool_marl.rewards import BASIC
-from tests.agents.conftest import MID_GAME, STRAIGHT_IN, in_bounds, obs_of, outcome
+from tests.agents.conftest import (
+    MID_GAME, STRAIGHT_IN, assert_repeats_and_leaves_obs, in_bounds, obs_of, outcome, rack_obs,
+)
 
 
 def test_optimiser_is_the_course_one():
@@ -24,13 +26,8 @@ def test_mid_game_in_bounds_and_legal_best():
 
 
 def test_seeded_decisions_repeat_and_obs_untouched():
-    obs = obs_of(STRAIGHT_IN)
-    before = obs.copy()
-    a1 = BasicAgent(seed=2, init_points=6, n_iter=2).act(obs)
-    agent = BasicAgent(seed=7, init_points=6, n_iter=2)
-    agent.reset(2)
-    np.testing.assert_array_equal(a1, agent.act(obs))
-    np.testing.assert_array_equal(obs, before)
+    make = lambda seed: BasicAgent(seed=seed, init_points=6, n_iter=2)  # noqa: E731
+    assert_repeats_and_leaves_obs(make, obs_of(STRAIGHT_IN))
 
 
 def test_random_fallback_below_threshold():
@@ -50,6 +47,4 @@ def test_best_point_scores_at_least_threshold():
 
 
 def test_fresh_rack_in_bounds():
-    from tests.agents.conftest import rack_obs
-
     assert in_bounds(BasicAgent(seed=0, init_points=5, n_iter=2).act(rack_obs(3)))

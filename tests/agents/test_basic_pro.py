@@ -2,7 +2,9 @@ import numpy as np
 
 from agents.basic_pro import BasicAgentPro, ghost_candidates, normalise
 from pool_marl.noise import NoiseModel
-from tests.agents.conftest import MID_GAME, STRAIGHT_IN, in_bounds, obs_of, outcome, rack_obs, state_of
+from tests.agents.conftest import (
+    MID_GAME, assert_repeats_and_leaves_obs, in_bounds, obs_of, rack_obs, state_of, straight_in_pots,
+)
 
 
 def test_candidates_four_per_pair():
@@ -22,12 +24,7 @@ def test_normalise():
 
 
 def test_pots_a_straight_in_shot_noise_off():
-    potted = 0
-    for seed in range(5):
-        a = BasicAgentPro(seed=seed).act(obs_of(STRAIGHT_IN))
-        o = outcome(STRAIGHT_IN, a)
-        potted += o.own_pocketed == ("1",) and not o.fouls
-    assert potted >= 4
+    assert straight_in_pots(lambda seed: BasicAgentPro(seed=seed)) >= 4
 
 
 def test_mid_game_and_fresh_rack_in_bounds():
@@ -36,13 +33,7 @@ def test_mid_game_and_fresh_rack_in_bounds():
 
 
 def test_seeded_decisions_repeat_and_obs_untouched():
-    obs = obs_of(MID_GAME)
-    before = obs.copy()
-    a1 = BasicAgentPro(seed=3).act(obs)
-    agent = BasicAgentPro(seed=4)
-    agent.reset(3)
-    np.testing.assert_array_equal(a1, agent.act(obs))
-    np.testing.assert_array_equal(obs, before)
+    assert_repeats_and_leaves_obs(lambda seed: BasicAgentPro(seed=seed), obs_of(MID_GAME))
 
 
 def test_own_noise_model():

@@ -4,7 +4,8 @@ import pytest
 from agents.geometry import aim_phi
 from agents.new_agent import NewAgent, analyse_pairs, base_speed
 from tests.agents.conftest import (
-    EARLY_EIGHT, EIGHT_HANGER, MID_GAME, STRAIGHT_IN, in_bounds, obs_of, outcome, rack_obs, state_of,
+    EARLY_EIGHT, EIGHT_HANGER, MID_GAME, STRAIGHT_IN, assert_repeats_and_leaves_obs, in_bounds, obs_of, outcome, rack_obs,
+    state_of, straight_in_pots,
 )
 
 
@@ -25,12 +26,7 @@ def test_eight_on_a_path_is_flagged():
 
 
 def test_pots_a_straight_in_shot_noise_off():
-    potted = 0
-    for seed in range(5):
-        a = NewAgent(seed=seed).act(obs_of(STRAIGHT_IN))
-        o = outcome(STRAIGHT_IN, a)
-        potted += o.own_pocketed == ("1",) and not o.fouls
-    assert potted >= 4
+    assert straight_in_pots(lambda seed: NewAgent(seed=seed)) >= 4
 
 
 @pytest.mark.parametrize("layout", [EARLY_EIGHT, EIGHT_HANGER])
@@ -53,14 +49,7 @@ def test_fresh_rack_in_bounds():
 
 
 def test_seeded_decisions_repeat_and_obs_untouched():
-    obs = obs_of(MID_GAME)
-    before = obs.copy()
-    a1 = NewAgent(seed=5).act(obs)
-    agent = NewAgent(seed=99)
-    agent.reset(5)
-    a2 = agent.act(obs)
-    np.testing.assert_array_equal(a1, a2)
-    np.testing.assert_array_equal(obs, before)
+    assert_repeats_and_leaves_obs(lambda seed: NewAgent(seed=seed), obs_of(MID_GAME))
 
 
 def test_fallback_when_nothing_scores():

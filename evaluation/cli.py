@@ -1,0 +1,158 @@
+"""``pool-arena``: matches, leagues, reports and replays from the command line.
+
+    pool-arena match new basic --games 120 --workers 2 --seed 7 --out results/
+    pool-arena league new basic basic_pro random --games 40 --out league/
+    pool-arena report results/            # the tables again, from the records
+    pool-arena report results/ --html     # an HTML report (the rendering part)
+    pool-arena replay results/ --game 3 --out game3.html
+
+Re-running a ``match`` or ``league`` command on the same ``--out`` resumes it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
+from evaluation.game import DECISION_TIMEOUT
+from evaluation.runner import BACKENDS
+
+
+def _noise(text: str) -> bool | float:
+    t = text.strip().lower()
+    if t in ("on", "true", "yes", "1"):
+        return True
+    if t in ("off", "false", "no", "0"):
+        return False
+    try:
+        return float(t)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--noise: on, off or a scale of Table I, got {text!r}") from None
+
+
+def _timeout(text: str) -> float | None:
+    v = float(text)
+    return None if v <= 0 else v
+
+
+def _common(p: argparse.ArgumentParser, games: int, out: str) -> None:
+    p.add_argument("--games", type=int, default=games, help=f"games (per pair), a multiple of 4 (default {games})")
+    p.add_argument("--workers", type=int, default=None, help="parallel games (default: number of cores)")
+    p.add_argument("--seed", type=int, default=None,
+                   help="match seed (default: the stored one when resuming, else a fresh one)")
+    p.add_argument("--out", default=out, help=f"output directory (default {out})")
+    p.add_argument("--backend", choices=BACKENDS, default=None,
+                   help="serial, process (default when workers > 1) or ray (needs the ray extra)")
+    p.add_argument("--ray-address", default=None, help="Ray cluster address (default: $RAY_ADDRESS or local)")
+    p.add_argument("--noise", type=_noise, default=True, help="on (default), off, or a scale of Table I")
+    p.add_argument("--rules", default="classroom")
+    p.add_argument("--decision-timeout", type=_timeout, default=DECISION_TIMEOUT,
+                   help=f"seconds per decision before a player forfeits (default {DECISION_TIMEOUT:g}; 0: none)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar / progress lines")
+
+
+def _parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="pool-arena", description="Matches and leagues between pool_marl players.")
+    sub = ap.add_subparsers(dest="command", required=True)
+    m = sub.add_parser("match", help="play (or resume) a match between two players")
+    m.add_argument("players", nargs=2, help="registry names (random, basic, basic_pro, new) or module:Class")
+    _common(m, 120, "results")
+    lg = sub.add_parser("league", help="play (or resume) a round robin of several players")
+    lg.add_argument("players", nargs="+", help="two or more players")
+    _common(lg, 40, "league")
+    r = sub.add_parser("report", help="print the tables of a match or league directory")
+    r.add_argument("results", help="a match or league output directory")
+    r.add_argument("--html", nargs="?", const="", default=None, metavar="PATH",
+                   help="also write an HTML report (default RESULTS/report.html)")
+    rp = sub.add_parser("replay", help="write one recorded game as an HTML replay")
+    rp.add_argument("records", help="a games.jsonl file or a match directory")
+    rp.add_argument("--game", type=int, required=True, help="game index (meta.game)")
+    rp.add_argument("--out", default=None, help="output HTML (default game<K>.html)")
+    return ap
+
+
+def _lazy(module: str, attr: str, what: str) -> Any:
+    try:
+        mod = importlib.import_module(module)
+    except ModuleNotFoundError as e:
+        if e.name and module.startswith(e.name):
+            raise SystemExit(f"pool-arena: {what} needs {module}, which is not in this installation") from None
+        raise
+    if not hasattr(mod, attr):
+        raise SystemExit(f"pool-arena: {what} needs {module}.{attr}, which is not in this installation")
+    return getattr(mod, attr)
+
+
+def _settings(args: argparse.Namespace) -> dict[str, Any]:
+    return dict(games=args.games, seed=args.seed, workers=args.workers, out=args.out, backend=args.backend,
+                noise=args.noise, rules=args.rules, decision_timeout=args.decision_timeout,
+                progress=not args.no_progress, ray_address=args.ray_address)
+
+
+def _interrupted(out: str) -> int:
+    from evaluation.records import RECORDS, read_records
+
+    n = sum(len(read_records(p)) for p in Path(out).rglob(RECORDS)) if Path(out).exists() else 0
+    print(f"\ninterrupted: {n} finished games are kept in {out}/; run the same command again to resume",
+          file=sys.stderr)
+    return 130
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        return _run(args)
+    except KeyboardInterrupt:
+        return _interrupted(args.out) if args.command in ("match", "league") else 130
+    except (ValueError, FileNotFoundError) as e:
+        print(f"pool-arena: {e}", file=sys.stderr)
+        return 2
+
+
+def _run(args: argparse.Namespace) -> int:
+    if args.command == "match":
+        from evaluation.match import play_match
+        from evaluation.report import match_markdown
+
+        result = play_match(*args.players, **_settings(args))
+        print(match_markdown(result))
+        print(f"records: {Path(args.out) / 'games.jsonl'}; summary: {Path(args.out) / 'summary.md'}, "
+              f"summary.json, winrate.png")
+        return 0
+    if args.command == "league":
+        from evaluation.league import league_markdown, run_league
+
+        result = run_league(args.players, **_settings(args))
+        print(league_markdown(result))
+        print(f"league: {args.out}/summary.md, summary.json; one match directory per pair")
+        return 0
+    if args.command == "report":
+        from evaluation.report import report_text
+
+        print(report_text(args.results))
+        if args.html is not None:
+            write = _lazy("evaluation.html_report", "write_html_report", "report --html")
+            path = args.html or os.path.join(args.results, "report.html")
+            write(args.results, path)
+            print(f"html report: {path}")
+        return 0
+    if args.command == "replay":
+        from evaluation.records import read_records, unique_by_game
+
+        games = unique_by_game(read_records(args.records))
+        if args.game not in games:
+            raise ValueError(f"{args.records}: no game {args.game} (recorded: {sorted(games)[:10]}...)")
+        write = _lazy("pool_marl.replay", "write_replay_html", "replay")
+        path = args.out or f"game{args.game}.html"
+        write(games[args.game], path)
+        print(f"replay: {path}")
+        return 0
+    raise AssertionError(args.command)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,193 @@
+"""Run games on a backend: in this process, in a pool of worker processes, or on Ray.
+
+A :class:`GameTask` holds everything one game needs (the players as registry specs, so
+a worker builds its own; the seed; the seats and groups), and :func:`run_task` turns it
+into a record. A game is a function of its task alone, so every backend gives the same
+records (decision times aside) in whatever order the games finish.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing
+import os
+import signal
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from typing import Any
+
+import attrs
+
+import agents
+from evaluation.game import DECISION_TIMEOUT, play_game
+
+BACKENDS = ("serial", "process", "ray")
+
+
+@attrs.frozen
+class PlayerSpec:
+    """A player as something any process can build: ``agents.make(spec, **params)``.
+
+    Attributes:
+        spec: a registry name (``"random"``, ``"new"``) or a ``module:Class`` path.
+        params: keyword arguments for the player's constructor.
+        label: the name in records and tables (default: ``spec``).
+    """
+
+    spec: str
+    params: dict[str, Any] = attrs.field(factory=dict)
+    label: str = attrs.field()
+
+    @label.default
+    def _label(self) -> str:
+        return self.spec
+
+    @classmethod
+    def of(cls, player: str | PlayerSpec) -> PlayerSpec:
+        return player if isinstance(player, PlayerSpec) else cls(player)
+
+    def target(self) -> str:
+        """The ``module:Class`` path, so worker processes need no runtime registration."""
+        t = agents.REGISTRY.get(self.spec, self.spec)
+        if callable(t):
+            return f"{t.__module__}:{t.__qualname__}"
+        return t
+
+    def build(self) -> agents.Policy:
+        return agents.make(self.target(), **self.params)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"spec": self.spec, "params": dict(self.params), "label": self.label}
+
+
+@attrs.frozen
+class GameTask:
+    """One game to play.
+
+    Attributes:
+        key: which match the game belongs to (an output directory, a pair id).
+        index: the game index within its match.
+        seed: the game seed.
+        players: the seat-ordered players (``player_0`` first, it breaks).
+        group: ``player_0``'s group.
+        noise, rules, layout, decision_timeout: as for :func:`evaluation.game.play_game`.
+        meta: extras stored in the record (``game`` is always set to ``index``).
+    """
+
+    key: str
+    index: int
+    seed: int
+    players: tuple[PlayerSpec, PlayerSpec]
+    group: str
+    noise: bool | float | dict = True
+    rules: str = "classroom"
+    layout: dict | None = None
+    decision_timeout: float | None = DECISION_TIMEOUT
+    meta: dict[str, Any] = attrs.field(factory=dict)
+
+
+def run_task(task: GameTask) -> dict[str, Any]:
+    """Play the task's game with freshly built players; the record as a dict."""
+    policies = tuple(p.build() for p in task.players)
+    record = play_game(
+        policies,  # type: ignore[arg-type]
+        task.seed,
+        group=task.group,
+        noise=task.noise,
+        rules=task.rules,
+        layout=task.layout,
+        meta={**task.meta, "game": task.index},
+        decision_timeout=task.decision_timeout,
+        names=(task.players[0].label, task.players[1].label),
+    )
+    return record.to_dict()
+
+
+OnRecord = Callable[[GameTask, dict[str, Any]], None]
+
+
+def run_tasks(
+    tasks: Sequence[GameTask],
+    on_record: OnRecord,
+    *,
+    backend: str = "process",
+    workers: int | None = None,
+    ray_address: str | None = None,
+) -> None:
+    """Play every task, calling ``on_record(task, record)`` in this process as each
+    game finishes (in completion order).
+
+    Args:
+        backend: ``serial`` (this process), ``process`` (a pool of ``workers`` spawned
+            processes) or ``ray`` (Ray tasks; a local instance with ``workers`` CPUs,
+            or the cluster at ``ray_address`` / ``$RAY_ADDRESS``).
+        workers: parallel games (default: the number of cores).
+    """
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    workers = max(1, int(workers or os.cpu_count() or 1))
+    if not tasks:
+        return
+    if backend == "serial":
+        for t in tasks:
+            on_record(t, run_task(t))
+        return
+    runs = _run_process_pool(tasks, workers) if backend == "process" else _run_ray(tasks, workers, ray_address)
+    with contextlib.closing(runs):  # an error in on_record stops the workers too
+        for t, rec in runs:
+            on_record(t, rec)
+
+
+def _worker_init() -> None:
+    # Ctrl-C goes to the whole process group: let the parent decide (it stops us).
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _run_process_pool(tasks: Sequence[GameTask], workers: int) -> Iterator[tuple[GameTask, dict]]:
+    ctx = multiprocessing.get_context("spawn")
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=ctx, initializer=_worker_init)
+    try:
+        pending = {pool.submit(run_task, t): t for t in tasks}
+        while pending:
+            done, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in done:
+                yield pending.pop(fut), fut.result()
+    except BaseException:  # incl. GeneratorExit from closing()
+        # Interrupted or failed: stop the workers now; finished games are already saved.
+        processes = list(getattr(pool, "_processes", {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for p in processes:
+            p.terminate()
+        for p in processes:
+            p.join(timeout=5)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _run_ray(tasks: Sequence[GameTask], workers: int, address: str | None) -> Iterator[tuple[GameTask, dict]]:
+    try:
+        import ray
+    except ImportError as e:
+        raise RuntimeError("the ray backend needs Ray: `uv sync --extra ray` or `pip install .[ray]`") from e
+    address = address or os.environ.get("RAY_ADDRESS")
+    started = False
+    if not ray.is_initialized():
+        if address:
+            ray.init(address=address)
+        else:
+            ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
+        started = True
+    remote = ray.remote(num_cpus=1, max_retries=0)(run_task)
+    pending = {remote.remote(t): t for t in tasks}
+    try:
+        while pending:
+            done, _ = ray.wait(list(pending), num_returns=1)
+            for ref in done:
+                yield pending.pop(ref), ray.get(ref)
+    except BaseException:
+        for ref in pending:
+            ray.cancel(ref, force=True)
+        raise
+    finally:
+        if started:
+            ray.shutdown()

@@ -1,0 +1,263 @@
+"""Match statistics from game records: what the course's single win rate hides.
+
+Score: a win is 1, a draw 0.5, a loss 0; win rate = score / games, with a Wilson 95 %
+interval (draws enter as half a success). Per agent: the same split by seat (breaker /
+trailer) and by group (solids / stripes), shots taken, fouls by kind, forfeits, and
+decision time (median, max). Per match: how games ended and shots per game.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+import attrs
+import numpy as np
+
+from evaluation.game import SEATS
+
+Z95 = 1.959963984540054
+
+
+def wilson(score: float, n: int, z: float = Z95) -> tuple[float, float]:
+    """Wilson score interval for a rate of ``score`` successes in ``n`` trials."""
+    if n <= 0:
+        return (0.0, 1.0)
+    p = score / n
+    den = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / den
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+@attrs.frozen
+class Tally:
+    """Wins, draws and losses of one agent over a set of games.
+
+    Attributes:
+        games, wins, draws, losses: counts (``wins + draws + losses == games``).
+    """
+
+    games: int = 0
+    wins: int = 0
+    draws: int = 0
+    losses: int = 0
+
+    @property
+    def score(self) -> float:
+        return self.wins + 0.5 * self.draws
+
+    @property
+    def win_rate(self) -> float:
+        return self.score / self.games if self.games else float("nan")
+
+    @property
+    def interval(self) -> tuple[float, float]:
+        return wilson(self.score, self.games)
+
+    def add(self, result: float) -> Tally:
+        return Tally(
+            self.games + 1,
+            self.wins + (result == 1.0),
+            self.draws + (result == 0.5),
+            self.losses + (result == 0.0),
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        lo, hi = self.interval
+        return {**attrs.asdict(self), "score": self.score, "win_rate": _num(self.win_rate), "ci95": [lo, hi]}
+
+    def cell(self) -> str:
+        """``"62.5% (5-0-3)"`` (W-D-L)."""
+        if not self.games:
+            return "-"
+        return f"{100 * self.win_rate:.1f}% ({self.wins}-{self.draws}-{self.losses})"
+
+
+def _num(x: float) -> float | None:
+    return None if x != x else float(x)
+
+
+def _summary(values: Sequence[float]) -> dict[str, float | int | None]:
+    if not values:
+        return {"n": 0, "mean": None, "median": None, "min": None, "max": None}
+    a = np.asarray(values, dtype=float)
+    return {"n": int(a.size), "mean": float(a.mean()), "median": float(np.median(a)),
+            "min": float(a.min()), "max": float(a.max())}
+
+
+@attrs.frozen
+class AgentStats:
+    """One agent's results in a match.
+
+    Attributes:
+        label: the agent's name in the records.
+        overall: all its games.
+        as_breaker, as_trailer: split by seat (``player_0`` breaks).
+        as_solids, as_stripes: split by the group it owned.
+        shots: shots it played.
+        fouled_shots: its shots with at least one foul.
+        fouls: foul kind -> count, over its shots (a shot may commit several).
+        forfeits: forfeit kind (``error``, ``timeout``, ``invalid_action``) -> games.
+        forfeit_reasons: the distinct reasons, as recorded.
+        decision_time: ``{n, mean, median, min, max}`` seconds per decision.
+    """
+
+    label: str
+    overall: Tally
+    as_breaker: Tally
+    as_trailer: Tally
+    as_solids: Tally
+    as_stripes: Tally
+    shots: int
+    fouled_shots: int
+    fouls: dict[str, int]
+    forfeits: dict[str, int]
+    forfeit_reasons: list[str]
+    decision_time: dict[str, Any]
+
+    def to_dict(self) -> dict[str, Any]:
+        d = {"label": self.label, "shots": self.shots, "fouled_shots": self.fouled_shots, "fouls": dict(self.fouls),
+             "forfeits": dict(self.forfeits), "forfeit_reasons": list(self.forfeit_reasons),
+             "decision_time": dict(self.decision_time)}
+        for name in ("overall", "as_breaker", "as_trailer", "as_solids", "as_stripes"):
+            d[name] = getattr(self, name).to_dict()
+        return d
+
+
+def result_of(record: dict[str, Any], seat: str) -> float:
+    """1, 0.5 or 0 for the player in ``seat``."""
+    if record["winner"] is None:
+        return 0.5
+    return 1.0 if record["winner"] == seat else 0.0
+
+
+def seat_of(record: dict[str, Any], label: str) -> str:
+    for seat in SEATS:
+        if record["players"][seat] == label:
+            return seat
+    raise KeyError(f"{label!r} did not play game {record.get('meta', {}).get('game')}")
+
+
+def agent_stats(records: Iterable[dict[str, Any]], label: str) -> AgentStats:
+    """Statistics of the agent named ``label`` over the records it played in."""
+    t = {k: Tally() for k in ("overall", "as_breaker", "as_trailer", "as_solids", "as_stripes")}
+    shots = fouled = 0
+    fouls: Counter[str] = Counter()
+    forfeits: Counter[str] = Counter()
+    reasons: list[str] = []
+    times: list[float] = []
+    for r in records:
+        seat = seat_of(r, label)
+        res = result_of(r, seat)
+        t["overall"] = t["overall"].add(res)
+        k = "as_breaker" if seat == SEATS[0] else "as_trailer"
+        t[k] = t[k].add(res)
+        k = "as_solids" if r["groups"][seat] == "solid" else "as_stripes"
+        t[k] = t[k].add(res)
+        for s in r["shots"]:
+            if s["agent"] == seat:
+                shots += 1
+                fouled += bool(s["fouls"])
+                fouls.update(s["fouls"])
+                times.append(float(s["decision_time"]))
+        f = r.get("forfeit")
+        if f and f["seat"] == seat:
+            forfeits[f.get("kind", "error")] += 1
+            if f["reason"] not in reasons:
+                reasons.append(f["reason"])
+    return AgentStats(label=label, shots=shots, fouled_shots=fouled, fouls=dict(sorted(fouls.items())),
+                      forfeits=dict(sorted(forfeits.items())), forfeit_reasons=reasons,
+                      decision_time=_summary(times), **t)
+
+
+@attrs.frozen
+class MatchStats:
+    """Everything :mod:`evaluation.stats` computes for a match between two agents.
+
+    Attributes:
+        agents: the two agents' statistics, in match order.
+        games: games played.
+        ends: end reason (``eight_legal``, ``eight_early``, ``cue_and_eight``,
+            ``shot_limit``, ``forfeit``) -> games.
+        shots_per_game: ``{n, mean, median, min, max}``.
+        curve: agent 0's running win rate after each game (in game-index order), as
+            ``(games, win_rate, lo, hi)`` rows.
+    """
+
+    agents: tuple[AgentStats, AgentStats]
+    games: int
+    ends: dict[str, int]
+    shots_per_game: dict[str, Any]
+    curve: list[tuple[int, float, float, float]]
+
+    @classmethod
+    def from_records(cls, records: Sequence[dict[str, Any]], labels: tuple[str, str]) -> MatchStats:
+        records = sorted(records, key=lambda r: r["meta"].get("game", 0))
+        curve, score = [], 0.0
+        for n, r in enumerate(records, 1):
+            score += result_of(r, seat_of(r, labels[0]))
+            curve.append((n, score / n, *wilson(score, n)))
+        return cls(
+            agents=(agent_stats(records, labels[0]), agent_stats(records, labels[1])),
+            games=len(records),
+            ends=dict(sorted(Counter(str(r["end"]) for r in records).items())),
+            shots_per_game=_summary([len(r["shots"]) for r in records]),
+            curve=curve,
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"games": self.games, "agents": [a.to_dict() for a in self.agents],
+                "ends": dict(self.ends), "shots_per_game": dict(self.shots_per_game),
+                "curve": [list(c) for c in self.curve]}
+
+    def to_markdown(self) -> str:
+        """The match tables in Markdown."""
+        a, b = self.agents
+        lines = [
+            f"**{a.label} vs {b.label}**: {self.games} games.",
+            "",
+            "| player | games | wins | draws | losses | score | win rate | 95% interval |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
+        for s in self.agents:
+            o = s.overall
+            lo, hi = o.interval
+            lines.append(f"| {s.label} | {o.games} | {o.wins} | {o.draws} | {o.losses} | {o.score:g} | "
+                         f"{_pct(o.win_rate)} | {_pct(lo)} - {_pct(hi)} |")
+        lines += ["", "Per seat and group, win rate (wins-draws-losses):", "",
+                  "| player | as breaker | as trailer | as solids | as stripes |", "|---|---|---|---|---|"]
+        for s in self.agents:
+            lines.append(f"| {s.label} | {s.as_breaker.cell()} | {s.as_trailer.cell()} | "
+                         f"{s.as_solids.cell()} | {s.as_stripes.cell()} |")
+        sp = self.shots_per_game
+        lines += ["", "How games ended:", "", "| end | games |", "|---|---|"]
+        lines += [f"| {k} | {v} |" for k, v in self.ends.items()]
+        if sp["n"]:
+            lines += ["", f"Shots per game: mean {sp['mean']:.1f}, median {sp['median']:g}, "
+                          f"min {sp['min']:g}, max {sp['max']:g}."]
+        kinds = sorted(set(a.fouls) | set(b.fouls))
+        lines += ["", "Fouls by kind (a shot may commit several):", "", "| player | shots | " + " | ".join(kinds + ["shots with a foul"]) + " |",
+                  "|---|---|" + "---|" * (len(kinds) + 1)]
+        for s in self.agents:
+            rate = f"{100 * s.fouled_shots / s.shots:.0f}%" if s.shots else "-"
+            lines.append(f"| {s.label} | {s.shots} | " + " | ".join(str(s.fouls.get(k, 0)) for k in kinds)
+                         + f" | {rate} |")
+        lines += ["", "| player | decisions | median decision (s) | max decision (s) | forfeits |",
+                  "|---|---|---|---|---|"]
+        for s in self.agents:
+            d = s.decision_time
+            ff = ", ".join(f"{k} {v}" for k, v in s.forfeits.items()) or "0"
+            med = "-" if d["median"] is None else f"{d['median']:.3g}"
+            mx = "-" if d["max"] is None else f"{d['max']:.3g}"
+            lines.append(f"| {s.label} | {d['n']} | {med} | {mx} | {ff} |")
+        reasons = [(s.label, r) for s in self.agents for r in s.forfeit_reasons]
+        if reasons:
+            lines += ["", "Forfeit reasons:", ""] + [f"- {lab}: {r}" for lab, r in reasons]
+        return "\n".join(lines) + "\n"
+
+
+def _pct(x: float) -> str:
+    return "-" if x != x else f"{100 * x:.1f}%"
