@@ -16,7 +16,6 @@ from __future__ import annotations
 import json
 import math
 import re
-import secrets
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -26,8 +25,9 @@ import numpy as np
 
 from evaluation import records as rec_io
 from evaluation.game import DECISION_TIMEOUT, derive_seed
-from evaluation.match import MatchConfig, MatchResult, MatchSession, _canon, unique_labels
+from evaluation.match import MatchConfig, MatchResult, MatchSession, checked_config, config_from_dict, config_to_dict
 from evaluation.runner import GameTask, PlayerSpec
+from evaluation.schedule import rotation
 from evaluation.stats import Z95, Tally, agent_stats, result_of, seat_of
 
 LEAGUE_CONFIG = "league.json"
@@ -70,16 +70,11 @@ class LeagueConfig:
         return "-vs-".join(re.sub(r"[^A-Za-z0-9_.#+-]+", "_", self.labels[k]) for k in (i, j))
 
     def to_dict(self) -> dict[str, Any]:
-        return {"kind": "league", "players": [p.to_dict() for p in self.players], "games": self.games,
-                "seed": self.seed, "noise": self.noise, "rules": self.rules,
-                "decision_timeout": self.decision_timeout, "layout": self.layout}
+        return config_to_dict(self, "league")
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> LeagueConfig:
-        players = tuple(PlayerSpec(p["spec"], dict(p.get("params") or {}), p["label"]) for p in d["players"])
-        return cls(players=players, games=int(d["games"]), seed=int(d["seed"]), noise=d.get("noise", True),
-                   rules=d.get("rules", "classroom"), decision_timeout=d.get("decision_timeout", DECISION_TIMEOUT),
-                   layout=d.get("layout"))
+        return config_from_dict(cls, d)
 
 
 @attrs.frozen
@@ -211,26 +206,6 @@ def league_markdown(result: LeagueResult) -> str:
     return "\n".join(lines)
 
 
-def _resolve(players: Sequence[str | PlayerSpec], games: int, seed: int | None, out: Path | None,
-             **settings: Any) -> LeagueConfig:
-    specs = unique_labels([PlayerSpec.of(p) for p in players])
-    if len(specs) < 2:
-        raise ValueError("a league needs at least two players")
-    stored = None
-    if out is not None and (out / LEAGUE_CONFIG).exists():
-        stored = LeagueConfig.from_dict(json.loads((out / LEAGUE_CONFIG).read_text()))
-    if seed is None:
-        seed = stored.seed if stored is not None else secrets.randbits(32)
-    config = LeagueConfig(players=specs, games=int(games), seed=int(seed), **settings)  # type: ignore[arg-type]
-    if stored is not None:
-        a, b = stored.to_dict(), config.to_dict()
-        diff = [k for k in a if k != "games" and _canon(a[k]) != _canon(b[k])]
-        if diff:
-            raise ValueError(f"{out} holds a different league (differs in {', '.join(diff)}); "
-                             "use another --out or the same settings to resume")
-    return config
-
-
 def run_league(
     players: Sequence[str | PlayerSpec],
     *,
@@ -256,8 +231,11 @@ def run_league(
     from evaluation.runner import run_tasks
 
     out = None if out is None else Path(out)
-    config = _resolve(players, games, seed, out, noise=noise, rules=rules,
-                      decision_timeout=decision_timeout, layout=layout)
+    if len(players) < 2:
+        raise ValueError("a league needs at least two players")
+    config = checked_config(LeagueConfig, players, games, seed, None if out is None else out / LEAGUE_CONFIG,
+                            noise=noise, rules=rules, decision_timeout=decision_timeout, layout=layout)
+    rotation(config.seed, config.games)  # validates games
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         rec_io.write_json(out / LEAGUE_CONFIG, config.to_dict())

@@ -26,6 +26,48 @@ from evaluation.stats import MatchStats
 CONFIG = "match.json"
 
 
+def config_to_dict(config: Any, kind: str) -> dict[str, Any]:
+    """A match or league config as JSON (``players`` as spec dicts)."""
+    out: dict[str, Any] = {"kind": kind}
+    for f in attrs.fields(type(config)):
+        v = getattr(config, f.name)
+        out[f.name] = [p.to_dict() for p in v] if f.name == "players" else v
+    return out
+
+
+def config_from_dict(cls: type, d: dict[str, Any]) -> Any:
+    """The inverse of :func:`config_to_dict`."""
+    players = tuple(PlayerSpec(p["spec"], dict(p.get("params") or {}), p["label"]) for p in d["players"])
+    kw = {f.name: d[f.name] for f in attrs.fields(cls) if f.name != "players" and f.name in d}
+    return cls(players=players, **{**kw, "games": int(d["games"]), "seed": int(d["seed"])})
+
+
+def checked_config(cls: type, players: Sequence[str | PlayerSpec], games: int, seed: int | None,
+                   config_file: Path | None, **settings: Any) -> Any:
+    """A new config, or the one stored in ``config_file`` when resuming.
+
+    A resumed run must have the same players, seed, noise, rules, timeout and layout
+    (``seed=None`` takes the stored seed; a new run without a seed draws one). Only
+    ``games`` may change (to extend a run).
+    """
+    specs = unique_labels([PlayerSpec.of(p) for p in players])
+    stored = None
+    if config_file is not None and config_file.exists():
+        stored = cls.from_dict(json.loads(config_file.read_text()))
+    if seed is None:
+        seed = stored.seed if stored is not None else secrets.randbits(32)
+    config = cls(players=specs, games=int(games), seed=int(seed), **settings)
+    if stored is not None:
+        a, b = stored.to_dict(), config.to_dict()
+        diff = [k for k in a if k != "games" and _canon(a[k]) != _canon(b[k])]
+        if diff:
+            raise ValueError(
+                f"{config_file.parent} holds a different run "
+                f"({'; '.join(f'{k}: {a[k]!r} there, {b[k]!r} now' for k in diff)}); "
+                "use another --out, or the same settings to resume")
+    return config
+
+
 def unique_labels(players: Sequence[PlayerSpec]) -> tuple[PlayerSpec, ...]:
     """Give players with the same label distinct ones (``random#1``, ``random#2``)."""
     labels = [p.label for p in players]
@@ -63,16 +105,11 @@ class MatchConfig:
         return (self.players[0].label, self.players[1].label)
 
     def to_dict(self) -> dict[str, Any]:
-        return {"kind": "match", "players": [p.to_dict() for p in self.players], "games": self.games,
-                "seed": self.seed, "noise": self.noise, "rules": self.rules,
-                "decision_timeout": self.decision_timeout, "layout": self.layout}
+        return config_to_dict(self, "match")
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> MatchConfig:
-        players = tuple(PlayerSpec(p["spec"], dict(p.get("params") or {}), p["label"]) for p in d["players"])
-        return cls(players=players, games=int(d["games"]), seed=int(d["seed"]), noise=d.get("noise", True),
-                   rules=d.get("rules", "classroom"), decision_timeout=d.get("decision_timeout", DECISION_TIMEOUT),
-                   layout=d.get("layout"))
+        return config_from_dict(cls, d)
 
     def tasks(self, key: str, skip: set[int] = frozenset()) -> list[GameTask]:
         """The games still to play (indices not in ``skip``)."""
@@ -167,29 +204,13 @@ def resolve_config(
     out: str | Path | None,
     **settings: Any,
 ) -> MatchConfig:
-    """The match config, checked against ``OUT/match.json`` when resuming.
-
-    A resumed match must have the same players, seed, noise, rules, timeout and layout
-    (``seed=None`` takes the stored seed; a new match without a seed draws one). Only
-    ``games`` may change (to extend a match).
-    """
-    specs = unique_labels([PlayerSpec.of(p) for p in players])
-    if len(specs) != 2:
-        raise ValueError(f"a match has two players, got {len(specs)}")
-    stored = None
-    if out is not None and (Path(out) / CONFIG).exists():
-        stored = MatchConfig.from_dict(json.loads((Path(out) / CONFIG).read_text()))
-    if seed is None:
-        seed = stored.seed if stored is not None else secrets.randbits(32)
-    config = MatchConfig(players=specs, games=int(games), seed=int(seed), **settings)  # type: ignore[arg-type]
+    """The match config, checked against ``OUT/match.json`` when resuming (see
+    :func:`checked_config`)."""
+    if len(players) != 2:
+        raise ValueError(f"a match has two players, got {len(players)}")
+    config = checked_config(MatchConfig, players, games, seed, None if out is None else Path(out) / CONFIG,
+                            **settings)
     rotation(config.seed, config.games)  # validates games
-    if stored is not None:
-        a, b = stored.to_dict(), config.to_dict()
-        diff = [k for k in a if k != "games" and _canon(a[k]) != _canon(b[k])]
-        if diff:
-            raise ValueError(
-                f"{out} holds a different match ({', '.join(f'{k}: {a[k]!r} there, {b[k]!r} now' for k in diff)}); "
-                "use another --out or the same settings to resume")
     return config
 
 
