@@ -40,6 +40,14 @@ POCKETS: dict[str, tuple[float, float]] = {
 """Pocket id (``lb lc lt rb rc rt``) to the (x, y) of its centre."""
 
 
+def is_resting_place(x: float, y: float) -> bool:
+    """Whether a ball's centre can be at (x, y): on the playing surface (a radius from
+    the cushion lines) or in a pocket's mouth, where a ball can stop short of dropping."""
+    if R <= x <= TABLE.w - R and R <= y <= TABLE.l - R:
+        return True
+    return any(np.hypot(x - p.center[0], y - p.center[1]) <= p.radius for p in TABLE.pockets.values())
+
+
 class Group(StrEnum):
     """A ball group a seat can own."""
 
@@ -153,10 +161,11 @@ class TableState:
                 raise ValueError(f"layout[{ball_id!r}]: expected (x, y), got {pos!r}")
             if not np.all(np.isfinite(p)):
                 raise ValueError(f"layout[{ball_id!r}]: position {pos!r} is not finite")
-            if not (R <= p[0] <= TABLE.w - R and R <= p[1] <= TABLE.l - R):
+            if not is_resting_place(p[0], p[1]):
                 raise ValueError(
                     f"layout[{ball_id!r}]: {tuple(p)} is off the playing surface "
-                    f"(x in [{R:.4f}, {TABLE.w - R:.4f}], y in [{R:.4f}, {TABLE.l - R:.4f}])"
+                    f"(x in [{R:.4f}, {TABLE.w - R:.4f}], y in [{R:.4f}, {TABLE.l - R:.4f}], "
+                    "or in a pocket's jaws)"
                 )
             xy[BALL_INDEX[ball_id]] = p
             pocketed[BALL_INDEX[ball_id]] = False

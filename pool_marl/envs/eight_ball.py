@@ -45,8 +45,9 @@ action, drawn from the environment's seeded generator; the action actually playe
 `infos[agent]["shot"]["action"]`.
 
 ## Observation Space
-`Box(0, high, (52,), float64)`, the whole state from the observing player's seat: for
-each ball (cue, 1..15) x, y (m) and a pocketed flag; then the seat, its group (0 open,
+`Box(low, high, (52,), float64)`, the whole state from the observing player's seat: for
+each ball (cue, 1..15) x, y (m; bounds: the table including its pockets' mouths, where a
+ball can stop) and a pocketed flag (a pocketed ball's x, y are 0); then the seat, its group (0 open,
 1 solid, 2 stripe), an on-the-8 flag and the shot count. `pool_marl.decode_observation`
 turns it back into a `TableState` for planning. No action mask (all actions are legal).
 

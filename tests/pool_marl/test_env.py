@@ -181,3 +181,12 @@ def test_ansi_render():
     env.step(Action(2.0, 180.0))
     text = env.render()
     assert "player_1 to shoot" in text and "last:" in text
+
+
+def test_observation_space_holds_a_ball_resting_in_the_jaws():
+    # seen after random shots: a ball stopped at x = -0.00046, inside the lb pocket's mouth
+    from pool_marl import TableState, encode_observation
+
+    state = TableState.from_layout({"cue": (0.5, 0.5), "3": (-0.00046, 0.0334)})  # accepted
+    obs = encode_observation(state, 0)
+    assert eight_ball_v0.env().observation_space("player_0").contains(obs)
