@@ -40,14 +40,6 @@ POCKETS: dict[str, tuple[float, float]] = {
 """Pocket id (``lb lc lt rb rc rt``) to the (x, y) of its centre."""
 
 
-def is_resting_place(x: float, y: float) -> bool:
-    """Whether a ball's centre can be at (x, y): on the playing surface (a radius from
-    the cushion lines) or in a pocket's mouth, where a ball can stop short of dropping."""
-    if R <= x <= TABLE.w - R and R <= y <= TABLE.l - R:
-        return True
-    return any(np.hypot(x - p.center[0], y - p.center[1]) <= p.radius for p in TABLE.pockets.values())
-
-
 class Group(StrEnum):
     """A ball group a seat can own."""
 
@@ -142,8 +134,14 @@ class TableState:
         shooter: int = 0,
         groups: tuple[Group | None, Group | None] = (Group.SOLID, Group.STRIPE),
         shot_count: int = 0,
+        validate: bool = True,
     ) -> TableState:
         """Build a state from ``{ball_id: (x, y)}``; balls not named are pocketed.
+
+        With ``validate`` (the default, for layouts a person wrote) positions must lie
+        on the playing surface and balls must not overlap. ``validate=False`` takes a
+        table as pooltool left it (e.g. the ``after`` tables of game records), where a
+        ball may have stopped in a pocket's jaws, just past the cushion line.
 
         Raises:
             ValueError: an unknown ball id, a non-finite or off-table position, two
@@ -161,17 +159,19 @@ class TableState:
                 raise ValueError(f"layout[{ball_id!r}]: expected (x, y), got {pos!r}")
             if not np.all(np.isfinite(p)):
                 raise ValueError(f"layout[{ball_id!r}]: position {pos!r} is not finite")
-            if not is_resting_place(p[0], p[1]):
+            on_surface = R <= p[0] <= TABLE.w - R and R <= p[1] <= TABLE.l - R
+            if validate and not on_surface:
                 raise ValueError(
                     f"layout[{ball_id!r}]: {tuple(p)} is off the playing surface "
-                    f"(x in [{R:.4f}, {TABLE.w - R:.4f}], y in [{R:.4f}, {TABLE.l - R:.4f}], "
-                    "or in a pocket's jaws)"
+                    f"(x in [{R:.4f}, {TABLE.w - R:.4f}], y in [{R:.4f}, {TABLE.l - R:.4f}]; "
+                    "validate=False accepts a table recorded after a shot, whose balls "
+                    "may rest in a pocket's jaws)"
                 )
             xy[BALL_INDEX[ball_id]] = p
             pocketed[BALL_INDEX[ball_id]] = False
         if pocketed[0]:
             raise ValueError("layout: the cue ball must be on the table")
-        on = np.flatnonzero(~pocketed)
+        on = np.flatnonzero(~pocketed) if validate else ()
         for k, i in enumerate(on):
             for j in on[k + 1 :]:
                 if np.hypot(*(xy[i] - xy[j])) < 2 * R:

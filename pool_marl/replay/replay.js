@@ -201,7 +201,7 @@
       [`${fmt(a.V0, 2)} ${fmt(a.phi, 2)} ${fmt(a.theta, 2)} ${fmt(a.a, 3)} ${fmt(a.b, 3)}`, "num"],
       [s.pocketed.length ? s.pocketed.map(([b, q]) => `${b}@${q}`).join(", ") : "–", ""],
       [s.fouls.join(", ") + (s.error ? " (sim error)" : ""), "foul"],
-      [leftText(s.left) + (s.end ? ` · ${s.winner === null ? "draw" : "won by player_" + s.winner} (${s.end})` : ""), ""],
+      [`${s.left.solid} / ${s.left.stripe}` + (s.end ? ` · ${s.winner === null ? "draw" : "P" + s.winner + " wins"} (${s.end})` : ""), "num"],
     ];
     cells.forEach(([text, cls]) => {
       const td = document.createElement("td");
@@ -229,7 +229,7 @@
   }
 
   // -- control -------------------------------------------------------------------------
-  function touch() { dirty = true; }
+  function touch() { draw(); dirty = false; }
   function play() {
     if (!anim && p >= N) p = 0;
     playing = true; stopAt = null; hold = 0; touch();

@@ -187,6 +187,9 @@ def test_observation_space_holds_a_ball_resting_in_the_jaws():
     # seen after random shots: a ball stopped at x = -0.00046, inside the lb pocket's mouth
     from pool_marl import TableState, encode_observation
 
-    state = TableState.from_layout({"cue": (0.5, 0.5), "3": (-0.00046, 0.0334)})  # accepted
+    layout = {"cue": (0.5, 0.5), "3": (-0.00046, 0.0334)}
+    with pytest.raises(ValueError, match="validate=False"):
+        TableState.from_layout(layout)
+    state = TableState.from_layout(layout, validate=False)
     obs = encode_observation(state, 0)
     assert eight_ball_v0.env().observation_space("player_0").contains(obs)
