@@ -5,7 +5,7 @@
   const D = JSON.parse(document.getElementById("replay-data").textContent);
   const T = D.table, R = T.R, U = D.units, shots = D.shots, N = shots.length;
   const [X0, Y0, X1, Y1] = T.extent;
-  const S = 360; // pixels per metre
+  const S = 340; // pixels per metre
   const W = (Y1 - Y0) * S, H = (X1 - X0) * S;
   const COL = {
     cloth: "#267a4e", cushion: "#185c38", rail: "#683c1e", railEdge: "#462612",
@@ -197,11 +197,11 @@
     const a = s.action;
     const cells = [
       [String(s.n), "num"],
-      [`P${s.agent.slice(-1)} ${s.player}`, ""],
+      [`P${s.agent.slice(-1)} ${s.player}`, "num"],
       [`${fmt(a.V0, 2)} ${fmt(a.phi, 2)} ${fmt(a.theta, 2)} ${fmt(a.a, 3)} ${fmt(a.b, 3)}`, "num"],
       [s.pocketed.length ? s.pocketed.map(([b, q]) => `${b}@${q}`).join(", ") : "–", ""],
       [s.fouls.join(", ") + (s.error ? " (sim error)" : ""), "foul"],
-      [`${s.left.solid} / ${s.left.stripe}` + (s.end ? ` · ${s.winner === null ? "draw" : "P" + s.winner + " wins"} (${s.end})` : ""), "num"],
+      [`${s.left.solid} / ${s.left.stripe}` + (s.end ? ` · ${s.winner === null ? "draw" : "P" + s.winner + " wins"} (${s.end})` : ""), ""],
     ];
     cells.forEach(([text, cls]) => {
       const td = document.createElement("td");
