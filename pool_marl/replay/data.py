@@ -18,23 +18,12 @@ import numpy as np
 from pool_marl.physics import MAX_EVENTS
 from pool_marl.render import DT, simulate_trajectory, table_geometry
 from pool_marl.render.style import palette
-from pool_marl.table_state import BALL_IDS, BALL_INDEX, SOLIDS, STRIPES, R, TableState
+from pool_marl.table_state import BALL_IDS, SOLIDS, STRIPES, R, TableState
 
 REST_TOLERANCE = 1e-9
 """Largest difference (m) allowed between a re-simulated and a recorded resting position."""
 UNITS = 1e5
 """Trajectory samples are stored as integers in 1e-5 m (0.01 mm)."""
-
-
-def _state(layout: Mapping[str, Any]) -> TableState:
-    """The table holding ``layout`` (balls not named are pocketed), unvalidated: a
-    recorded table is one the physics produced, touching balls included."""
-    xy = np.zeros((16, 2))
-    pocketed = np.ones(16, dtype=bool)
-    for b, (x, y) in layout.items():
-        xy[BALL_INDEX[b]] = (x, y)
-        pocketed[BALL_INDEX[b]] = False
-    return TableState(xy, pocketed)
 
 
 def rest_error(final: Mapping[str, Any], rest: Mapping[str, Any]) -> float:
@@ -56,7 +45,7 @@ def _left(layout: Mapping[str, Any]) -> dict[str, int]:
 
 def _shot_entry(k: int, shot: Mapping[str, Any], before: Mapping[str, Any], players, dt: float,
                 max_events: int) -> dict[str, Any]:
-    events, tr = simulate_trajectory(_state(before), shot["action"], dt=dt, max_events=max_events)
+    events, tr = simulate_trajectory(TableState.from_layout(before, validate=False), shot["action"], dt=dt, max_events=max_events)
     final = {b: list(p) for b, p in events.final.to_layout().items()}
     err = rest_error(final, shot["rest"]) if "rest" in shot else None
     tracks, pocketed_frame = {}, {}
