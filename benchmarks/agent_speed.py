@@ -1,0 +1,168 @@
+"""Decision time of the players over seeded whole games, and how much of it is pooltool.
+
+    uv run python benchmarks/agent_speed.py --agents new basic_pro basic --games 2
+
+Each game is a self-play game (one seeded instance of the agent per seat) in
+``eight_ball_v0.env()`` with Table I noise. ``pooltool.simulate`` is wrapped by a timer
+(in this script only) that counts while an agent is deciding, so the environment's own
+shot is not counted. For BasicAgent the time inside ``BayesianOptimization.suggest`` (GP
+fit + acquisition optimisation) and inside sklearn's ``GaussianProcessRegressor.fit`` is
+timed too. The table is written to ``--out`` (Markdown) and printed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import time
+from collections import defaultdict
+
+import numpy as np
+
+import agents
+import pool_marl.physics as physics
+from pool_marl import eight_ball_v0, rack
+
+RACK_BALLS = 13
+"""Object balls on the table from which a decision counts as early-game (full-rack)."""
+
+_timers: dict[str, float] = defaultdict(float)
+_counts: dict[str, int] = defaultdict(int)
+_deciding = False
+
+
+def _timed(key: str, fn):
+    def wrapper(*args, **kwargs):
+        if not _deciding:
+            return fn(*args, **kwargs)
+        t = time.perf_counter()
+        try:
+            return fn(*args, **kwargs)
+        finally:
+            _timers[key] += time.perf_counter() - t
+            _counts[key] += 1
+
+    return wrapper
+
+
+def _patch() -> None:
+    physics.pt.simulate = _timed("simulate", physics.pt.simulate)
+    from bayes_opt import BayesianOptimization
+    from sklearn.gaussian_process import GaussianProcessRegressor
+
+    BayesianOptimization.suggest = _timed("suggest", BayesianOptimization.suggest)
+    GaussianProcessRegressor.fit = _timed("gp_fit", GaussianProcessRegressor.fit)
+
+
+def play(name: str, seed: int, max_decisions: int | None) -> list[dict]:
+    """One self-play game; a record per decision (time, sims, time in simulate...)."""
+    global _deciding
+    env = eight_ball_v0.env(noise=True)
+    env.reset(seed=seed, options={"group": "solid" if seed % 2 == 0 else "stripe"})
+    players = {a: agents.make(name, seed=seed * 10 + i) for i, a in enumerate(env.possible_agents)}
+    rows = []
+    for agent in env.agent_iter():
+        obs, _, term, trunc, _ = env.last()
+        if term or trunc or (max_decisions is not None and len(rows) >= max_decisions):
+            if not (term or trunc):
+                break
+            env.step(None)
+            continue
+        _timers.clear()
+        _counts.clear()
+        balls = int(16 - obs[2:48:3].sum())
+        _deciding = True
+        t = time.perf_counter()
+        action = players[agent].act(obs)
+        dt = time.perf_counter() - t
+        _deciding = False
+        rows.append({"time": dt, "sims": _counts["simulate"], "sim_time": _timers["simulate"],
+                     "suggest": _timers["suggest"], "gp_fit": _timers["gp_fit"], "balls": balls,
+                     "first": not rows})
+        env.step(action)
+    env.close()
+    return rows
+
+
+def summarise(name: str, rows: list[dict]) -> dict:
+    t = np.array([r["time"] for r in rows])
+    sim = np.array([r["sim_time"] for r in rows])
+    early = [r for r in rows if r["balls"] - 1 >= RACK_BALLS]
+    return {
+        "agent": name,
+        "decisions": len(rows),
+        "median_s": float(np.median(t)),
+        "max_s": float(t.max()),
+        "median_rack_s": float(np.median([r["time"] for r in early])) if early else float("nan"),
+        "n_rack": len(early),
+        "sims_median": float(np.median([r["sims"] for r in rows])),
+        "in_simulate": float(sim.sum() / t.sum()),
+        "outside_simulate": float(1 - sim.sum() / t.sum()),
+        "suggest": float(sum(r["suggest"] for r in rows) / t.sum()),
+        "gp_fit": float(sum(r["gp_fit"] for r in rows) / t.sum()),
+    }
+
+
+def to_markdown(stats: list[dict], command: str, load: tuple[tuple, tuple], wall: float) -> str:
+    lines = [
+        "# Agent decision speed",
+        "",
+        f"Command: `{command}`",
+        "",
+        f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+        f"Python {platform.python_version()}; load average (1, 5, 15 min) before "
+        f"{load[0][0]:.2f} {load[0][1]:.2f} {load[0][2]:.2f}, after "
+        f"{load[1][0]:.2f} {load[1][1]:.2f} {load[1][2]:.2f} (shared machine: absolute "
+        f"times are noisy, the shares inside simulate are load-independent). Total "
+        f"{wall:.0f} s.",
+        "",
+        f"Self-play games, Table I noise on. *rack* = decisions with {RACK_BALLS}+ object "
+        "balls on the table (the break and early game). pooltool's JIT is loaded before "
+        "timing.",
+        "",
+        "| agent | decisions | median s | max s | median s, rack (n) | sims / decision (median) "
+        "| inside simulate | outside simulate | BO suggest | GP fit |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for s in stats:
+        lines.append(
+            f"| {s['agent']} | {s['decisions']} | {s['median_s']:.2f} | {s['max_s']:.2f} | "
+            f"{s['median_rack_s']:.2f} ({s['n_rack']}) | {s['sims_median']:.0f} | "
+            f"{100 * s['in_simulate']:.1f} % | {100 * s['outside_simulate']:.1f} % | "
+            f"{100 * s['suggest']:.1f} % | {100 * s['gp_fit']:.1f} % |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--agents", nargs="+", default=["new", "basic_pro", "basic"])
+    p.add_argument("--games", type=int, default=2, help="seeded self-play games per agent")
+    p.add_argument("--max-decisions", type=int, default=None,
+                   help="stop a game after this many decisions (keeps BasicAgent runs short)")
+    p.add_argument("--seed", type=int, default=0, help="first game seed")
+    p.add_argument("--out", default="benchmarks/results/agent_speed.md")
+    args = p.parse_args(argv)
+    _patch()
+    physics.simulate(rack(np.random.default_rng(0)), (2.0, 90.0, 0, 0, 0))  # load the JIT
+    load0, t0 = os.getloadavg(), time.perf_counter()
+    stats = []
+    for name in args.agents:
+        rows = []
+        for g in range(args.games):
+            rows += play(name, args.seed + g, args.max_decisions)
+            print(f"{name}: game {g + 1}/{args.games} done, {len(rows)} decisions", file=sys.stderr)
+        stats.append(summarise(name, rows))
+    command = "uv run python benchmarks/agent_speed.py " + " ".join(argv if argv is not None else sys.argv[1:])
+    md = to_markdown(stats, command, (load0, os.getloadavg()), time.perf_counter() - t0)
+    if args.out:
+        with open(args.out, "w") as f:
+            f.write(md)
+    print(md)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
