@@ -118,7 +118,7 @@ def run_tasks(
     game finishes (in completion order).
 
     Args:
-        backend: ``serial`` (this process), ``process`` (a pool of ``workers`` spawned
+        backend: ``serial`` (this process), ``process`` (a pool of ``workers`` forked
             processes) or ``ray`` (Ray tasks; a local instance with ``workers`` CPUs,
             or the cluster at ``ray_address`` / ``$RAY_ADDRESS``).
         workers: parallel games (default: the number of cores).
@@ -143,8 +143,19 @@ def _worker_init() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+def _mp_context() -> multiprocessing.context.BaseContext:
+    """A fork server that has imported and warmed :mod:`evaluation.preload` (so each
+    worker starts in milliseconds, from a clean single-threaded process); ``spawn``
+    where there is no fork server (Windows)."""
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("spawn")
+    ctx = multiprocessing.get_context("forkserver")
+    ctx.set_forkserver_preload(["evaluation.preload"])
+    return ctx
+
+
 def _run_process_pool(tasks: Sequence[GameTask], workers: int) -> Iterator[tuple[GameTask, dict]]:
-    ctx = multiprocessing.get_context("spawn")
+    ctx = _mp_context()
     pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=ctx, initializer=_worker_init)
     try:
         pending = {pool.submit(run_task, t): t for t in tasks}

@@ -1,0 +1,80 @@
+"""Test players (``arena_helpers:Name`` specs) and small layouts for the evaluation tests."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from agents.random_agent import RandomAgent
+
+
+class Crasher(RandomAgent):
+    """Plays randomly, then raises on its ``crash_at``-th decision (0-based)."""
+
+    name = "crasher"
+
+    def __init__(self, seed=None, crash_at: int = 1):
+        self.crash_at = crash_at
+        super().__init__(seed)
+
+    def reset(self, seed=None):
+        super().reset(seed)
+        self.decisions = 0
+
+    def act(self, observation):
+        self.decisions += 1
+        if self.decisions > self.crash_at:
+            raise RuntimeError("boom: the policy crashed")
+        return super().act(observation)
+
+
+class Sleeper(RandomAgent):
+    """Plays randomly but stalls ``seconds`` on its second decision; swallows every
+    ``Exception`` around the stall (it must still lose on time)."""
+
+    name = "sleeper"
+
+    def __init__(self, seed=None, seconds: float = 30.0):
+        self.seconds = seconds
+        super().__init__(seed)
+
+    def reset(self, seed=None):
+        super().reset(seed)
+        self.decisions = 0
+
+    def act(self, observation):
+        self.decisions += 1
+        if self.decisions == 2:
+            try:
+                time.sleep(self.seconds)
+            except Exception:  # noqa: BLE001 - the point of the test
+                pass
+        return super().act(observation)
+
+
+class NaNPlayer(RandomAgent):
+    """Returns a NaN cue speed: the environment refuses it."""
+
+    name = "nan"
+
+    def act(self, observation):
+        a = super().act(observation)
+        a[0] = np.nan
+        return a
+
+
+SMALL = {"cue": (0.5, 0.5), "1": (0.5, 1.2), "2": (0.2, 0.9), "9": (0.3, 1.5), "10": (0.8, 0.3), "8": (0.7, 1.6)}
+"""Two solids, two stripes and the 8: a random-vs-random game takes well under a second."""
+
+TINY = {"cue": (0.5, 0.5), "1": (0.5, 1.2), "9": (0.3, 1.5), "8": (0.7, 1.6)}
+"""One ball each and the 8: the cheapest real game."""
+
+
+def strip_times(records):
+    """Records without the (machine-dependent) decision times, in game order."""
+    out = []
+    for r in sorted(records, key=lambda r: r["meta"]["game"]):
+        r = dict(r, shots=[{k: v for k, v in s.items() if k != "decision_time"} for s in r["shots"]])
+        out.append(r)
+    return out

@@ -1,0 +1,32 @@
+"""Every backend gives the records of a serial run with the same seed."""
+
+from __future__ import annotations
+
+import pytest
+from arena_helpers import SMALL, strip_times
+
+import evaluation
+
+
+def test_process_pool_equals_serial():
+    kw = dict(games=8, seed=99, layout=SMALL)
+    serial = evaluation.play_match("random", "random", workers=1, backend="serial", **kw)
+    parallel = evaluation.play_match("random", "random", workers=2, backend="process", **kw)
+    assert strip_times(parallel.records) == strip_times(serial.records)
+    assert serial.records[0]["noise"] is True
+
+
+def test_process_pool_equals_serial_on_full_racks():
+    kw = dict(games=4, seed=3)
+    serial = evaluation.play_match("random", "random", workers=1, backend="serial", **kw)
+    parallel = evaluation.play_match("random", "random", workers=2, backend="process", **kw)
+    assert strip_times(parallel.records) == strip_times(serial.records)
+    assert len(serial.records[0]["initial"]) == 16
+
+
+def test_ray_equals_serial():
+    pytest.importorskip("ray")
+    kw = dict(games=4, seed=99, layout=SMALL)
+    serial = evaluation.play_match("random", "random", workers=1, backend="serial", **kw)
+    distributed = evaluation.play_match("random", "random", workers=2, backend="ray", **kw)
+    assert strip_times(distributed.records) == strip_times(serial.records)
