@@ -7,6 +7,8 @@ Physics is pooltool's. This module builds a ``System`` straight from the state's
 
 from __future__ import annotations
 
+import os
+
 import attrs
 import numpy as np
 
@@ -14,6 +16,7 @@ import pooltool as pt
 from pooltool.events import EventType
 from pooltool.objects.ball.datatypes import BallOrientation, BallState
 
+from pool_marl import pooltool_speedups
 from pool_marl.action import Action, parse_action
 from pool_marl.noise import NoiseModel
 from pool_marl.table_state import BALL_IDS, BALL_INDEX, BALL_PARAMS, CUE, R, TABLE, TableState
@@ -23,6 +26,9 @@ MAX_EVENTS: int = 5000
 has more events. Deterministic, unlike a wall clock. Measured on 150 random shots into a
 full rack: median 146 events, p99 about 1300, max 3769 (2.9 s); so the cap almost never
 binds and bounds a runaway shot to a few seconds."""
+
+if os.environ.get("POOL_MARL_STOCK_POOLTOOL") != "1":
+    pooltool_speedups.install()
 
 _ORIENTATION = BallOrientation(pos=(1.0, 1.0, 1.0, 1.0), sphere=(1.0, 0.0, 0.0, 0.0))
 _CUSHION_EVENTS = (EventType.BALL_LINEAR_CUSHION, EventType.BALL_CIRCULAR_CUSHION)
