@@ -14,6 +14,7 @@ import html
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
+from urllib.parse import quote
 
 from evaluation import records as rec_io
 from evaluation.game import SEATS
@@ -120,19 +121,18 @@ def _replays(result: Any, out_dir: Path, report_dir: Path, enabled: bool) -> dic
         page = out_dir / f"game{k}.html"
         if not (page.exists() and stamp is not None and page.stat().st_mtime >= stamp):
             write_replay_html(r, page, title=f"{r['players']['player_0']} vs {r['players']['player_1']}, game {k}")
-        links[k] = page.relative_to(report_dir).as_posix()
+        links[k] = quote(page.relative_to(report_dir).as_posix())  # league dirs hold '#'
     return links
 
 
-def _match_section(result: Any, links: dict[int, str], *, heading: str = "h2") -> str:
-    """Tables, plot and game list of one match."""
+def _match_section(result: Any, links: dict[int, str], *, heading: bool = True) -> str:
+    """Tables, plot and game list of one match (under an ``h2`` naming the pair)."""
     from evaluation.report import _noise_text
 
     c, st = result.config, result.stats
     a, b = st.agents
-    h = heading
-    out = [f"<{h}>{_e(c.labels[0])} vs {_e(c.labels[1])}</{h}>",
-           f'<p class="meta">Seed {c.seed}; {len(result.records)} of {c.games} games recorded; '
+    out = [f"<h2>{_e(c.labels[0])} vs {_e(c.labels[1])}</h2>"] if heading else []
+    out += [f'<p class="meta">Seed {c.seed}; {len(result.records)} of {c.games} games recorded; '
            f"{_e(_noise_text(c.noise))}; rules {_e(c.rules)}. Reproduce: <code>pool-arena match "
            f"{_e(' '.join(p.spec for p in c.players))} --games {c.games} --seed {c.seed} --out DIR</code></p>"]
     rows = []
@@ -152,7 +152,7 @@ def _match_section(result: Any, links: dict[int, str], *, heading: str = "h2") -
     ends = ", ".join(f"{_e(k)} {v}" for k, v in st.ends.items()) or "-"
     spg = "" if not sp["n"] else (f" Shots per game: mean {sp['mean']:.1f}, median {sp['median']:g}, "
                                   f"min {sp['min']:g}, max {sp['max']:g}.")
-    out.append(f"<h3>Games</h3><p class=\"meta\">How games ended: {ends}.{_e(spg)}</p>")
+    out.append(f"<h3>How games ended</h3><p class=\"meta\">{ends}.{_e(spg)}</p>")
     kinds = sorted(set(a.fouls) | set(b.fouls))
     frows = []
     for s in st.agents:
@@ -162,6 +162,7 @@ def _match_section(result: Any, links: dict[int, str], *, heading: str = "h2") -
                       "-" if d["median"] is None else f"{d['median']:.3g}",
                       "-" if d["max"] is None else f"{d['max']:.3g}",
                       ", ".join(f"{k} {v}" for k, v in s.forfeits.items()) or "0"])
+    out.append("<h3>Fouls and decision time</h3>")
     out.append(_table(["player", "shots", *kinds, "shots with a foul", "median decision (s)",
                        "max decision (s)", "forfeits"], frows))
     grows = []
@@ -172,10 +173,11 @@ def _match_section(result: Any, links: dict[int, str], *, heading: str = "h2") -
         link = ("html", f'<a href="{_e(links[k])}">replay</a>') if k in links else "-"
         grows.append([k, p[SEATS[0]], f"{p[SEATS[1]]}", r["groups"][SEATS[0]], winner, r.get("end") or "-",
                       len(r["shots"]), r["seed"], link])
+    out.append("<h3>Games</h3>")
     out.append(f"<details{' open' if len(grows) <= 40 else ''}><summary>All {len(grows)} games "
                "(each links to its replay)</summary>")
     out.append(_table(["game", "breaker (player_0)", "player_1", "breaker's group", "winner", "end", "shots",
-                       "seed", "replay"], grows, left=0))
+                       "seed", "replay"], grows, left=9))
     out.append("</details>")
     return "\n".join(out)
 
@@ -241,7 +243,7 @@ def write_html_report(results_dir: str | Path, out_path: str | Path | None = Non
         result = load_match(results_dir)
         title = f"Match: {' vs '.join(result.config.labels)}"
         links = _replays(result, report_dir / REPLAYS, report_dir, replays)
-        body = f"<h1>{_e(title)}</h1>\n" + _match_section(result, links).split("\n", 1)[1]
+        body = f"<h1>{_e(title)}</h1>\n" + _match_section(result, links, heading=False)
     else:
         raise FileNotFoundError(f"{results_dir}: no {CONFIG} or {LEAGUE_CONFIG} (not a pool-arena results directory)")
     page = (f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>{_e(title)}</title>'
