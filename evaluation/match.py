@@ -17,6 +17,7 @@ from typing import Any
 
 import attrs
 
+import agents
 from evaluation import records as rec_io
 from evaluation.game import DECISION_TIMEOUT
 from evaluation.runner import GameTask, PlayerSpec
@@ -51,6 +52,8 @@ def checked_config(cls: type, players: Sequence[str | PlayerSpec], games: int, s
     ``games`` may change (to extend a run).
     """
     specs = unique_labels([PlayerSpec.of(p) for p in players])
+    for p in specs:
+        agents.resolve(p.target())  # an unknown player fails here, before any game starts
     stored = None
     if config_file is not None and config_file.exists():
         stored = cls.from_dict(json.loads(config_file.read_text()))

@@ -12,6 +12,7 @@ import contextlib
 import multiprocessing
 import os
 import signal
+import sys
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Any
@@ -186,7 +187,10 @@ def _run_ray(tasks: Sequence[GameTask], workers: int, address: str | None) -> It
         if address:
             ray.init(address=address)
         else:
-            ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
+            # Local workers see the modules this process sees (as the process pool's do).
+            path = os.pathsep.join(p for p in sys.path if p)
+            ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False,
+                     runtime_env={"env_vars": {"PYTHONPATH": path}})
         started = True
     remote = ray.remote(num_cpus=1, max_retries=0)(run_task)
     pending = {remote.remote(t): t for t in tasks}

@@ -9,7 +9,15 @@ import numpy as np
 from agents.random_agent import RandomAgent
 
 
-class Crasher(RandomAgent):
+class _Counting(RandomAgent):
+    """A random player that counts its decisions in the game."""
+
+    def reset(self, seed=None):
+        super().reset(seed)
+        self.decisions = 0
+
+
+class Crasher(_Counting):
     """Plays randomly, then raises on its ``crash_at``-th decision (0-based)."""
 
     name = "crasher"
@@ -18,10 +26,6 @@ class Crasher(RandomAgent):
         self.crash_at = crash_at
         super().__init__(seed)
 
-    def reset(self, seed=None):
-        super().reset(seed)
-        self.decisions = 0
-
     def act(self, observation):
         self.decisions += 1
         if self.decisions > self.crash_at:
@@ -29,7 +33,7 @@ class Crasher(RandomAgent):
         return super().act(observation)
 
 
-class Sleeper(RandomAgent):
+class Sleeper(_Counting):
     """Plays randomly but stalls ``seconds`` on its second decision; swallows every
     ``Exception`` around the stall (it must still lose on time)."""
 
@@ -38,10 +42,6 @@ class Sleeper(RandomAgent):
     def __init__(self, seed=None, seconds: float = 30.0):
         self.seconds = seconds
         super().__init__(seed)
-
-    def reset(self, seed=None):
-        super().reset(seed)
-        self.decisions = 0
 
     def act(self, observation):
         self.decisions += 1

@@ -24,9 +24,11 @@ def test_process_pool_equals_serial_on_full_racks():
     assert len(serial.records[0]["initial"]) == 16
 
 
-def test_ray_equals_serial():
+def test_ray_equals_serial_and_enforces_the_timeout():
     pytest.importorskip("ray")
-    kw = dict(games=4, seed=99, layout=SMALL)
-    serial = evaluation.play_match("random", "random", workers=1, backend="serial", **kw)
-    distributed = evaluation.play_match("random", "random", workers=2, backend="ray", **kw)
+    kw = dict(games=4, seed=99, layout=SMALL, decision_timeout=0.5)
+    players = ("arena_helpers:Sleeper", "random")
+    serial = evaluation.play_match(*players, workers=1, backend="serial", **kw)
+    distributed = evaluation.play_match(*players, workers=2, backend="ray", **kw)
     assert strip_times(distributed.records) == strip_times(serial.records)
+    assert any(r["forfeit"] and r["forfeit"]["kind"] == "timeout" for r in distributed.records)

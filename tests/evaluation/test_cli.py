@@ -1,0 +1,47 @@
+"""The pool-arena command line."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from evaluation.cli import _lazy, main
+
+
+def test_match_then_report(tmp_path, capsys):
+    out = tmp_path / "res"
+    rc = main(["match", "arena_helpers:Crasher", "random", "--games", "4", "--workers", "1", "--seed", "3",
+               "--out", str(out), "--no-progress"])
+    assert rc == 0
+    printed = capsys.readouterr().out
+    assert "as breaker" in printed and "| arena_helpers:Crasher | 4 | 0 | 0 | 4 |" in printed
+    for f in ("games.jsonl", "match.json", "summary.md", "summary.json", "winrate.png"):
+        assert (out / f).exists(), f
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["complete"] and summary["stats"]["agents"][1]["overall"]["wins"] == 4
+    assert main(["report", str(out)]) == 0
+    assert "| arena_helpers:Crasher | 4 | 0 | 0 | 4 |" in capsys.readouterr().out
+
+
+def test_league_command(tmp_path, capsys):
+    rc = main(["league", "arena_helpers:Crasher", "random", "--games", "4", "--workers", "1", "--seed", "1",
+               "--out", str(tmp_path), "--no-progress"])
+    assert rc == 0
+    assert "Bradley-Terry" in capsys.readouterr().out
+    assert (tmp_path / "arena_helpers_Crasher-vs-random" / "games.jsonl").exists()
+
+
+def test_bad_arguments_exit_cleanly(tmp_path, capsys):
+    assert main(["match", "random", "random", "--games", "6", "--out", str(tmp_path)]) == 2
+    assert "multiple of 4" in capsys.readouterr().err
+    assert main(["report", str(tmp_path / "nothing")]) == 2
+    assert main(["match", "no_such_player", "random", "--games", "4", "--workers", "1",
+                 "--out", str(tmp_path / "x")]) == 2
+    assert "unknown player 'no_such_player'" in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()
+
+
+def test_missing_render_module_gives_a_clear_error():
+    with pytest.raises(SystemExit, match="replay needs no_such_pkg.replay"):
+        _lazy("no_such_pkg.replay", "write_replay_html", "replay")
