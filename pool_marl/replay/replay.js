@@ -238,6 +238,12 @@
   function next() { p = Math.min(N, p + 1); anim = null; playing = false; touch(); }
   function prev() { if (anim) anim = null; else p = Math.max(0, p - 1); playing = false; touch(); }
   function seek(k) { p = Math.max(0, Math.min(N, k)); anim = null; playing = false; touch(); }
+  // frozen at fraction `frac` of shot k (0-based); frac >= 1 is the table after it
+  function seekTime(k, frac) {
+    k = Math.max(0, Math.min(N - 1, k));
+    if (frac >= 1) return seek(k + 1);
+    p = k; anim = { i: k, t: Math.max(0, frac) * shots[k].duration }; playing = false; touch();
+  }
   function playShot(k) { p = k; anim = { i: k, t: 0 }; playing = true; stopAt = k + 1; touch(); }
 
   function tick(ts) {
@@ -279,7 +285,7 @@
     animating: () => anim !== null,
     isPlaying: () => playing,
     positions: () => JSON.parse(JSON.stringify(balls())),
-    play, pause, next, prev, seek, playShot,
+    play, pause, next, prev, seek, seekTime, playShot,
     setSpeed: (v) => { speed = Number(v); document.getElementById("speed").value = String(v); },
     data: D,
   };

@@ -7,32 +7,30 @@ absence is a failure, since ``.ci/run`` installs chromium.
 from __future__ import annotations
 
 import os
-import shutil
 from pathlib import Path
 
 import pytest
 
-from pool_marl.replay import write_replay_html
+from pool_marl.replay import replay_data, write_replay_html
+from pool_marl.replay.screenshot import browser, chromium_path
 
-CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
-ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-        "--disable-component-update", "--disable-sync", "--no-first-run"]
 ARTIFACTS = Path(__file__).resolve().parents[2] / "test-artifacts"
 
 
 def _browser_or_skip():
+    """``pool_marl.replay.screenshot.browser``, or skip (fail under CI) without it."""
     missing = None
     try:
-        from playwright.sync_api import sync_playwright
+        import playwright.sync_api  # noqa: F401
     except ImportError:
         missing = "playwright is not installed"
-    if missing is None and not os.path.exists(CHROMIUM):
-        missing = f"no chromium at {CHROMIUM}"
+    if missing is None and chromium_path() is None:
+        missing = "no chromium on PATH"
     if missing:
         if os.environ.get("CI"):
             pytest.fail(f"{missing} (CI must run the browser test: see .ci/run)")
         pytest.skip(missing)
-    return sync_playwright
+    return browser
 
 
 def _close(a: dict, b: dict, tol: float = 1e-12) -> bool:
@@ -40,55 +38,66 @@ def _close(a: dict, b: dict, tol: float = 1e-12) -> bool:
 
 
 def test_replay_page_in_headless_chromium(random_record, tmp_path):
-    sync_playwright = _browser_or_skip()
+    open_browser = _browser_or_skip()
     page_path = write_replay_html(random_record, tmp_path / "game.html")
     shots = random_record["shots"]
     problems: list[str] = []
-    with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS)
-        try:
-            page = browser.new_page(viewport={"width": 1480, "height": 820})
-            page.on("console", lambda m: problems.append(f"console {m.type}: {m.text}")
-                    if m.type in ("error", "warning") else None)
-            page.on("pageerror", lambda e: problems.append(f"page error: {e}"))
-            page.on("request", lambda r: problems.append(f"request: {r.url}")
-                    if not r.url.startswith("file://") else None)
-            page.goto(page_path.as_uri())
-            page.wait_for_function("window.replay !== undefined")
+    with open_browser() as b:
+        page = b.new_page(viewport={"width": 1480, "height": 820})
+        page.on("console", lambda m: problems.append(f"console {m.type}: {m.text}")
+                if m.type in ("error", "warning") else None)
+        page.on("pageerror", lambda e: problems.append(f"page error: {e}"))
+        page.on("request", lambda r: problems.append(f"request: {r.url}")
+                if not r.url.startswith("file://") else None)
+        page.goto(page_path.as_uri())
+        page.wait_for_function("window.replay !== undefined")
 
-            assert page.locator("#shots tbody tr").count() == len(shots)
-            assert page.evaluate("window.replay.nShots") == len(shots)
-            assert _close(page.evaluate("window.replay.positions()"), random_record["initial"])
+        assert page.locator("#shots tbody tr").count() == len(shots)
+        assert page.evaluate("window.replay.nShots") == len(shots)
+        assert _close(page.evaluate("window.replay.positions()"), random_record["initial"])
 
-            # "next shot" leaves the balls where the record says each shot left them
-            for k, shot in enumerate(shots, 1):
-                page.click("#next")
-                assert page.evaluate("window.replay.shotIndex()") == k
-                assert page.get_attribute("#table", "data-shot") == str(k)
-                assert _close(page.evaluate("window.replay.positions()"), shot["after"]), k
-            page.click("#prev")
-            assert _close(page.evaluate("window.replay.positions()"), shots[-2]["after"])
+        # "next shot" leaves the balls where the record says each shot left them
+        for k, shot in enumerate(shots, 1):
+            page.click("#next")
+            assert page.evaluate("window.replay.shotIndex()") == k
+            assert page.get_attribute("#table", "data-shot") == str(k)
+            assert _close(page.evaluate("window.replay.positions()"), shot["after"]), k
+        page.click("#prev")
+        assert _close(page.evaluate("window.replay.positions()"), shots[-2]["after"])
 
-            # play shot 1: the balls move along the trajectory, then rest at its "after"
-            page.evaluate("window.replay.seek(0)")
-            page.select_option("#speed", "4")
-            page.click("#play")
-            page.wait_for_function("window.replay.animating()")
-            page.wait_for_timeout(150)
-            mid = page.evaluate("window.replay.positions()")
-            assert not _close(mid, random_record["initial"], tol=1e-6)
-            page.wait_for_function("window.replay.shotIndex() >= 1", timeout=20_000)
-            page.click("#play")  # pause
-            page.evaluate("window.replay.seek(1)")
-            assert _close(page.evaluate("window.replay.positions()"), shots[0]["after"])
+        # play shot 1: the balls move along the trajectory, then rest at its "after"
+        page.evaluate("window.replay.seek(0)")
+        page.select_option("#speed", "4")
+        page.click("#play")
+        page.wait_for_function("window.replay.animating()")
+        page.wait_for_timeout(150)
+        mid = page.evaluate("window.replay.positions()")
+        assert not _close(mid, random_record["initial"], tol=1e-6)
+        page.wait_for_function("window.replay.shotIndex() >= 1", timeout=20_000)
+        page.click("#play")  # pause
+        page.evaluate("window.replay.seek(1)")
+        assert _close(page.evaluate("window.replay.positions()"), shots[0]["after"])
 
-            # a screenshot mid-shot, as a test artefact
-            page.evaluate("window.replay.setSpeed(1); window.replay.playShot(1)")
-            page.wait_for_timeout(400)
-            ARTIFACTS.mkdir(exist_ok=True)
-            out = ARTIFACTS / "replay.png"
-            page.screenshot(path=str(out), full_page=True)
-            assert out.stat().st_size > 10_000
-        finally:
-            browser.close()
+        # half-way through shot 2 the balls are on the sampled trajectory
+        s2 = replay_data(random_record)["shots"][1]
+        page.evaluate("window.replay.seekTime(1, 0.5)")
+        f = 0.5 * s2["duration"] / s2["dt"]
+        got = page.evaluate("window.replay.positions()")
+        assert "cue" in got and "cue" in s2["tracks"]
+        for ball, tr in s2["tracks"].items():
+            if ball not in got:  # already in a pocket
+                assert s2["pocketed_frame"][ball] <= f
+                continue
+            xy = [(tr[i] / 1e5, tr[i + 1] / 1e5) for i in range(0, len(tr), 2)]
+            a, b = xy[min(int(f), len(xy) - 1)], xy[min(int(f) + 1, len(xy) - 1)]
+            for d in (0, 1):  # between the two samples around t
+                assert min(a[d], b[d]) - 1e-9 <= got[ball][d] <= max(a[d], b[d]) + 1e-9
+
+        # a screenshot mid-shot, as a test artefact
+        page.evaluate("window.replay.setSpeed(1); window.replay.playShot(1)")
+        page.wait_for_timeout(400)
+        ARTIFACTS.mkdir(exist_ok=True)
+        out = ARTIFACTS / "replay.png"
+        page.screenshot(path=str(out), full_page=True)
+        assert out.stat().st_size > 10_000
     assert problems == []
