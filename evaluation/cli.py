@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import json
 import os
 import sys
 from pathlib import Path
@@ -39,6 +40,18 @@ def _timeout(text: str) -> float | None:
     return None if v <= 0 else v
 
 
+def _layout(text: str) -> dict:
+    """A ``{ball: [x, y]}`` layout as JSON text or a JSON file."""
+    try:
+        raw = Path(text).read_text() if Path(text).is_file() else text
+        layout = json.loads(raw)
+    except (OSError, json.JSONDecodeError) as e:
+        raise argparse.ArgumentTypeError(f"--layout: not a JSON layout or file ({e})") from None
+    if not isinstance(layout, dict):
+        raise argparse.ArgumentTypeError("--layout: expected {ball_id: [x, y], ...}")
+    return {str(k): tuple(v) for k, v in layout.items()}
+
+
 def _common(p: argparse.ArgumentParser, games: int, out: str) -> None:
     p.add_argument("--games", type=int, default=games, help=f"games (per pair), a multiple of 4 (default {games})")
     p.add_argument("--workers", type=int, default=None, help="parallel games (default: number of cores)")
@@ -52,6 +65,8 @@ def _common(p: argparse.ArgumentParser, games: int, out: str) -> None:
     p.add_argument("--rules", default="classroom")
     p.add_argument("--decision-timeout", type=_timeout, default=DECISION_TIMEOUT,
                    help=f"seconds per decision before a player forfeits (default {DECISION_TIMEOUT:g}; 0: none)")
+    p.add_argument("--layout", type=_layout, default=None,
+                   help='start every game from this layout (JSON {"cue": [x, y], ...} or a file) instead of a rack')
     p.add_argument("--no-progress", action="store_true", help="no progress bar / progress lines")
 
 
@@ -90,7 +105,7 @@ def _lazy(module: str, attr: str, what: str) -> Any:
 def _settings(args: argparse.Namespace) -> dict[str, Any]:
     return dict(games=args.games, seed=args.seed, workers=args.workers, out=args.out, backend=args.backend,
                 noise=args.noise, rules=args.rules, decision_timeout=args.decision_timeout,
-                progress=not args.no_progress, ray_address=args.ray_address)
+                layout=args.layout, progress=not args.no_progress, ray_address=args.ray_address)
 
 
 def _interrupted(out: str) -> int:

@@ -13,6 +13,7 @@ import multiprocessing
 import os
 import signal
 import sys
+import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Any
@@ -88,7 +89,12 @@ class GameTask:
 
 
 def run_task(task: GameTask) -> dict[str, Any]:
-    """Play the task's game with freshly built players; the record as a dict."""
+    """Play the task's game with freshly built players; the record as a dict.
+
+    ``meta["timing"]`` holds the game's wall and CPU seconds and the worker's pid (the
+    only fields, with the decision times, that differ between runs of the same game).
+    """
+    t0, c0 = time.perf_counter(), time.process_time()
     policies = tuple(p.build() for p in task.players)
     record = play_game(
         policies,  # type: ignore[arg-type]
@@ -101,6 +107,8 @@ def run_task(task: GameTask) -> dict[str, Any]:
         decision_timeout=task.decision_timeout,
         names=(task.players[0].label, task.players[1].label),
     )
+    record.meta["timing"] = {"wall_s": time.perf_counter() - t0, "cpu_s": time.process_time() - c0,
+                             "pid": os.getpid()}
     return record.to_dict()
 
 

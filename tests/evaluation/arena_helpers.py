@@ -72,9 +72,11 @@ TINY = {"cue": (0.5, 0.5), "1": (0.5, 1.2), "9": (0.3, 1.5), "8": (0.7, 1.6)}
 
 
 def strip_times(records):
-    """Records without the (machine-dependent) decision times, in game order."""
+    """Records without the (machine-dependent) timings, in game order."""
     out = []
     for r in sorted(records, key=lambda r: r["meta"]["game"]):
-        r = dict(r, shots=[{k: v for k, v in s.items() if k != "decision_time"} for s in r["shots"]])
+        assert r["meta"]["timing"]["wall_s"] >= 0 and all(s["decision_time"] >= 0 for s in r["shots"])
+        r = dict(r, shots=[{k: v for k, v in s.items() if k != "decision_time"} for s in r["shots"]],
+                 meta={k: v for k, v in r["meta"].items() if k != "timing"})
         out.append(r)
     return out
