@@ -45,7 +45,8 @@ def _left(layout: Mapping[str, Any]) -> dict[str, int]:
 
 def _shot_entry(k: int, shot: Mapping[str, Any], before: Mapping[str, Any], players, dt: float,
                 max_events: int) -> dict[str, Any]:
-    events, tr = simulate_trajectory(TableState.from_layout(before, validate=False), shot["action"], dt=dt, max_events=max_events)
+    state = TableState.from_layout(before, validate=False)
+    events, tr = simulate_trajectory(state, shot["action"], dt=dt, max_events=max_events)
     final = {b: list(p) for b, p in events.final.to_layout().items()}
     err = rest_error(final, shot["rest"]) if "rest" in shot else None
     tracks, pocketed_frame = {}, {}
