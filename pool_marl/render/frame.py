@@ -11,7 +11,7 @@ from pool_marl.render.table_image import header_lines, table_image
 from pool_marl.render.trajectories import DT, sample_shot
 from pool_marl.rules.core import ShotOutcome
 from pool_marl.table_state import TableState
-from pool_marl.text import describe_shot
+from pool_marl.text import SEATS, describe_shot
 
 
 def shot_paths(system: pt.System | None, dt: float = DT) -> dict[str, NDArray[np.float64]]:
@@ -28,4 +28,8 @@ def env_frame(
     """The table as it stands, with the paths of the shot ``system`` simulated."""
     paths = shot_paths(system) if last is None or last.shot.error is None else {}
     line = None if last is None else "last: " + describe_shot(last)
-    return table_image(state, paths=paths, header=header_lines(state, line))
+    result = None
+    if last is not None and last.done:
+        who = "draw" if last.winner is None else f"{SEATS[last.winner]} wins"
+        result = f"game over: {who} ({last.end})"
+    return table_image(state, paths=paths, header=header_lines(state, line, result=result))

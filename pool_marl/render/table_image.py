@@ -172,14 +172,16 @@ def _dashes(pts: NDArray[np.float64], dash: float):
 
 
 def header_lines(state: TableState, last_line: str | None = None,
-                 players: Sequence[str] = SEATS) -> list[str]:
-    """The header text: the turn and shot count, each seat's group and balls left."""
+                 players: Sequence[str] = SEATS, result: str | None = None) -> list[str]:
+    """The header text: the turn (or ``result`` once the game is over) and shot count,
+    each seat's group and balls left, and ``last_line``."""
     seats = []
     for seat in (0, 1):
         g = state.groups[seat]
         on = "on the 8" if state.is_cleared(seat) else f"{len(state.remaining(g))} left"
         seats.append(f"{players[seat]} {g or 'open'}: {on}")
-    lines = [f"shot {state.shot_count}  ·  {players[state.shooter]} to shoot", "   |   ".join(seats)]
+    turn = result or f"{players[state.shooter]} to shoot"
+    lines = [f"shot {state.shot_count}  ·  {turn}", "   |   ".join(seats)]
     return lines + ([last_line] if last_line else [])
 
 

@@ -177,7 +177,8 @@
       clock.textContent = `t = ${fmt(Math.min(anim.t, s.duration), 2)} s / ${fmt(s.duration, 2)} s`;
     } else if (p < N) {
       const l = p ? shots[p - 1].left : D.initial_left;
-      status.textContent = `after ${p}/${N} shots: ${who(shots[p].agent)} to shoot · ${leftText(l)}`;
+      const restored = p && shots[p - 1].fouls.length ? " (foul: table restored)" : "";
+      status.textContent = `after ${p}/${N} shots${restored}: ${who(shots[p].agent)} to shoot · ${leftText(l)}`;
       clock.textContent = "";
     } else {
       status.textContent = `game over after ${N} shots: ${result()}`;

@@ -95,3 +95,14 @@ def test_pettingzoo_render_test_both_modes():
         return eight_ball_v0.env(render_mode=None if render_mode == "human" else render_mode)
 
     render_test(env_fn)
+
+
+def test_header_says_whose_turn_or_the_result():
+    from pool_marl.render import header_lines
+
+    st = TableState.from_layout(LAYOUT, shooter=1, shot_count=5)
+    first, groups = header_lines(st)
+    assert first == "shot 5  ·  player_1 to shoot"
+    assert groups == "player_0 solid: 2 left   |   player_1 stripe: 1 left"
+    assert header_lines(st, "last: x", result="game over: draw (shot_limit)") == [
+        "shot 5  ·  game over: draw (shot_limit)", groups, "last: x"]
