@@ -106,3 +106,21 @@ def test_header_says_whose_turn_or_the_result():
     assert groups == "player_0 solid: 2 left   |   player_1 stripe: 1 left"
     assert header_lines(st, "last: x", result="game over: draw (shot_limit)") == [
         "shot 5  ·  game over: draw (shot_limit)", groups, "last: x"]
+
+
+def test_rgb_array_mode_plays_the_same_game():
+    """Keeping the System for drawing changes nothing in the game itself."""
+
+    def shots(render_mode):
+        env = eight_ball_v0.env(render_mode=render_mode)
+        env.reset(seed=4, options={"layout": LAYOUT})
+        rng = np.random.default_rng(0)
+        out = []
+        for _ in range(3):
+            env.step(rng.uniform([0.5, 0, 0, -0.5, -0.5], [8, 360, 90, 0.5, 0.5]))
+            out.append(env.infos[env.possible_agents[0]]["shot"])
+            if render_mode:
+                assert env.render().shape == (*DEFAULT.size[::-1], 3)
+        return out
+
+    assert shots("rgb_array") == shots(None)
