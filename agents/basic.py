@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 from bayes_opt import BayesianOptimization, SequentialDomainReductionTransformer
 from sklearn.gaussian_process.kernels import Matern
+from threadpoolctl import threadpool_limits
 
 from agents.core import BasePolicy
 from agents.lookahead import score_shot
@@ -30,6 +31,11 @@ class BasicAgent(BasePolicy):
         n_iter: guided iterations after them (10).
         threshold: below this best score the agent plays a uniform random action (10).
         max_events: pooltool event cap of a look-ahead shot.
+        blas_threads: BLAS threads while deciding (1; None leaves the process setting).
+            The GP's 5-D, 30-point linear algebra gains nothing from threads, and on a
+            loaded machine OpenBLAS's threads waiting for each other made a decision
+            3-6x slower (see ``benchmarks/results/agent_speed.md``). Also makes the
+            floating-point result independent of the core count.
     """
 
     name = "basic"
@@ -42,9 +48,10 @@ class BasicAgent(BasePolicy):
         n_iter: int = 10,
         threshold: float = 10.0,
         max_events: int = MAX_EVENTS,
+        blas_threads: int | None = 1,
     ):
         self.init_points, self.n_iter, self.threshold = init_points, n_iter, threshold
-        self.max_events = max_events
+        self.max_events, self.blas_threads = max_events, blas_threads
         super().__init__(seed)
 
     def optimiser(self, objective, seed: int) -> BayesianOptimization:
@@ -71,7 +78,8 @@ class BasicAgent(BasePolicy):
             return score_shot(state, np.array([V0, phi, theta, a, b]), BASIC, max_events=self.max_events)
 
         opt = self.optimiser(objective, int(self.rng.integers(1_000_000)))
-        opt.maximize(init_points=self.init_points, n_iter=self.n_iter)
+        with threadpool_limits(limits=self.blas_threads, user_api="blas"):
+            opt.maximize(init_points=self.init_points, n_iter=self.n_iter)
         best = opt.max
         if best is None or best["target"] < self.threshold:
             return self.rng.uniform(LOW, HIGH)

@@ -1,13 +1,14 @@
 """Decision time of the players over seeded whole games, and how much of it is pooltool.
 
-    uv run python benchmarks/agent_speed.py --agents new basic_pro basic --games 2
+    uv run python benchmarks/agent_speed.py --agents new basic_pro basic --games 2 --max-decisions 15
 
 Each game is a self-play game (one seeded instance of the agent per seat) in
 ``eight_ball_v0.env()`` with Table I noise. ``pooltool.simulate`` is wrapped by a timer
 (in this script only) that counts while an agent is deciding, so the environment's own
 shot is not counted. For BasicAgent the time inside ``BayesianOptimization.suggest`` (GP
 fit + acquisition optimisation) and inside sklearn's ``GaussianProcessRegressor.fit`` is
-timed too. The table is written to ``--out`` (Markdown) and printed.
+timed too. ``--max-decisions`` cuts the games of the ``--capped`` agents (default
+BasicAgent, ~5 s a decision) short. The table is written to ``--out`` (Markdown) and printed.
 """
 
 from __future__ import annotations
@@ -74,11 +75,11 @@ def play(name: str, seed: int, max_decisions: int | None) -> list[dict]:
         _counts.clear()
         balls = int(16 - obs[2:48:3].sum())
         _deciding = True
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         action = players[agent].act(obs)
-        dt = time.perf_counter() - t
+        dt, dc = time.perf_counter() - t, time.process_time() - c
         _deciding = False
-        rows.append({"time": dt, "sims": _counts["simulate"], "sim_time": _timers["simulate"],
+        rows.append({"time": dt, "cpu": dc, "sims": _counts["simulate"], "sim_time": _timers["simulate"],
                      "suggest": _timers["suggest"], "gp_fit": _timers["gp_fit"], "balls": balls,
                      "first": not rows})
         env.step(action)
@@ -95,6 +96,7 @@ def summarise(name: str, rows: list[dict]) -> dict:
         "decisions": len(rows),
         "median_s": float(np.median(t)),
         "max_s": float(t.max()),
+        "median_cpu_s": float(np.median([r["cpu"] for r in rows])),
         "median_rack_s": float(np.median([r["time"] for r in early])) if early else float("nan"),
         "n_rack": len(early),
         "sims_median": float(np.median([r["sims"] for r in rows])),
@@ -115,20 +117,25 @@ def to_markdown(stats: list[dict], command: str, load: tuple[tuple, tuple], wall
         f"Python {platform.python_version()}; load average (1, 5, 15 min) before "
         f"{load[0][0]:.2f} {load[0][1]:.2f} {load[0][2]:.2f}, after "
         f"{load[1][0]:.2f} {load[1][1]:.2f} {load[1][2]:.2f} (shared machine: absolute "
-        f"times are noisy, the shares inside simulate are load-independent). Total "
+        f"times are noisy; CPU time (this process) and the shares inside simulate much less so). Total "
         f"{wall:.0f} s.",
         "",
         f"Self-play games, Table I noise on. *rack* = decisions with {RACK_BALLS}+ object "
         "balls on the table (the break and early game). pooltool's JIT is loaded before "
-        "timing.",
+        "timing. *inside simulate*: share of decision wall time spent in "
+        "`pooltool.simulate`; *outside*: everything else (building systems, judging, "
+        "scoring, the planner itself). *BO suggest*: BasicAgent's "
+        "`BayesianOptimization.suggest` (GP fit + acquisition maximisation); *GP fit*: "
+        "the part of it in `GaussianProcessRegressor.fit`.",
         "",
-        "| agent | decisions | median s | max s | median s, rack (n) | sims / decision (median) "
+        "| agent | decisions | median s | median CPU s | max s | median s, rack (n) | sims / decision (median) "
         "| inside simulate | outside simulate | BO suggest | GP fit |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for s in stats:
         lines.append(
-            f"| {s['agent']} | {s['decisions']} | {s['median_s']:.2f} | {s['max_s']:.2f} | "
+            f"| {s['agent']} | {s['decisions']} | {s['median_s']:.2f} | {s['median_cpu_s']:.2f} | "
+            f"{s['max_s']:.2f} | "
             f"{s['median_rack_s']:.2f} ({s['n_rack']}) | {s['sims_median']:.0f} | "
             f"{100 * s['in_simulate']:.1f} % | {100 * s['outside_simulate']:.1f} % | "
             f"{100 * s['suggest']:.1f} % | {100 * s['gp_fit']:.1f} % |"
@@ -141,7 +148,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--agents", nargs="+", default=["new", "basic_pro", "basic"])
     p.add_argument("--games", type=int, default=2, help="seeded self-play games per agent")
     p.add_argument("--max-decisions", type=int, default=None,
-                   help="stop a game after this many decisions (keeps BasicAgent runs short)")
+                   help="stop a game of a --capped agent after this many decisions")
+    p.add_argument("--capped", nargs="*", default=["basic"],
+                   help="agents whose games --max-decisions cuts short (default: basic)")
     p.add_argument("--seed", type=int, default=0, help="first game seed")
     p.add_argument("--out", default="benchmarks/results/agent_speed.md")
     args = p.parse_args(argv)
@@ -152,7 +161,7 @@ def main(argv: list[str] | None = None) -> int:
     for name in args.agents:
         rows = []
         for g in range(args.games):
-            rows += play(name, args.seed + g, args.max_decisions)
+            rows += play(name, args.seed + g, args.max_decisions if name in args.capped else None)
             print(f"{name}: game {g + 1}/{args.games} done, {len(rows)} decisions", file=sys.stderr)
         stats.append(summarise(name, rows))
     command = "uv run python benchmarks/agent_speed.py " + " ".join(argv if argv is not None else sys.argv[1:])
