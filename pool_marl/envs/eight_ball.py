@@ -89,7 +89,7 @@ shot_count, n_events, capped, error.
 | `reward`       | `"terminal"` / `"shaped"` | `"terminal"`  | opt-in per-shot shaped reward |
 | `shaped_scale` | float                     | `0.01`        | points to reward |
 | `max_events`   | int                       | `5000`        | pooltool event cap per shot |
-| `render_mode`  | `None` / `"ansi"` / `"rgb_array"` | `None` | text summary / top-down table image (uint8 HxWx3) with the last shot's paths |
+| `render_mode`  | `None` / `"ansi"` / `"rgb_array"` | `None` | text summary / top-down table image (uint8 HxWx3) with the last shot's paths; `"human"` (no window here) warns and renders nothing |
 
 ## Version History
 * v0: initial release (classroom rules, Table I noise, 52-value observation).
@@ -97,6 +97,7 @@ shot_count, n_events, capped, error.
 
 from __future__ import annotations
 
+import warnings
 from typing import Any
 
 import numpy as np
@@ -146,7 +147,13 @@ class raw_env(AECEnv, EzPickle):
                           shaped_scale=shaped_scale, max_events=max_events,
                           clip_actions=clip_actions)
         super().__init__()
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+        if render_mode == "human":
+            # No window: pooltool's viewer needs a display and our users run headless.
+            # Accepted (so generic tools such as PettingZoo's render_test can probe the
+            # environment) but it renders nothing; use "rgb_array" or "ansi".
+            warnings.warn('render_mode="human" is not supported (headless); rendering is off', stacklevel=2)
+            render_mode = None
+        elif render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode {render_mode!r} not in {self.metadata['render_modes']}")
         if reward not in ("terminal", "shaped"):
             raise ValueError(f"reward must be 'terminal' or 'shaped', got {reward!r}")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from pettingzoo.test import render_test
 
 from pool_marl import eight_ball_v0
@@ -88,13 +89,12 @@ def test_env_rgb_array_draws_the_cue_ball_path():
 def test_pettingzoo_render_test_both_modes():
     assert eight_ball_v0.raw_env.metadata["render_modes"] == ["ansi", "rgb_array"]
 
-    def env_fn(render_mode=None):
-        # render_test builds one env with render_mode="human" only to read the
-        # metadata; "human" is not a mode of ours (raw_env raises for it), so that one
-        # probe env is built without rendering.
-        return eight_ball_v0.env(render_mode=None if render_mode == "human" else render_mode)
-
-    render_test(env_fn)
+    # render_test first builds an env with render_mode="human" to read the metadata:
+    # "human" is accepted with a warning and renders nothing (no window, headless).
+    with pytest.warns(UserWarning, match="human"):
+        render_test(eight_ball_v0.env)
+    with pytest.raises(ValueError, match="render_mode"):
+        eight_ball_v0.env(render_mode="rgb-array")
 
 
 def test_header_says_whose_turn_or_the_result():
