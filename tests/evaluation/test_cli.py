@@ -45,3 +45,15 @@ def test_bad_arguments_exit_cleanly(tmp_path, capsys):
 def test_missing_render_module_gives_a_clear_error():
     with pytest.raises(SystemExit, match="replay needs no_such_pkg.replay"):
         _lazy("no_such_pkg.replay", "write_replay_html", "replay")
+
+
+def test_replay_and_html_report_are_wired(tmp_path, capsys):
+    out = tmp_path / "res"
+    assert main(["match", "arena_helpers:Crasher", "random", "--games", "4", "--workers", "1", "--seed", "3",
+                 "--out", str(out), "--no-progress"]) == 0
+    assert main(["replay", str(out), "--game", "1", "--out", str(tmp_path / "g1.html")]) == 0
+    assert (tmp_path / "g1.html").stat().st_size > 0
+    assert main(["replay", str(out / "games.jsonl"), "--game", "9"]) == 2
+    assert "no game 9" in capsys.readouterr().err
+    assert main(["report", str(out), "--html", str(tmp_path / "r.html")]) == 0
+    assert (tmp_path / "r.html").stat().st_size > 0

@@ -9,6 +9,7 @@ from arena_helpers import SMALL, Crasher, Sleeper
 
 import agents
 import evaluation
+from agents.random_agent import RandomAgent
 from evaluation.game import play_game
 
 
@@ -69,3 +70,15 @@ def test_crash_at_a_later_decision_keeps_earlier_shots():
     r = play_game((Crasher(crash_at=2), agents.make("random")), 6, layout=SMALL)
     assert r.forfeit["seat"] == "player_0"
     assert sum(s["agent"] == "player_0" for s in r.shots) == 2 and r.forfeit["shot"] == len(r.shots)
+
+
+def test_policy_whose_reset_raises_forfeits():
+    class BadReset(RandomAgent):
+        def reset(self, seed=None):
+            if seed is not None:
+                raise OSError("no model file")
+            super().reset(seed)
+
+    r = play_game((agents.make("random"), BadReset()), 2, layout=SMALL)
+    assert r.forfeit["seat"] == "player_1" and r.forfeit["reason"].startswith("reset: OSError")
+    assert r.winner == "player_0" and r.shots == []
