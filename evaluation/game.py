@@ -9,11 +9,13 @@ deterministically (see ``pool_marl.replay``) or to recompute every statistic.
 from __future__ import annotations
 
 import contextlib
+import faulthandler
 import signal
+import sys
 import threading
 import time
 import traceback
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import attrs
@@ -36,13 +38,32 @@ class DecisionTimeout(BaseException):
     """
 
 
+StallGuard = Callable[[str, int, float], None]
+"""``guard(seat, shot, seconds)``: called before each bounded decision (see
+:func:`set_stall_guard`)."""
+
+_stall_guard: tuple[StallGuard, float, Any] | None = None
+
+
+def set_stall_guard(mark: StallGuard | None, grace: float = 5.0, file: Any = None) -> None:
+    """In a worker process: before each decision call ``mark(seat, shot, timeout)``
+    and arm a native watchdog that ends the whole process if the decision has not
+    returned ``grace`` seconds after its time limit (a policy stuck in native code,
+    where the alarm cannot reach it), after writing the stuck thread's traceback to
+    ``file`` (default stderr). The pool then records that game as a forfeit.
+    """
+    global _stall_guard
+    _stall_guard = None if mark is None else (mark, float(grace), file or sys.stderr)
+
+
 @contextlib.contextmanager
-def _deadline(seconds: float | None) -> Iterator[None]:
+def _deadline(seconds: float | None, seat: str = "", shot: int = 0) -> Iterator[None]:
     """Interrupt the block with :class:`DecisionTimeout` after ``seconds`` (SIGALRM).
 
     Only possible in the main thread of a process (where the evaluator's workers run
     games); elsewhere the block runs unbounded and the caller checks the elapsed time
-    afterwards. Code stuck in native code is interrupted when it returns to Python.
+    afterwards. Code stuck in native code is interrupted when it returns to Python;
+    in a worker with a stall guard, a native watchdog ends the process after the grace.
     """
     if not seconds or seconds <= 0 or threading.current_thread() is not threading.main_thread():
         yield
@@ -51,6 +72,10 @@ def _deadline(seconds: float | None) -> Iterator[None]:
     def _alarm(signum, frame):
         raise DecisionTimeout(f"decision exceeded {seconds:g} s")
 
+    guard = _stall_guard
+    if guard is not None:
+        guard[0](seat, shot, seconds)
+        faulthandler.dump_traceback_later(seconds + guard[1], exit=True, file=guard[2])
     previous = signal.signal(signal.SIGALRM, _alarm)
     signal.setitimer(signal.ITIMER_REAL, seconds)
     try:
@@ -58,6 +83,8 @@ def _deadline(seconds: float | None) -> Iterator[None]:
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, previous)
+        if guard is not None:
+            faulthandler.cancel_dump_traceback_later()
 
 
 def _error_text(e: BaseException) -> str:
@@ -118,7 +145,38 @@ class GameRecord:
         return cls(**{f.name: d[f.name] for f in attrs.fields(cls) if f.name in d})
 
 
-def _forfeit(record: GameRecord, seat: int, kind: str, reason: str) -> None:
+def start_game(
+    seed: int,
+    *,
+    group: str,
+    noise: bool | float | dict,
+    rules: str,
+    layout: dict | None,
+    meta: dict[str, Any] | None,
+    names: tuple[str, str],
+) -> tuple[Any, GameRecord]:
+    """The reset environment of a game and its record before the first shot."""
+    env = eight_ball_v0.env(noise=noise, rules=rules)
+    options: dict[str, Any] = {"group": group}
+    if layout is not None:
+        options["layout"] = layout
+    env.reset(seed=seed, options=options)
+    raw = env.unwrapped
+    g0 = Group(group)
+    record = GameRecord(
+        seed=int(seed),
+        players=dict(zip(SEATS, names)),
+        groups={SEATS[0]: str(g0), SEATS[1]: str(g0.other)},
+        rules=raw.rules.name,
+        noise=raw.noise is not None,
+        initial=_layout_json(raw.table_state.to_layout()),
+        meta=dict(meta or {}),
+    )
+    return env, record
+
+
+def forfeit(record: GameRecord, seat: int, kind: str, reason: str) -> None:
+    """End ``record`` as a forfeit by ``seat`` (0/1): the other seat wins."""
     record.forfeit = {"seat": SEATS[seat], "reason": reason, "kind": kind, "shot": len(record.shots)}
     record.winner = SEATS[1 - seat]
     record.end = "forfeit"
@@ -146,29 +204,16 @@ def play_game(
     ``"forfeit"`` and ``forfeit`` says who and why. ``names`` labels the seats in the
     record (default: each policy's ``name``).
     """
-    env = eight_ball_v0.env(noise=noise, rules=rules)
-    options: dict[str, Any] = {"group": group}
-    if layout is not None:
-        options["layout"] = layout
-    env.reset(seed=seed, options=options)
+    env, record = start_game(seed, group=group, noise=noise, rules=rules, layout=layout, meta=meta,
+                             names=names or tuple(getattr(p, "name", type(p).__name__) for p in policies))
     raw = env.unwrapped
-    g0 = Group(group)
-    record = GameRecord(
-        seed=int(seed),
-        players=dict(zip(SEATS, names or [getattr(p, "name", type(p).__name__) for p in policies])),
-        groups={SEATS[0]: str(g0), SEATS[1]: str(g0.other)},
-        rules=raw.rules.name,
-        noise=raw.noise is not None,
-        initial=_layout_json(raw.table_state.to_layout()),
-        meta=dict(meta or {}),
-    )
     for seat, p in enumerate(policies):
         try:
-            with _deadline(decision_timeout):
+            with _deadline(decision_timeout, SEATS[seat], 0):
                 p.reset(derive_seed(seed, seat + 1))
         except (Exception, DecisionTimeout) as e:  # noqa: BLE001
             kind = "timeout" if isinstance(e, DecisionTimeout) else "error"
-            _forfeit(record, seat, kind, f"reset: {_error_text(e)}")
+            forfeit(record, seat, kind, f"reset: {_error_text(e)}")
             env.close()
             return record
     for agent in env.agent_iter():
@@ -180,7 +225,7 @@ def play_game(
         failure: tuple[str, str] | None = None
         t0 = time.perf_counter()
         try:
-            with _deadline(decision_timeout):
+            with _deadline(decision_timeout, agent, len(record.shots)):
                 action = policies[seat].act(obs.copy())
         except DecisionTimeout as e:
             failure = ("timeout", str(e))
@@ -196,7 +241,7 @@ def play_game(
             except (ValueError, TypeError) as e:
                 failure = ("invalid_action", _error_text(e))
         if failure is not None:
-            _forfeit(record, seat, *failure)
+            forfeit(record, seat, *failure)
             break
         o = raw.last_outcome
         shot = o.to_info()

@@ -9,19 +9,23 @@ records (decision times aside) in whatever order the games finish.
 from __future__ import annotations
 
 import contextlib
+import json
 import multiprocessing
 import os
 import signal
 import sys
+import tempfile
 import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from pathlib import Path
 from typing import Any
 
 import attrs
 
 import agents
-from evaluation.game import DECISION_TIMEOUT, play_game
+from evaluation.game import DECISION_TIMEOUT, SEATS, forfeit, play_game, set_stall_guard, start_game
 
 BACKENDS = ("serial", "process", "ray")
 
@@ -94,6 +98,8 @@ def run_task(task: GameTask) -> dict[str, Any]:
     ``meta["timing"]`` holds the game's wall and CPU seconds and the worker's pid (the
     only fields, with the decision times, that differ between runs of the same game).
     """
+    global _current
+    _current = task
     t0, c0 = time.perf_counter(), time.process_time()
     policies = tuple(p.build() for p in task.players)
     record = play_game(
@@ -147,9 +153,28 @@ def run_tasks(
             on_record(t, rec)
 
 
-def _worker_init() -> None:
+STALL_GRACE = 5.0
+"""Seconds past the decision limit after which a worker stuck in native code is ended
+(its game is recorded as a timeout forfeit and the pool restarts)."""
+
+_current: GameTask | None = None  # in a worker: the game being played
+_guard_dir: Path | None = None  # in a worker: where it marks its decisions
+
+
+def _mark_decision(seat: str, shot: int, seconds: float) -> None:
+    """Worker side: say which decision is running, for the parent if we get killed."""
+    if _guard_dir is not None and _current is not None:
+        (_guard_dir / f"{os.getpid()}.json").write_text(json.dumps(
+            {"key": _current.key, "index": _current.index, "seat": seat, "shot": shot, "limit": seconds}))
+
+
+def _worker_init(guard_dir: str, grace: float) -> None:
+    global _guard_dir
     # Ctrl-C goes to the whole process group: let the parent decide (it stops us).
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _guard_dir = Path(guard_dir)
+    stall_file = open(_guard_dir / f"{os.getpid()}.stall", "w")  # noqa: SIM115 - open for the process' life
+    set_stall_guard(_mark_decision, grace, stall_file)
 
 
 def _mp_context() -> multiprocessing.context.BaseContext:
@@ -163,25 +188,84 @@ def _mp_context() -> multiprocessing.context.BaseContext:
     return ctx
 
 
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """Shut the pool down now, ending workers still in a game."""
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        p.terminate()
+    for p in procs:
+        p.join(timeout=5)
+
+
+def _stalled(guard_dir: Path, remaining: dict[tuple[str, int], GameTask]) -> list[tuple[GameTask, dict]]:
+    """Forfeit records for the games whose worker the stall watchdog ended."""
+    out = []
+    for stall in guard_dir.glob("*.stall"):
+        text = stall.read_text(errors="replace")
+        marker = stall.with_suffix(".json")
+        if not text.strip() or not marker.exists():
+            continue
+        m = json.loads(marker.read_text())
+        task = remaining.get((m["key"], m["index"]))
+        if task is None:
+            continue
+        frames = [ln.strip() for ln in text.splitlines() if ln.strip().startswith("File ")]
+        where = f"; stuck at {frames[0]}" if frames else ""
+        reason = (f"decision did not return within {m['limit']:g} s + {STALL_GRACE:g} s grace "
+                  f"(stuck outside Python: worker ended){where}")
+        out.append((task, stalled_record(task, m["seat"], int(m["shot"]), reason)))
+        stall.unlink()
+        marker.unlink()
+    return out
+
+
+def stalled_record(task: GameTask, seat: str, shot: int, reason: str) -> dict[str, Any]:
+    """The record of a game lost by a stall that ended its worker (its shots are lost)."""
+    _, record = start_game(task.seed, group=task.group, noise=task.noise, rules=task.rules, layout=task.layout,
+                           meta={**task.meta, "game": task.index},
+                           names=(task.players[0].label, task.players[1].label))
+    forfeit(record, SEATS.index(seat), "timeout", reason)
+    record.forfeit.update(shot=shot, shots_lost=True)
+    return record.to_dict()
+
+
 def _run_process_pool(tasks: Sequence[GameTask], workers: int) -> Iterator[tuple[GameTask, dict]]:
     ctx = _mp_context()
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=ctx, initializer=_worker_init)
-    try:
-        pending = {pool.submit(run_task, t): t for t in tasks}
-        while pending:
-            done, _ = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in done:
-                yield pending.pop(fut), fut.result()
-    except BaseException:  # incl. GeneratorExit from closing()
-        # Interrupted or failed: stop the workers now; finished games are already saved.
-        processes = list(getattr(pool, "_processes", {}).values())
-        pool.shutdown(wait=False, cancel_futures=True)
-        for p in processes:
-            p.terminate()
-        for p in processes:
-            p.join(timeout=5)
-        raise
-    pool.shutdown(wait=True)
+    remaining = {(t.key, t.index): t for t in tasks}
+    with tempfile.TemporaryDirectory(prefix="pool-arena-") as guard_dir:
+        while remaining:
+            pool = ProcessPoolExecutor(max_workers=min(workers, len(remaining)), mp_context=ctx,
+                                       initializer=_worker_init, initargs=(guard_dir, STALL_GRACE))
+            broken = False
+            try:
+                pending = {pool.submit(run_task, t): t for t in remaining.values()}
+                while pending and not broken:
+                    done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                    for fut in done:
+                        t = pending.pop(fut)
+                        try:
+                            rec = fut.result()
+                        except BrokenProcessPool:
+                            broken = True
+                            continue
+                        del remaining[(t.key, t.index)]
+                        yield t, rec
+            except BaseException:  # incl. GeneratorExit from closing()
+                # Interrupted or failed: stop the workers now; finished games are already saved.
+                _stop(pool)
+                raise
+            if not broken:
+                pool.shutdown(wait=True)
+                break
+            _stop(pool)
+            lost = _stalled(Path(guard_dir), remaining)
+            if not lost:
+                raise RuntimeError("a worker process died (not a decision stall); finished games are saved, "
+                                   "re-run the same command to resume")
+            for t, rec in lost:
+                del remaining[(t.key, t.index)]
+                yield t, rec
 
 
 def _run_ray(tasks: Sequence[GameTask], workers: int, address: str | None) -> Iterator[tuple[GameTask, dict]]:

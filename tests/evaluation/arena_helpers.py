@@ -80,3 +80,18 @@ def strip_times(records):
                  meta={k: v for k, v in r["meta"].items() if k != "timing"})
         out.append(r)
     return out
+
+
+class NativeStaller(_Counting):
+    """Stalls in native code (a long key derivation) on its second decision: the alarm
+    cannot interrupt it; only the worker's watchdog can."""
+
+    name = "native_staller"
+
+    def act(self, observation):
+        self.decisions += 1
+        if self.decisions == 2:
+            import hashlib
+
+            hashlib.pbkdf2_hmac("sha256", b"p", b"s", 200_000_000)
+        return super().act(observation)
