@@ -68,15 +68,21 @@ def main() -> None:
         f"Python {platform.python_version()}.",
         "",
         "| workers | wall (s) | games/hour | speed-up | shots | CPU s/game | core share per worker "
-        "| load avg before (1/5/15 min) | after |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| projected idle speed-up | load avg before (1/5/15 min) | after |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
+    r0 = rows[0]
     for r in rows:
+        # throughput per core actually received, relative to the first row, times the workers
+        proj = (r["games_per_hour"] / (r["workers"] * r["core_share"])) / (base / (r0["workers"] * r0["core_share"]))
+        proj *= r["workers"] / r0["workers"]
         lines.append(f"| {r['workers']} | {r['wall']:.1f} | {r['games_per_hour']:.0f} | "
                      f"{r['games_per_hour'] / base:.2f}x | {r['shots']} | {r['cpu_per_game']:.2f} | "
-                     f"{r['core_share']:.2f} | {r['load_before']} | {r['load_after']} |")
-    lines += ["", "CPU s/game: CPU time of a game in its worker; core share: CPU time / wall time of the "
-              "games, i.e. how much of a core each worker actually got (1.00 on an idle machine)."]
+                     f"{r['core_share']:.2f} | {proj:.2f}x | {r['load_before']} | {r['load_after']} |")
+    lines += ["", "CPU s/game: CPU time of a game in its worker. Core share: CPU time / wall time of the "
+              "games, i.e. how much of a core each worker actually got (1.00 on an idle machine). "
+              "Projected idle speed-up: the measured speed-up rescaled as if every worker had had a whole "
+              "core (an estimate, not a measurement)."]
     text = "\n".join(lines) + "\n"
     print(text)
     if args.write:
