@@ -122,7 +122,10 @@ class GameRecord:
             "shot"}`` with kind ``error`` (``act`` raised), ``timeout`` (over the
             decision time limit) or ``invalid_action`` (the environment refused the
             action, e.g. NaN), and the index of the shot it failed to play.
-        meta: free-form extras (match id, game index, ...).
+        meta: free-form extras. A match's records hold ``game`` (the index in the
+            match), ``match_seed``, ``agents`` (the two labels in match order),
+            ``breaker_agent`` (which of them sits in ``player_0``) and ``timing``
+            (``wall_s``, ``cpu_s``, ``pid`` of the worker; differs between runs).
     """
 
     seed: int
