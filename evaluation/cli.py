@@ -83,6 +83,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("results", help="a match or league output directory")
     r.add_argument("--html", nargs="?", const="", default=None, metavar="PATH",
                    help="also write an HTML report (default RESULTS/report.html)")
+    r.add_argument("--no-replays", action="store_true",
+                   help="with --html: do not write a replay page for every game (faster)")
     rp = sub.add_parser("replay", help="write one recorded game as an HTML replay")
     rp.add_argument("records", help="a games.jsonl file or a match directory")
     rp.add_argument("--game", type=int, required=True, help="game index (meta.game)")
@@ -152,7 +154,7 @@ def _run(args: argparse.Namespace) -> int:
         if args.html is not None:
             write = _lazy("evaluation.html_report", "write_html_report", "report --html")
             path = args.html or os.path.join(args.results, "report.html")
-            write(args.results, path)
+            write(args.results, path, replays=not args.no_replays)
             print(f"html report: {path}")
         return 0
     if args.command == "replay":

@@ -173,7 +173,7 @@ def start_game(
         rules=raw.rules.name,
         noise=raw.noise is not None,
         initial=_layout_json(raw.table_state.to_layout()),
-        meta=dict(meta or {}),
+        meta={**(meta or {}), "max_events": raw.max_events},  # what a replay must use
     )
     return env, record
 
