@@ -107,8 +107,9 @@ class NewAgent(BasePolicy):
         n_candidates: candidates built from the best pairs (24).
         n_robust: candidates noise-tested (6).
         n_noisy: noisy simulations per tested candidate (3).
-        n_local: local-optimisation rounds (10).
-        early_stop: stop noise-testing at the first S_combined >= this (40).
+        n_local: local-optimisation rounds (10), run when no noise-tested candidate
+            reached ``early_stop``.
+        early_stop: the search ends at the first S_combined >= this (40).
         fallback_below: fall back when the best score is <= this (-200).
         noise: the noise model of the robustness trials (the environment's Table I).
         max_events: pooltool event cap of a look-ahead shot.
@@ -156,25 +157,20 @@ class NewAgent(BasePolicy):
                     cands.append(Candidate(np.array([v + dv, plan.phi, 0.0, 0.0, 0.0]), plan))
 
         # Step 3: noise-free screening; 8-risk candidates scoring below 50 lose 100.
-        screened = []
-        for c in cands:
-            s = self._score(state, c.action)
-            if c.pair.eight_risk and s < 50:
-                s -= 100.0
-            screened.append(attrs.evolve(c, s_ideal=s))
+        screened = [self._screen(state, c.action, c.pair) for c in cands]
         screened.sort(key=lambda c: -c.s_ideal)
 
         # Step 4: noise robustness, S_combined = 0.4 S_ideal + 0.6 mean(S_noisy).
         best, best_comb = None, -np.inf
         for c in screened[: self.n_robust]:
-            noisy = [self._score(state, c.action, noisy=True) for _ in range(self.n_noisy)]
-            comb = 0.4 * c.s_ideal + 0.6 * float(np.mean(noisy))
+            comb = self._robust(state, c)
             if comb > best_comb:
                 best, best_comb = c, comb
             if comb >= self.early_stop:
                 break
 
-        # Step 5: local optimisation when no candidate was good enough.
+        # Step 5: local optimisation when no candidate was good enough (our reading of
+        # the early stop: a good enough shot ends the search).
         if best is not None and best_comb < self.early_stop:
             best, best_comb = self._local(state, best, best_comb)
 
@@ -183,22 +179,33 @@ class NewAgent(BasePolicy):
             return self._fallback(state, targets)
         return best.action.copy()
 
+    def _screen(self, state: TableState, action: np.ndarray, pair: PairPlan | None) -> Candidate:
+        """Step 3 for one action: its noise-free score S_ideal; a candidate flagged for
+        8-ball risk scoring below 50 loses 100 more."""
+        s = self._score(state, action)
+        if pair is not None and pair.eight_risk and s < 50:
+            s -= 100.0
+        return Candidate(action, pair, s)
+
     def _local(self, state: TableState, best: Candidate, best_comb: float) -> tuple[Candidate, float]:
-        """Random perturbations of the best action, each scored noise-free against the
-        best's noise-free score; an improvement replaces it (its score gains the same
-        difference in the combined score the fallback reads)."""
+        """Step 5: random perturbations of the best action, each scored as in step 4
+        (S_combined: one noise-free and ``n_noisy`` noisy simulations); an improvement
+        replaces the best."""
         for i in range(self.n_local):
             dphi, dv = LOCAL_MOVES[i % len(LOCAL_MOVES)]
             a = best.action.copy()
             a[1] = (a[1] + self.rng.uniform(-dphi, dphi)) % 360.0 if dphi else a[1]
             a[0] = float(np.clip(a[0] + self.rng.uniform(-dv, dv), 0.5, 8.0)) if dv else a[0]
-            s = self._score(state, a)
-            if best.pair is not None and best.pair.eight_risk and s < 50:
-                s -= 100.0
-            if s > best.s_ideal:
-                best_comb += s - best.s_ideal
-                best = Candidate(a, best.pair, s)
+            c = self._screen(state, a, best.pair)
+            comb = self._robust(state, c)
+            if comb > best_comb:
+                best, best_comb = c, comb
         return best, best_comb
+
+    def _robust(self, state: TableState, c: Candidate) -> float:
+        """S_combined = 0.4 S_ideal + 0.6 mean(S_noisy) over ``n_noisy`` noisy trials."""
+        noisy = [self._score(state, c.action, noisy=True) for _ in range(self.n_noisy)]
+        return 0.4 * c.s_ideal + 0.6 * float(np.mean(noisy))
 
     def _fallback(self, state: TableState, targets: tuple[str, ...]) -> np.ndarray:
         """Aim straight at the nearest legal target with V0 = 2.0."""

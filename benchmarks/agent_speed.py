@@ -100,6 +100,7 @@ def summarise(name: str, rows: list[dict]) -> dict:
         "median_rack_s": float(np.median([r["time"] for r in early])) if early else float("nan"),
         "n_rack": len(early),
         "sims_median": float(np.median([r["sims"] for r in rows])),
+        "sims_max": int(max(r["sims"] for r in rows)),
         "in_simulate": float(sim.sum() / t.sum()),
         "outside_simulate": float(1 - sim.sum() / t.sum()),
         "suggest": float(sum(r["suggest"] for r in rows) / t.sum()),
@@ -128,7 +129,7 @@ def to_markdown(stats: list[dict], command: str, load: tuple[tuple, tuple], wall
         "`BayesianOptimization.suggest` (GP fit + acquisition maximisation); *GP fit*: "
         "the part of it in `GaussianProcessRegressor.fit`.",
         "",
-        "| agent | decisions | median s | median CPU s | max s | median s, rack (n) | sims / decision (median) "
+        "| agent | decisions | median s | median CPU s | max s | median s, rack (n) | sims / decision (median, max) "
         "| inside simulate | outside simulate | BO suggest | GP fit |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
@@ -136,7 +137,7 @@ def to_markdown(stats: list[dict], command: str, load: tuple[tuple, tuple], wall
         lines.append(
             f"| {s['agent']} | {s['decisions']} | {s['median_s']:.2f} | {s['median_cpu_s']:.2f} | "
             f"{s['max_s']:.2f} | "
-            f"{s['median_rack_s']:.2f} ({s['n_rack']}) | {s['sims_median']:.0f} | "
+            f"{s['median_rack_s']:.2f} ({s['n_rack']}) | {s['sims_median']:.0f}, {s['sims_max']} | "
             f"{100 * s['in_simulate']:.1f} % | {100 * s['outside_simulate']:.1f} % | "
             f"{100 * s['suggest']:.1f} % | {100 * s['gp_fit']:.1f} % |"
         )

@@ -56,3 +56,13 @@ def test_fallback_when_nothing_scores():
     agent = NewAgent(seed=0, fallback_below=1e9)  # force the fallback
     a = agent.act(obs_of(STRAIGHT_IN))
     np.testing.assert_allclose(a, [2.0, 0.0, 0.0, 0.0, 0.0], atol=1e-9)
+
+
+def test_local_optimisation_only_keeps_improvements():
+    agent = NewAgent(seed=0)
+    state = state_of(MID_GAME)
+    start = agent._screen(state, np.array([2.0, 10.0, 0, 0, 0]), None)
+    best, comb = agent._local(state, start, -50.0)
+    assert comb >= -50.0
+    if comb == -50.0:
+        assert best is start
