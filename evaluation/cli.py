@@ -121,6 +121,10 @@ def _interrupted(out: str) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
+    # Like `python -m`, find a researcher's `module:Class` player in the current folder
+    # (worker processes inherit sys.path).
+    if os.getcwd() not in sys.path:
+        sys.path.insert(0, os.getcwd())
     try:
         return _run(args)
     except KeyboardInterrupt:

@@ -229,12 +229,15 @@ def play_game(
         t0 = time.perf_counter()
         try:
             with _deadline(decision_timeout, agent, len(record.shots)):
+                t0 = time.perf_counter()  # the decision itself, not the guard's set-up
                 action = policies[seat].act(obs.copy())
+                dt = time.perf_counter() - t0
         except DecisionTimeout as e:
             failure = ("timeout", str(e))
         except Exception as e:  # noqa: BLE001 - any policy error forfeits the game
             failure = ("error", _error_text(e))
-        dt = time.perf_counter() - t0
+        if failure is not None:
+            dt = time.perf_counter() - t0
         if failure is None and decision_timeout and dt > decision_timeout:
             failure = ("timeout", f"decision took {dt:.3g} s > {decision_timeout:g} s")
         if failure is None:
