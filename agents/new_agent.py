@@ -56,7 +56,13 @@ class PairPlan:
 
 @attrs.frozen
 class Candidate:
-    """One candidate shot and its scores so far."""
+    """One candidate shot.
+
+    Attributes:
+        action: the five action numbers.
+        pair: the (target, pocket) analysis it was built from (None for none).
+        s_ideal: its noise-free score, 8-risk penalty included (step 3).
+    """
 
     action: np.ndarray = attrs.field(eq=False)
     pair: PairPlan | None
