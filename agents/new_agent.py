@@ -116,6 +116,8 @@ class NewAgent(BasePolicy):
         n_local: local-optimisation rounds (10), run when no noise-tested candidate
             reached ``early_stop``.
         early_stop: the search ends at the first S_combined >= this (40).
+        refine_always: run the local optimisation after an early stop too (the other
+            reading of the spec; off by default, see ``docs/agents.md``).
         fallback_below: fall back when the best score is <= this (-200).
         noise: the noise model of the robustness trials (the environment's Table I).
         max_events: pooltool event cap of a look-ahead shot.
@@ -132,12 +134,14 @@ class NewAgent(BasePolicy):
         n_noisy: int = 3,
         n_local: int = 10,
         early_stop: float = 40.0,
+        refine_always: bool = False,
         fallback_below: float = -200.0,
         noise: NoiseModel | None = None,
         max_events: int = MAX_EVENTS,
     ):
         self.n_candidates, self.n_robust, self.n_noisy, self.n_local = n_candidates, n_robust, n_noisy, n_local
         self.early_stop, self.fallback_below = early_stop, fallback_below
+        self.refine_always = refine_always
         self.noise = NoiseModel() if noise is None else noise
         self.max_events = max_events
         self.rules = get_ruleset("classroom")
@@ -177,7 +181,7 @@ class NewAgent(BasePolicy):
 
         # Step 5: local optimisation when no candidate was good enough (our reading of
         # the early stop: a good enough shot ends the search).
-        if best is not None and best_comb < self.early_stop:
+        if best is not None and (self.refine_always or best_comb < self.early_stop):
             best, best_comb = self._local(state, best, best_comb)
 
         # Step 6: fallback.
