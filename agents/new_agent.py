@@ -113,11 +113,12 @@ class NewAgent(BasePolicy):
         n_candidates: candidates built from the best pairs (24).
         n_robust: candidates noise-tested (6).
         n_noisy: noisy simulations per tested candidate (3).
-        n_local: local-optimisation rounds (10), run when no noise-tested candidate
-            reached ``early_stop``.
-        early_stop: the search ends at the first S_combined >= this (40).
-        refine_always: run the local optimisation after an early stop too (the other
-            reading of the spec; off by default, see ``docs/agents.md``).
+        n_local: local-optimisation rounds (10) on the best noise-tested candidate.
+        early_stop: step 4's noise tests stop at the first S_combined >= this (40).
+        refine_always: run the local optimisation after an early stop too (default,
+            the reading that reproduces the seed's strength); False runs it only when
+            no noise-tested candidate reached ``early_stop`` (faster, weaker; see
+            ``benchmarks/results/strength.md``).
         fallback_below: fall back when the best score is <= this (-200).
         noise: the noise model of the robustness trials (the environment's Table I).
         max_events: pooltool event cap of a look-ahead shot.
@@ -134,7 +135,7 @@ class NewAgent(BasePolicy):
         n_noisy: int = 3,
         n_local: int = 10,
         early_stop: float = 40.0,
-        refine_always: bool = False,
+        refine_always: bool = True,
         fallback_below: float = -200.0,
         noise: NoiseModel | None = None,
         max_events: int = MAX_EVENTS,
@@ -179,8 +180,8 @@ class NewAgent(BasePolicy):
             if comb >= self.early_stop:
                 break
 
-        # Step 5: local optimisation when no candidate was good enough (our reading of
-        # the early stop: a good enough shot ends the search).
+        # Step 5: local optimisation of the best (the early stop ends step 4 only,
+        # unless refine_always is off).
         if best is not None and (self.refine_always or best_comb < self.early_stop):
             best, best_comb = self._local(state, best, best_comb)
 

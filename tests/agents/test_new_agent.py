@@ -68,15 +68,15 @@ def test_local_optimisation_only_keeps_improvements():
         assert best is start
 
 
-def test_refine_always_also_refines_after_an_early_stop(monkeypatch):
+def test_local_rounds_also_run_after_an_early_stop_by_default(monkeypatch):
     import agents.new_agent as mod
 
     calls = []
     real = mod.score_shot
     monkeypatch.setattr(mod, "score_shot", lambda *a, **k: calls.append(1) or real(*a, **k))
     obs = obs_of(STRAIGHT_IN)  # an easy pot: the first noise-tested candidate stops the search
-    NewAgent(seed=0).act(obs)
-    default = len(calls)
+    NewAgent(seed=0, refine_always=False).act(obs)
+    stopped = len(calls)
     calls.clear()
-    NewAgent(seed=0, refine_always=True).act(obs)
-    assert len(calls) == default + 10 * (1 + 3)  # 10 local rounds of 1 ideal + 3 noisy sims
+    NewAgent(seed=0).act(obs)
+    assert len(calls) == stopped + 10 * (1 + 3)  # 10 local rounds of 1 ideal + 3 noisy sims
