@@ -212,11 +212,10 @@ class raw_env(AECEnv, EzPickle):
             self._was_dead_step(action)
             return
         state, strike = self.rules.prepare(self.table_state, action, clip=self.clip_actions)
-        if self.render_mode == "rgb_array":
-            shot, self.last_system = simulate(state, strike, self.np_random, self.noise,
-                                              max_events=self.max_events, return_system=True)
-        else:
-            shot = simulate(state, strike, self.np_random, self.noise, max_events=self.max_events)
+        keep = self.render_mode == "rgb_array"  # the image draws the last shot's paths
+        result = simulate(state, strike, self.np_random, self.noise, max_events=self.max_events,
+                          return_system=keep)
+        shot, self.last_system = result if keep else (result, None)
         outcome = self.rules.judge(state, shot)
         self._apply(outcome)
 
