@@ -15,6 +15,7 @@ from agents.lookahead import score_shot
 from pool_marl.action import FIELDS, HIGH, LOW
 from pool_marl.observation import decode
 from pool_marl.physics import MAX_EVENTS
+from pool_marl.rules import Ruleset
 from pool_marl.rewards import BASIC
 
 PBOUNDS: dict[str, tuple[float, float]] = {f: (float(lo), float(hi)) for f, lo, hi in zip(FIELDS, LOW, HIGH)}
@@ -31,6 +32,7 @@ class BasicAgent(BasePolicy):
         n_iter: guided iterations after them (10).
         threshold: below this best score the agent plays a uniform random action (10).
         max_events: pooltool event cap of a look-ahead shot.
+        rules: the game's ruleset (name or object): targets, placement, the judge.
         blas_threads: BLAS threads while deciding (1; None leaves the process setting).
             The GP's 5-D, 30-point linear algebra gains nothing from threads, and on a
             loaded machine OpenBLAS's threads waiting for each other made a decision
@@ -48,11 +50,12 @@ class BasicAgent(BasePolicy):
         n_iter: int = 10,
         threshold: float = 10.0,
         max_events: int = MAX_EVENTS,
+        rules: str | Ruleset = "classroom",
         blas_threads: int | None = 1,
     ):
         self.init_points, self.n_iter, self.threshold = init_points, n_iter, threshold
         self.max_events, self.blas_threads = max_events, blas_threads
-        super().__init__(seed)
+        super().__init__(seed, rules=rules)
 
     def optimiser(self, objective, seed: int) -> BayesianOptimization:
         """The course's optimiser: GP with a Matern(nu=2.5) kernel, alpha 1e-2,
@@ -75,7 +78,8 @@ class BasicAgent(BasePolicy):
         state = decode(observation)
 
         def objective(V0, phi, theta, a, b):
-            return score_shot(state, np.array([V0, phi, theta, a, b]), BASIC, max_events=self.max_events)
+            return score_shot(state, np.array([V0, phi, theta, a, b]), BASIC, rules=self.rules,
+                              max_events=self.max_events)
 
         opt = self.optimiser(objective, int(self.rng.integers(1_000_000)))
         with threadpool_limits(limits=self.blas_threads, user_api="blas"):

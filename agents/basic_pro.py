@@ -13,8 +13,8 @@ from agents.lookahead import score_shot
 from pool_marl.noise import NoiseModel
 from pool_marl.observation import decode
 from pool_marl.physics import MAX_EVENTS
+from pool_marl.rules import Ruleset
 from pool_marl.rewards import BASIC_PRO
-from pool_marl.rules import get_ruleset
 from pool_marl.table_state import BALL_INDEX, CUE, POCKETS, TableState
 
 PRO_NOISE = NoiseModel(sigma=(0.1, 0.15, 0.1, 0.005, 0.005))
@@ -53,6 +53,7 @@ class BasicAgentPro(BasePolicy):
         c: the UCB exploration constant (1.414).
         noise: the look-ahead noise (:data:`PRO_NOISE`).
         max_events: pooltool event cap of a look-ahead shot.
+        rules: the game's ruleset (name or object): targets, placement, the judge.
     """
 
     name = "basic_pro"
@@ -66,11 +67,11 @@ class BasicAgentPro(BasePolicy):
         c: float = 1.414,
         noise: NoiseModel = PRO_NOISE,
         max_events: int = MAX_EVENTS,
+        rules: str | Ruleset = "classroom",
     ):
         self.n_candidates, self.n_sims, self.c = n_candidates, n_sims, c
         self.noise, self.max_events = noise, max_events
-        self.rules = get_ruleset("classroom")
-        super().__init__(seed)
+        super().__init__(seed, rules=rules)
 
     def act(self, observation: np.ndarray) -> np.ndarray:
         state = decode(observation)
@@ -86,7 +87,7 @@ class BasicAgentPro(BasePolicy):
             else:
                 mean = total / visits
                 i = int(np.argmax(mean + self.c * np.sqrt(math.log(visits.sum() + 1) / visits)))
-            s = score_shot(state, cands[i], BASIC_PRO, rng=self.rng, noise=self.noise,
+            s = score_shot(state, cands[i], BASIC_PRO, rules=self.rules, rng=self.rng, noise=self.noise,
                            max_events=self.max_events)
             visits[i] += 1
             total[i] += normalise(s)

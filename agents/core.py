@@ -6,6 +6,8 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from pool_marl.rules import Ruleset, get_ruleset
+
 
 @runtime_checkable
 class Policy(Protocol):
@@ -14,9 +16,15 @@ class Policy(Protocol):
     ``act`` receives the environment's observation (see
     :mod:`pool_marl.observation`; :func:`pool_marl.decode_observation` gives the
     :class:`pool_marl.TableState` to plan from) and returns the five action numbers
-    ``(V0, phi, theta, a, b)`` as an array, sequence or :class:`pool_marl.Action`. It must
-    not mutate the observation. ``reset(seed)`` is called before each game with a seed
-    for the player's own randomness (same seed, same decisions).
+    ``(V0, phi, theta, a, b)`` as an array, sequence or :class:`pool_marl.Action` (under
+    a ruleset with a ``Dict`` action space, e.g. ``standard``, a mapping of that space).
+    It must not mutate the observation. ``reset(seed)`` is called before each game with
+    a seed for the player's own randomness (same seed, same decisions).
+
+    Players are built as ``cls(seed=..., rules=...)``: ``rules`` is the game's ruleset
+    (a name or a :class:`pool_marl.Ruleset`); :func:`agents.make` passes it to every
+    player whose constructor takes it, and a player asks it (never re-implements it)
+    what it may aim at, where it may place the cue ball and how a shot is judged.
     """
 
     name: str
@@ -27,11 +35,13 @@ class Policy(Protocol):
 
 
 class BasePolicy:
-    """Convenience base: a ``name`` and a seeded ``self.rng`` renewed by ``reset``."""
+    """Convenience base: a ``name``, the game's ruleset ``self.rules`` and a seeded
+    ``self.rng`` renewed by ``reset``."""
 
     name: str = "policy"
 
-    def __init__(self, seed: int | None = None):
+    def __init__(self, seed: int | None = None, *, rules: str | Ruleset = "classroom"):
+        self.rules: Ruleset = get_ruleset(rules)
         self.reset(seed)
 
     def reset(self, seed: int | None = None) -> None:

@@ -12,7 +12,7 @@ from pool_marl.noise import NoiseModel
 from pool_marl.physics import MAX_EVENTS
 from pool_marl.planning import simulate_and_judge
 from pool_marl.rewards import RewardTable
-from pool_marl.rules import ShotOutcome
+from pool_marl.rules import Ruleset, ShotOutcome
 from pool_marl.table_state import TableState
 
 CAPPED_SCORE: float = 0.0
@@ -34,11 +34,12 @@ def score_shot(
     action: np.ndarray,
     table: RewardTable,
     *,
+    rules: str | Ruleset = "classroom",
     rng: np.random.Generator | None = None,
     noise: NoiseModel | None = None,
     max_events: int = MAX_EVENTS,
 ) -> float:
     """Simulate ``action`` from ``state`` (with ``noise`` drawn from ``rng`` if given),
-    judge it with the classroom ruleset and score it with ``table``."""
-    outcome = simulate_and_judge(state, action, rng=rng, noise=noise, max_events=max_events)
+    judge it with ``rules`` (the player's ruleset) and score it with ``table``."""
+    outcome = simulate_and_judge(state, action, rules=rules, rng=rng, noise=noise, max_events=max_events)
     return score_outcome(table, outcome)

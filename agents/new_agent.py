@@ -16,8 +16,8 @@ from agents.lookahead import score_shot
 from pool_marl.noise import NoiseModel
 from pool_marl.observation import decode
 from pool_marl.physics import MAX_EVENTS
+from pool_marl.rules import Ruleset
 from pool_marl.rewards import NEW_AGENT
-from pool_marl.rules import get_ruleset
 from pool_marl.table_state import BALL_INDEX, CUE, EIGHT, POCKETS, R, TableState
 
 SPEED_VARIANTS: tuple[float, ...] = (-0.3, 0.0, 0.3, 0.6)
@@ -122,6 +122,7 @@ class NewAgent(BasePolicy):
         fallback_below: fall back when the best score is <= this (-200).
         noise: the noise model of the robustness trials (the environment's Table I).
         max_events: pooltool event cap of a look-ahead shot.
+        rules: the game's ruleset (name or object): targets, placement, the judge.
     """
 
     name = "new"
@@ -139,18 +140,18 @@ class NewAgent(BasePolicy):
         fallback_below: float = -200.0,
         noise: NoiseModel | None = None,
         max_events: int = MAX_EVENTS,
+        rules: str | Ruleset = "classroom",
     ):
         self.n_candidates, self.n_robust, self.n_noisy, self.n_local = n_candidates, n_robust, n_noisy, n_local
         self.early_stop, self.fallback_below = early_stop, fallback_below
         self.refine_always = refine_always
         self.noise = NoiseModel() if noise is None else noise
         self.max_events = max_events
-        self.rules = get_ruleset("classroom")
-        super().__init__(seed)
+        super().__init__(seed, rules=rules)
 
     def _score(self, state: TableState, action: np.ndarray, noisy: bool = False) -> float:
         return score_shot(
-            state, action, NEW_AGENT, rng=self.rng if noisy else None,
+            state, action, NEW_AGENT, rules=self.rules, rng=self.rng if noisy else None,
             noise=self.noise if noisy else None, max_events=self.max_events,
         )
 

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import importlib
+import inspect
 from collections.abc import Callable
+from typing import Any
 
 from agents.core import Policy
 
@@ -36,9 +38,26 @@ def resolve(spec: str) -> Callable[..., Policy]:
     return obj
 
 
-def make(spec: str, **params) -> Policy:
-    """``make("random")``, ``make("new", seed=1)``, ``make("my.module:MyPlayer")``."""
-    policy = resolve(spec)(**params)
+def make(spec: str, *, rules: Any = None, **params) -> Policy:
+    """``make("random")``, ``make("new", seed=1, rules="standard")``,
+    ``make("my.module:MyPlayer")``.
+
+    ``rules`` (a ruleset name or object, None: the player's default) is passed to
+    players whose constructor takes a ``rules`` argument (or ``**kwargs``); a player
+    without one is built without it and plays from its observation alone.
+    """
+    factory = resolve(spec)
+    if rules is not None and _accepts(factory, "rules"):
+        params["rules"] = rules
+    policy = factory(**params)
     if not callable(getattr(policy, "act", None)):
         raise TypeError(f"player {spec!r} has no act(observation) method")
     return policy
+
+
+def _accepts(factory: Callable[..., Any], name: str) -> bool:
+    try:
+        ps = inspect.signature(factory).parameters.values()
+    except (TypeError, ValueError):
+        return False
+    return any(p.name == name or p.kind is p.VAR_KEYWORD for p in ps)

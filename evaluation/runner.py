@@ -59,8 +59,9 @@ class PlayerSpec:
             return f"{t.__module__}:{t.__qualname__}"
         return t
 
-    def build(self) -> agents.Policy:
-        return agents.make(self.target(), **self.params)
+    def build(self, rules: str | None = None) -> agents.Policy:
+        """The player, handed the game's ruleset (``rules``)."""
+        return agents.make(self.target(), rules=rules, **self.params)
 
     def to_dict(self) -> dict[str, Any]:
         return {"spec": self.spec, "params": dict(self.params), "label": self.label}
@@ -101,7 +102,7 @@ def run_task(task: GameTask) -> dict[str, Any]:
     global _current
     _current = task
     t0, c0 = time.perf_counter(), time.process_time()
-    policies = tuple(p.build() for p in task.players)
+    policies = tuple(p.build(task.rules) for p in task.players)
     record = play_game(
         policies,  # type: ignore[arg-type]
         task.seed,
