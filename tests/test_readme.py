@@ -1,0 +1,62 @@
+"""The README runs as written: its blocks, in order, in a fresh copy of the checkout.
+
+The default run executes the blocks marked ``fast`` (in this environment); ``-m slow``
+runs every block from the README's own set-up commands, and the pip route of
+DEVELOPERS.md. ``.ci/run`` runs the whole page with ``tests/readme_runner.py``.
+"""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+
+import readme_runner as rr
+
+README = rr.ROOT / "README.md"
+KNOWN = {"skip", "run", "fast", "games", "file", "expect", "skip-lines"}
+
+
+def test_parse_blocks_reads_directives_and_indented_fences():
+    text = 'x\n<!-- readme-test: fast games=4 expect="a b" -->\n```bash\nuv run x --games 120\n```\n' \
+           "- item\n\n  ```python\n  print(1)\n  ```\n```\nplain\n```\n"
+    a, b, c = rr.parse_blocks(text)
+    assert (a.lang, a.options) == ("bash", {"fast": "", "games": "4", "expect": "a b"})
+    assert rr.block_code(a) == "uv run x --games 4\n"
+    assert (b.lang, b.code, b.runnable) == ("python", "print(1)\n", True)
+    assert c.lang == "" and not c.runnable
+
+
+def test_unclosed_block_is_an_error():
+    with pytest.raises(ValueError, match="never closed"):
+        rr.parse_blocks("```bash\nls\n")
+
+
+def test_readme_directives_and_commands_are_well_formed():
+    blocks = rr.parse_blocks(README.read_text())
+    assert blocks, "the README has no blocks"
+    for b in blocks:
+        assert set(b.options) <= KNOWN, f"{b.describe()}: unknown directive {set(b.options) - KNOWN}"
+        if b.lang != "bash":
+            continue
+        for line in b.code.splitlines():
+            cmd = line.split("#")[0].strip()
+            # every project command goes through `uv run` (the README's install route)
+            for part in re.split(r"&&|\|\|", cmd):
+                word = part.split()[0] if part.split() else ""
+                assert word in ("", "uv", "pip"), f"{b.describe()}: {part.strip()!r} without uv run"
+
+
+def test_readme_fast_blocks_run_in_order(tmp_path):
+    ran = rr.run_page(README, fast=True, workdir=tmp_path, timeout=600, log=lambda *_: None)
+    assert ran >= 5
+
+
+@pytest.mark.slow
+def test_readme_runs_whole_from_its_own_set_up(tmp_path):
+    assert rr.run_page(README, workdir=tmp_path, log=print) >= 8
+
+
+@pytest.mark.slow
+def test_developers_pip_route_runs(tmp_path):
+    assert rr.run_page(rr.ROOT / "DEVELOPERS.md", workdir=tmp_path, log=print) >= 1
