@@ -1,4 +1,5 @@
-"""The shot a player asks for: five numbers, their bounds, validation and clipping."""
+"""The shot a player asks for: five numbers, their bounds, validation and clipping (and,
+under rules with ball in hand and a called 8, the cue ball placement and the pocket)."""
 
 from __future__ import annotations
 
@@ -25,6 +26,9 @@ class Action:
         theta: cue elevation in degrees, [0, 90].
         a: horizontal tip offset as a fraction of the ball radius, [-0.5, 0.5].
         b: vertical tip offset as a fraction of the ball radius, [-0.5, 0.5].
+        cue: where the shooter places the cue ball (x, y) in metres under ball in hand
+            (as asked for; the ruleset validates it), else None.
+        pocket: the called pocket (``lb lc lt rb rc rt``) when shooting the 8, else None.
     """
 
     V0: float
@@ -32,19 +36,31 @@ class Action:
     theta: float = 0.0
     a: float = 0.0
     b: float = 0.0
+    cue: tuple[float, float] | None = None
+    pocket: str | None = None
 
     def to_array(self) -> NDArray[np.float64]:
         return np.array([self.V0, self.phi, self.theta, self.a, self.b], dtype=np.float64)
 
-    def to_dict(self) -> dict[str, float]:
-        return {f: float(getattr(self, f)) for f in FIELDS}
+    def to_dict(self) -> dict[str, Any]:
+        """The five numbers by name, plus ``cue`` / ``pocket`` when set."""
+        d: dict[str, Any] = {f: float(getattr(self, f)) for f in FIELDS}
+        if self.cue is not None:
+            d["cue"] = [float(self.cue[0]), float(self.cue[1])]
+        if self.pocket is not None:
+            d["pocket"] = self.pocket
+        return d
+
+    def with_strike(self, arr: NDArray) -> Action:
+        """The same placement and call with the five numbers ``arr``."""
+        return attrs.evolve(self, **{f: float(v) for f, v in zip(FIELDS, arr)})
 
     @classmethod
     def from_array(cls, a: NDArray) -> Action:
         return cls(*(float(v) for v in a))
 
 
-def parse_action(action: Any) -> NDArray[np.float64]:
+def parse_action(action: Any, name: str = "action") -> NDArray[np.float64]:
     """Turn an action of any accepted form into a float64 array of five, or raise.
 
     Accepted: an :class:`Action`, a mapping with the five field names, or a sequence /
@@ -52,7 +68,7 @@ def parse_action(action: Any) -> NDArray[np.float64]:
 
     Raises:
         ValueError: wrong type or shape, a missing field, or a NaN / infinite value
-            (the message names the field).
+            (the message names the field, prefixed by ``name``).
     """
     if isinstance(action, Action):
         arr = action.to_array()
@@ -60,27 +76,39 @@ def parse_action(action: Any) -> NDArray[np.float64]:
         missing = [f for f in FIELDS if f not in action]
         extra = [k for k in action if k not in FIELDS]
         if missing or extra:
-            raise ValueError(f"action: expected keys {FIELDS}, missing {missing}, unknown {extra}")
-        arr = _as_float_array([action[f] for f in FIELDS])
+            raise ValueError(f"{name}: expected keys {FIELDS}, missing {missing}, unknown {extra}")
+        arr = _as_float_array([action[f] for f in FIELDS], name)
     else:
         if isinstance(action, (str, bytes)) or action is None:
-            raise ValueError(f"action: expected 5 numbers {FIELDS}, got {action!r}")
-        arr = _as_float_array(action)
+            raise ValueError(f"{name}: expected 5 numbers {FIELDS}, got {action!r}")
+        arr = _as_float_array(action, name)
     if arr.shape != (5,):
-        raise ValueError(f"action: expected shape (5,) for {FIELDS}, got shape {arr.shape}")
-    for name, v in zip(FIELDS, arr):
+        raise ValueError(f"{name}: expected shape (5,) for {FIELDS}, got shape {arr.shape}")
+    for field, v in zip(FIELDS, arr):
         if not np.isfinite(v):
-            raise ValueError(f"action.{name} is {v}: every field must be finite")
+            raise ValueError(f"{name}.{field} is {v}: every field must be finite")
     return arr
 
 
-def _as_float_array(x: Any) -> NDArray[np.float64]:
+def parse_point(point: Any, name: str) -> tuple[float, float]:
+    """A finite real (x, y), or ``ValueError`` naming ``name``."""
+    if isinstance(point, (str, bytes)) or point is None:
+        raise ValueError(f"{name}: expected (x, y) in metres, got {point!r}")
+    arr = _as_float_array(point, name, what="(x, y)")
+    if arr.shape != (2,):
+        raise ValueError(f"{name}: expected (x, y), got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} is {tuple(arr.tolist())}: x and y must be finite")
+    return float(arr[0]), float(arr[1])
+
+
+def _as_float_array(x: Any, name: str = "action", what: str = f"5 numbers {FIELDS}") -> NDArray[np.float64]:
     try:
         arr = np.asarray(x)
     except (TypeError, ValueError) as e:
-        raise ValueError(f"action: expected 5 numbers {FIELDS}, got {x!r}") from e
+        raise ValueError(f"{name}: expected {what}, got {x!r}") from e
     if arr.dtype == bool or not np.issubdtype(arr.dtype, np.number) or np.iscomplexobj(arr):
-        raise ValueError(f"action: expected real numbers {FIELDS}, got dtype {arr.dtype}")
+        raise ValueError(f"{name}: expected real numbers {what}, got dtype {arr.dtype}")
     return arr.astype(np.float64)
 
 

@@ -41,6 +41,7 @@ class ShotEvents:
     Attributes:
         action: the action actually played (after noise and clipping).
         first_contact: the first object ball the cue ball hit, or None.
+        first_contact_time: when it hit it (s), or None.
         cushions: ``(ball_id, time)`` of every ball-cushion contact, in time order.
         pocketed: ``(ball_id, pocket_id, time)`` of every ball pocketed, in time order.
         final: the state after the shot: balls where they stopped, game fields
@@ -58,6 +59,7 @@ class ShotEvents:
     n_events: int = 0
     capped: bool = False
     error: str | None = None
+    first_contact_time: float | None = None
 
     @property
     def pocketed_ids(self) -> tuple[str, ...]:
@@ -92,13 +94,14 @@ def build_system(state: TableState, action: Action | None = None) -> pt.System:
 
 def read_events(state: TableState, action: Action, system: pt.System, max_events: int) -> ShotEvents:
     """Read a simulated ``system`` back into a :class:`ShotEvents`."""
-    first = None
+    first, t_first = None, None
     cushions, pocketed = [], []
     for e in system.events:
         et = e.event_type
         if et == EventType.BALL_BALL:
             if first is None and CUE in e.ids:
                 first = e.ids[1] if e.ids[0] == CUE else e.ids[0]
+                t_first = float(e.time)
         elif et in _CUSHION_EVENTS:
             cushions.append((e.ids[0], float(e.time)))
         elif et == EventType.BALL_POCKET:
@@ -123,6 +126,7 @@ def read_events(state: TableState, action: Action, system: pt.System, max_events
         final=state.with_balls(xy, pk),
         n_events=n,
         capped=max_events > 0 and n > max_events + 1,
+        first_contact_time=t_first,
     )
 
 
@@ -157,7 +161,7 @@ def simulate(
         if rng is None:
             raise ValueError("simulate: noise is on but no rng was given")
         arr = model.apply(arr, rng)
-    played = Action.from_array(arr)
+    played = action.with_strike(arr) if isinstance(action, Action) else Action.from_array(arr)
     system = build_system(state, played)
     try:
         pt.simulate(system, inplace=True, max_events=max_events)

@@ -38,6 +38,19 @@ POCKETS: dict[str, tuple[float, float]] = {
     pid: (float(p.center[0]), float(p.center[1])) for pid, p in TABLE.pockets.items()
 }
 """Pocket id (``lb lc lt rb rc rt``) to the (x, y) of its centre."""
+POCKET_IDS: tuple[str, ...] = tuple(sorted(POCKETS))
+"""The pocket ids in a fixed order (``lb lc lt rb rc rt``): a called pocket's index."""
+HEAD_STRING: float = TABLE.l / 4
+"""y of the head string; the kitchen is the part of the table with y <= this."""
+FOOT_SPOT: tuple[float, float] = (TABLE.w / 2, 3 * TABLE.l / 4)
+"""Where the rack's apex ball sits and a spotted ball goes."""
+
+
+class BallInHand(StrEnum):
+    """Where the shooter may place the cue ball (standard rules)."""
+
+    ANYWHERE = "anywhere"
+    KITCHEN = "kitchen"
 
 
 class Group(StrEnum):
@@ -71,6 +84,11 @@ class TableState:
         shooter: the seat to shoot next (0 breaks, 1 trails).
         groups: each seat's group; ``None`` for an open table (standard rules).
         shot_count: shots already played in this game, fouls included.
+        ball_in_hand: the shooter places the cue ball before shooting, anywhere or in
+            the kitchen (standard rules); None otherwise. The cue's row then holds where
+            it stopped (pocketed after a scratch); a state prepared for the shot keeps
+            the flag with the cue at its placement.
+        break_shot: the next shot is the opening break (standard rules).
     """
 
     xy: NDArray[np.float64] = attrs.field(
@@ -82,6 +100,8 @@ class TableState:
     shooter: int = 0
     groups: tuple[Group | None, Group | None] = (Group.SOLID, Group.STRIPE)
     shot_count: int = 0
+    ball_in_hand: BallInHand | None = attrs.field(default=None, converter=attrs.converters.optional(BallInHand))
+    break_shot: bool = False
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, TableState):
@@ -89,8 +109,8 @@ class TableState:
         return (
             np.array_equal(self.xy, other.xy)
             and np.array_equal(self.pocketed, other.pocketed)
-            and (self.shooter, self.groups, self.shot_count)
-            == (other.shooter, other.groups, other.shot_count)
+            and (self.shooter, self.groups, self.shot_count, self.ball_in_hand, self.break_shot)
+            == (other.shooter, other.groups, other.shot_count, other.ball_in_hand, other.break_shot)
         )
 
     __hash__ = None  # type: ignore[assignment]
@@ -135,6 +155,8 @@ class TableState:
         groups: tuple[Group | None, Group | None] = (Group.SOLID, Group.STRIPE),
         shot_count: int = 0,
         validate: bool = True,
+        ball_in_hand: BallInHand | str | None = None,
+        break_shot: bool = False,
     ) -> TableState:
         """Build a state from ``{ball_id: (x, y)}``; balls not named are pocketed.
 
@@ -169,8 +191,8 @@ class TableState:
                 )
             xy[BALL_INDEX[ball_id]] = p
             pocketed[BALL_INDEX[ball_id]] = False
-        if pocketed[0]:
-            raise ValueError("layout: the cue ball must be on the table")
+        if pocketed[0] and ball_in_hand is None:
+            raise ValueError("layout: the cue ball must be on the table (or in hand)")
         on = np.flatnonzero(~pocketed) if validate else ()
         for k, i in enumerate(on):
             for j in on[k + 1 :]:
@@ -179,7 +201,7 @@ class TableState:
                         f"layout: balls {BALL_IDS[i]!r} and {BALL_IDS[j]!r} overlap "
                         f"(centres {np.hypot(*(xy[i] - xy[j])):.4f} m apart, < 2R)"
                     )
-        return cls(xy, pocketed, shooter, groups, shot_count)
+        return cls(xy, pocketed, shooter, groups, shot_count, ball_in_hand, break_shot)
 
     def to_layout(self) -> dict[str, tuple[float, float]]:
         """The inverse of :meth:`from_layout` (ball positions only)."""
@@ -190,6 +212,7 @@ def rack(
     rng: np.random.Generator,
     *,
     groups: tuple[Group | None, Group | None] = (Group.SOLID, Group.STRIPE),
+    **fields: Any,
 ) -> TableState:
     """pooltool's 8-ball rack, drawn reproducibly from ``rng``.
 
@@ -197,7 +220,8 @@ def rack(
     ball ids from Python sets (so its result depends on ``PYTHONHASHSEED``). We seed
     both globals from ``rng`` for the call, restore the caller's state afterwards, and
     then re-deal the ids of each slot class (solid slots, stripe slots) from ``rng`` in
-    sorted order, so the rack depends on ``rng`` alone.
+    sorted order, so the rack depends on ``rng`` alone. ``fields`` are further
+    :class:`TableState` fields (e.g. ``ball_in_hand``, ``break_shot``).
     """
     py_state, np_state = random.getstate(), np.random.get_state()
     try:
@@ -215,4 +239,4 @@ def rack(
         idx = [BALL_INDEX[b] for b in ids]
         slots = xy[idx][np.lexsort((xy[idx][:, 0], xy[idx][:, 1]))]  # canonical order
         xy[idx] = slots[rng.permutation(len(ids))]
-    return TableState(xy, np.zeros(16, dtype=bool), 0, groups, 0)
+    return TableState(xy, np.zeros(16, dtype=bool), 0, groups, 0, **fields)

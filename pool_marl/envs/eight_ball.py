@@ -8,14 +8,15 @@
 | Manual Control     | No                                             |
 | Agents             | `agents = ['player_0', 'player_1']`            |
 | Agents             | 2                                              |
-| Action Shape       | (5,)                                           |
+| Action Shape       | (5,); standard rules: `Dict(shot, cue, pocket)`|
 | Action Values      | V0 [0.5, 8], phi [0, 360), theta [0, 90], a, b [-0.5, 0.5] |
-| Observation Shape  | (52,)                                          |
+| Observation Shape  | (52,); standard rules: (55,)                   |
 | Observation Values | float64, see below                             |
 
 Two-player 8-ball on the [pooltool](https://github.com/ekiefl/pooltool) physics engine,
-under the classroom ruleset of the SJTU AI3603 course (the ruleset the seed paper's win
-rates were measured under). `player_0` breaks. A player who pockets a ball of its own
+under the classroom ruleset of the SJTU AI3603 course (the default, the ruleset the seed
+paper's win rates were measured under) or real 8-ball (`rules="standard"`, WPA-style:
+see "Rules (standard)"). `player_0` breaks. A player who pockets a ball of its own
 group (legally) shoots again, so the same agent may act several times in a row: always
 loop with `agent_iter()`.
 
@@ -38,7 +39,18 @@ default 7-ft table and 8-ball rack, built reproducibly from the reset seed.
 (m/s), aim phi (degrees), elevation theta (degrees), tip offsets a, b (fractions of the
 ball radius). Also accepted: a `{"V0":…, "phi":…, …}` mapping or a `pool_marl.Action`.
 A NaN / infinite value, a wrong shape or type raises `ValueError` naming the field and
-leaves the game untouched. Out of range: `env()` clips (phi modulo 360), as PettingZoo's
+leaves the game untouched.
+
+Standard rules: `Dict({"shot": Box(5) as above, "cue": Box([R, R], [w - R, l - R]),
+"pocket": Discrete(6)})`. `cue` is the cue ball's (x, y) in metres, read only under
+ball in hand (required then); `pocket` the called pocket, an index into
+`("lb", "lc", "lt", "rb", "rc", "rt")` or the id itself, read only when shooting the 8
+(required then). Keys not needed may be left out (five bare numbers are accepted when
+neither is). A placement off the playing surface, touching a ball, or past the head
+string (y > l/4) when the kitchen applies: `raw_env()` raises `ValueError` naming
+`action['cue']`; `env()` moves it to the nearest legal point and reports
+`placement_moved` in the shot's info. Missing or wrong-typed fields, NaN and an unknown
+pocket raise `ValueError` naming the field, the game unchanged. Out of range: `env()` clips (phi modulo 360), as PettingZoo's
 continuous environments do; `raw_env()` raises `ValueError`. Execution noise (Table I:
 sigma V0 0.1, phi 0.1, theta 0.1, a 0.003, b 0.003, then clipping) is added to the
 action, drawn from the environment's seeded generator; the action actually played is in
@@ -48,8 +60,12 @@ action, drawn from the environment's seeded generator; the action actually playe
 `Box(low, high, (52,), float64)`, the whole state from the observing player's seat: for
 each ball (cue, 1..15) x, y (m; bounds: the table including its pockets' mouths, where a
 ball can stop) and a pocketed flag (a pocketed ball's x, y are 0); then the seat, its group (0 open,
-1 solid, 2 stripe), an on-the-8 flag and the shot count. `pool_marl.decode_observation`
-turns it back into a `TableState` for planning. No action mask (all actions are legal).
+1 solid, 2 stripe), an on-the-8 flag and the shot count. Standard rules add three flags
+(55 values): the seat to shoot has ball in hand, that ball in hand is restricted to the
+kitchen, the next shot is the break (see `pool_marl.observation`). After a scratch the
+cue ball's row is pocketed until it is placed. `pool_marl.decode_observation` turns it
+back into a `TableState` (groups, ball in hand, break included) for planning. No action
+mask (all actions are legal).
 
 ## Rewards
 Terminal: +1 to the winner, -1 to the loser, 0 each for a draw. With
@@ -59,15 +75,19 @@ illegal 8 -200, cue -100, cue and 8 -150, contact or no-rail foul -30, clean mis
 
 ## Starting State
 `reset(seed=None, options=None)`; options: `group` (`"solid"` | `"stripe"`, player_0's
-group, default solid) and `layout` (`{ball_id: (x, y)}` in metres, balls not named are
-pocketed; overlapping or off-table positions raise `ValueError`).
+group, default solid; classroom only) and `layout` (`{ball_id: (x, y)}` in metres, balls
+not named are pocketed; overlapping or off-table positions raise `ValueError`). Under
+standard rules a game starts with the rack, an open table and player_0 to break with
+the cue ball in hand in the kitchen; a `layout` starts an open table without a break
+(`ball_in_hand`: `"anywhere"` / `"kitchen"` gives player_0 ball in hand).
 
 ## Episode End
 1. Termination: the 8 is pocketed (legal: the shooter wins; early: it loses), or the
    cue ball and the 8 drop together (the shooter loses).
 2. Termination: the 60th shot is played: fewer own-group balls left wins, equal is a
    draw.
-No truncation under the classroom rules.
+No truncation under the classroom rules. Standard rules: termination by the 8 (see
+below); the 200th shot without a result truncates the game (no winner, 0 reward each).
 
 ## Rules (classroom)
 See `pool_marl.rules.classroom`: a foul (cue pocketed, no contact, wrong first ball,
@@ -76,16 +96,33 @@ simulation that raises is a void shot (foul `sim_error`); a shot is capped at
 `max_events` pooltool events (default 5000, deterministic) and judged where its balls
 stopped.
 
+## Rules (standard)
+See `pool_marl.rules.standard` and `docs/standard-rules.md` (where the WPA rules were
+read for a simulator). The break: legal with an object ball pocketed or four object
+balls to a cushion; an illegal break re-racks (the same rack) and the opponent breaks; a
+scratch on a legal break gives the opponent ball in hand in the kitchen; the 8 pocketed
+on the break is spotted. The table is open after the break (any solid or stripe may be
+hit first, the 8 first is a foul) until the first legal shot that pockets a ball: the
+shooter takes that ball's group (the first to drop). A legal shot contacts a legal ball
+first and then pockets a ball or drives one to a cushion. After any foul the opponent
+has ball in hand anywhere; object balls pocketed on a foul stay down. The shooter keeps
+the table after a legal pot of its group (open table: any ball). The 8, once the group
+is cleared, is called: it wins in the called pocket and loses early, in another pocket,
+with a foul or off the table. Shot limit: 200 shots, then truncation.
+
 ## Infos
 `infos[agent]["shot"]`: the last shot's judged outcome in plain types: shooter, action
 played, first contact, pocketed `[ball, pocket]`, fouls, keeps_turn, end, winner,
-shot_count, n_events, capped, error.
+shot_count, n_events, capped, error; under standard rules also `placed` (the cue ball
+as placed), `placement_moved`, `called` (the pocket), `break`, `groups` (after the
+shot), `ball_in_hand` (the next shooter's: `"anywhere"`, `"kitchen"` or None) and
+`truncated`. The action played (`action`) carries `cue` (as asked) and `pocket` then.
 
 ## Arguments
 | Parameter      | Type                      | Default       | Description |
 |----------------|---------------------------|---------------|-------------|
 | `noise`        | bool, float, dict         | `True`        | Table I noise; a float scales it, `{field: sigma}` sets fields |
-| `rules`        | str or Ruleset            | `"classroom"` | the ruleset |
+| `rules`        | str or Ruleset            | `"classroom"` | `"classroom"`, `"standard"` or a Ruleset |
 | `reward`       | `"terminal"` / `"shaped"` | `"terminal"`  | opt-in per-shot shaped reward |
 | `shaped_scale` | float                     | `0.01`        | points to reward |
 | `max_events`   | int                       | `5000`        | pooltool event cap per shot |
@@ -93,6 +130,10 @@ shot_count, n_events, capped, error.
 
 ## Version History
 * v0: initial release (classroom rules, Table I noise, 52-value observation).
+* v0, additive: `rules="standard"` (real 8-ball: break, open table, ball in hand, called
+  8; a `Dict` action, a 55-value observation, truncation at 200 shots). The default
+  classroom environment is unchanged (same spaces, same games for the same seeds), so
+  the version stays v0: a new option, not a change to existing behaviour.
 """
 
 from __future__ import annotations
@@ -168,7 +209,8 @@ class raw_env(AECEnv, EzPickle):
         self.possible_agents = list(AGENTS)
         self.agents = []
         self.action_spaces = {a: self.rules.action_space() for a in self.possible_agents}
-        obs_space = obs_codec.observation_space(self.rules.max_shots)
+        self._extended = bool(getattr(self.rules, "extended_observation", False))
+        obs_space = obs_codec.observation_space(self.rules.max_shots, self._extended)
         self.observation_spaces = {a: obs_space for a in self.possible_agents}
         self.state_: TableState | None = None
         self.last_outcome: ShotOutcome | None = None
@@ -189,7 +231,7 @@ class raw_env(AECEnv, EzPickle):
         return self.state_
 
     def observe(self, agent: str) -> np.ndarray:
-        return obs_codec.encode(self.table_state, AGENTS.index(agent))
+        return obs_codec.encode(self.table_state, AGENTS.index(agent), self._extended)
 
     def reset(self, seed: int | None = None, options: dict | None = None) -> None:
         if seed is not None or self.state_ is None:
@@ -229,10 +271,11 @@ class raw_env(AECEnv, EzPickle):
         info = {"shot": outcome.to_info()}
         self.infos = {a: dict(info) for a in self.agents}
         if outcome.done:
+            ended = self.truncations if outcome.truncated else self.terminations
             for i, a in enumerate(AGENTS):
                 if outcome.winner is not None:
                     self.rewards[a] += 1.0 if i == outcome.winner else -1.0
-                self.terminations[a] = True
+                ended[a] = True
         self._cumulative_rewards[shooter] = 0.0
         self._accumulate_rewards()
         self.agent_selection = AGENTS[self.state_.shooter]

@@ -9,12 +9,14 @@ from __future__ import annotations
 
 from pool_marl.rules.classroom import Classroom
 from pool_marl.rules.core import EndReason, Foul, Ruleset, ShotOutcome
+from pool_marl.rules.standard import Standard
 
-RULESETS: dict[str, type] = {"classroom": Classroom}
+RULESETS: dict[str, type] = {"classroom": Classroom, "standard": Standard}
 
 
 def get_ruleset(rules: str | Ruleset = "classroom", **kwargs) -> Ruleset:
-    """A ruleset by name (``"classroom"``), or ``rules`` itself if already one."""
+    """A ruleset by name (``"classroom"``, ``"standard"``), or ``rules`` itself if
+    already one."""
     if isinstance(rules, Ruleset):
         return rules
     try:
@@ -23,4 +25,4 @@ def get_ruleset(rules: str | Ruleset = "classroom", **kwargs) -> Ruleset:
         raise ValueError(f"unknown ruleset {rules!r}; known: {sorted(RULESETS)}") from None
 
 
-__all__ = ["Classroom", "EndReason", "Foul", "Ruleset", "ShotOutcome", "RULESETS", "get_ruleset"]
+__all__ = ["Classroom", "Standard", "EndReason", "Foul", "Ruleset", "ShotOutcome", "RULESETS", "get_ruleset"]

@@ -22,6 +22,10 @@ class Foul(StrEnum):
     NO_CONTACT = "no_contact"
     WRONG_FIRST_CONTACT = "wrong_first_contact"
     NO_RAIL = "no_rail"
+    ILLEGAL_BREAK = "illegal_break"
+    """Standard rules: no object ball pocketed and fewer than four driven to a cushion."""
+    BALL_OFF_TABLE = "ball_off_table"
+    """Standard rules: a ball came to rest outside the table's outline."""
     SIM_ERROR = "sim_error"
     """pooltool raised while simulating the shot (the shot is void, see the ruleset)."""
 
@@ -32,6 +36,10 @@ class EndReason(StrEnum):
     EIGHT_LEGAL = "eight_legal"
     EIGHT_EARLY = "eight_early"
     CUE_AND_EIGHT = "cue_and_eight"
+    EIGHT_WRONG_POCKET = "eight_wrong_pocket"
+    EIGHT_FOUL = "eight_foul"
+    """Standard rules: the 8 pocketed on a shot with a foul (other than a scratch)."""
+    EIGHT_OFF_TABLE = "eight_off_table"
     SHOT_LIMIT = "shot_limit"
     FORFEIT = "forfeit"
     """Not a ruleset outcome: a player's policy failed (set by the evaluator)."""
@@ -53,6 +61,11 @@ class ShotOutcome:
         next_state: the table and turn after the shot (restored on a foul).
         end: why the game ended, or None if it goes on.
         winner: the winning seat, or None (game goes on, or a draw).
+        truncated: the game was cut off without a result (standard rules' shot limit).
+        was_break: the shot was the opening break (standard rules).
+        placed: where the cue ball was placed under ball in hand, else None.
+        extended: judged by a ruleset with ball in hand, an open table and a called 8
+            (``standard``): :meth:`to_info` adds their keys.
     """
 
     shooter: int
@@ -64,6 +77,10 @@ class ShotOutcome:
     next_state: TableState
     end: EndReason | None = None
     winner: int | None = None
+    truncated: bool = False
+    was_break: bool = False
+    placed: tuple[float, float] | None = None
+    extended: bool = False
 
     @property
     def foul(self) -> Foul | None:
@@ -76,7 +93,7 @@ class ShotOutcome:
 
     @property
     def draw(self) -> bool:
-        return self.end is not None and self.winner is None
+        return self.end is not None and self.winner is None and not self.truncated
 
     @property
     def keeps_turn(self) -> bool:
@@ -91,8 +108,15 @@ class ShotOutcome:
         return EIGHT in self.shot.pocketed_ids
 
     def to_info(self) -> dict[str, Any]:
-        """The outcome in plain comparable types, for ``infos`` and JSON records."""
-        return {
+        """The outcome in plain comparable types, for ``infos`` and JSON records.
+
+        An ``extended`` outcome (``standard`` rules) adds ``placed`` (the cue ball as
+        placed, or None), ``placement_moved`` (``env()`` moved an illegal placement to
+        the nearest legal point; the asked one is ``action["cue"]``), ``called`` (the called pocket, or None), ``groups`` (each
+        seat's group after the shot, None while open), ``ball_in_hand`` (what the next
+        shooter has, or None), ``break`` (the shot was a break) and ``truncated``.
+        """
+        info = {
             "shooter": self.shooter,
             "action": self.shot.action.to_dict(),
             "first_contact": self.shot.first_contact,
@@ -109,6 +133,19 @@ class ShotOutcome:
             "capped": self.shot.capped,
             "error": self.shot.error,
         }
+        if self.extended:
+            nxt = self.next_state
+            info.update(
+                placed=None if self.placed is None else [float(v) for v in self.placed],
+                placement_moved=self.placed is not None and self.shot.action.cue is not None
+                and tuple(self.shot.action.cue) != tuple(self.placed),
+                called=self.shot.action.pocket,
+                **{"break": self.was_break},
+                groups=[None if g is None else str(g) for g in nxt.groups],
+                ball_in_hand=None if nxt.ball_in_hand is None else str(nxt.ball_in_hand),
+                truncated=self.truncated,
+            )
+        return info
 
 
 @runtime_checkable
@@ -117,7 +154,9 @@ class Ruleset(Protocol):
 
     The environment talks to the rules only through this protocol, so a new ruleset
     (e.g. ``standard``, with an open table, ball in hand and a called pocket in a
-    ``Dict`` action) plugs in without touching it.
+    ``Dict`` action) plugs in without touching it. A ruleset whose states use
+    ``ball_in_hand`` / ``break_shot`` sets ``extended_observation = True`` (the
+    observation then carries them).
     """
 
     name: str

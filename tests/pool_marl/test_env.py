@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import random
 
 import numpy as np
@@ -15,12 +16,14 @@ Y = TABLE.l / 2
 SMALL = {"cue": (0.7, Y), "1": (0.3, 1.2), "9": (0.5, 1.6), "8": (0.2, 0.5)}
 
 
-def test_api_test():
-    api_test(eight_ball_v0.env(), num_cycles=15)
+@pytest.mark.parametrize("rules", ["classroom", "standard"])
+def test_api_test(rules):
+    api_test(eight_ball_v0.env(rules=rules), num_cycles=15)
 
 
-def test_seed_test():
-    seed_test(eight_ball_v0.env, num_cycles=15)
+@pytest.mark.parametrize("rules", ["classroom", "standard"])
+def test_seed_test(rules):
+    seed_test(functools.partial(eight_ball_v0.env, rules=rules), num_cycles=15)
 
 
 def test_metadata_and_spaces():
