@@ -10,7 +10,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from pool_marl.table_state import R
+from pool_marl.table_state import BALL_INDEX, CUE, POCKETS, R
 
 
 def ghost_ball(target: NDArray, pocket: NDArray) -> NDArray[np.float64]:
@@ -67,3 +67,16 @@ def min_path_distance(a: NDArray, b: NDArray, points: NDArray) -> float:
 def is_clear(a: NDArray, b: NDArray, obstacles: NDArray, clearance: float) -> bool:
     """True when no obstacle centre is within ``clearance`` of the path ``a -> b``."""
     return min_path_distance(a, b, obstacles) >= clearance
+
+
+def pot_lines(state, targets: tuple[str, ...]):
+    """Every (target, pocket) straight line of ``state``: yields ``(target, target_xy,
+    pocket, pocket_xy, ghost_xy, others)`` with ``others`` the ``(n, 2)`` centres of the
+    balls that may block it (all on the table but the cue ball and the target)."""
+    on = state.balls_on_table()
+    for t in targets:
+        tp = state.xy[BALL_INDEX[t]]
+        others = np.array([state.xy[BALL_INDEX[b]] for b in on if b not in (CUE, t)]).reshape(-1, 2)
+        for pid, pxy in POCKETS.items():
+            pk = np.asarray(pxy)
+            yield t, tp, pid, pk, ghost_ball(tp, pk), others

@@ -11,14 +11,14 @@ import attrs
 import numpy as np
 
 from agents.core import BasePolicy
-from agents.geometry import aim_phi, cut_angle, distance, ghost_ball, min_path_distance
+from agents.geometry import aim_phi, cut_angle, distance, min_path_distance, pot_lines
 from agents.lookahead import score_shot
 from pool_marl.noise import NoiseModel
 from pool_marl.observation import decode
 from pool_marl.physics import MAX_EVENTS
 from pool_marl.rules import Ruleset
 from pool_marl.rewards import NEW_AGENT
-from pool_marl.table_state import BALL_INDEX, CUE, EIGHT, POCKETS, R, TableState
+from pool_marl.table_state import BALL_INDEX, CUE, EIGHT, R, TableState
 
 SPEED_VARIANTS: tuple[float, ...] = (-0.3, 0.0, 0.3, 0.6)
 LOCAL_MOVES: tuple[tuple[float, float], ...] = ((2.0, 0.0), (0.0, 0.4), (1.0, 0.2), (0.5, 0.0))
@@ -80,22 +80,17 @@ def analyse_pairs(state: TableState, targets: tuple[str, ...]) -> list[PairPlan]
     eight_on = EIGHT in on
     eight = state.xy[BALL_INDEX[EIGHT]]
     plans = []
-    for t in targets:
-        tp = state.xy[BALL_INDEX[t]]
-        others = np.array([state.xy[BALL_INDEX[b]] for b in on if b not in (CUE, t)]).reshape(-1, 2)
-        for pid, pxy in POCKETS.items():
-            pk = np.asarray(pxy)
-            ghost = ghost_ball(tp, pk)
-            d_cue, d_pocket = distance(cue, ghost), distance(tp, pk)
-            n_clear = int(min_path_distance(cue, ghost, others) >= 2.5 * R) + int(
-                min_path_distance(tp, pk, others) >= 2.5 * R
-            )
-            risk = eight_on and t != EIGHT and (
-                min(min_path_distance(cue, ghost, eight), min_path_distance(tp, pk, eight)) < 3.5 * R
-            )
-            cut = cut_angle(cue, ghost, tp, pk)
-            s_geo = S_PATH[n_clear] - 8.0 * (d_cue + d_pocket) + 25.0 * (1 - abs(cut) / 180.0) - (300.0 if risk else 0.0)
-            plans.append(PairPlan(t, pid, aim_phi(cue, ghost), d_cue, d_pocket, cut, n_clear, risk, s_geo))
+    for t, tp, pid, pk, ghost, others in pot_lines(state, targets):
+        d_cue, d_pocket = distance(cue, ghost), distance(tp, pk)
+        n_clear = int(min_path_distance(cue, ghost, others) >= 2.5 * R) + int(
+            min_path_distance(tp, pk, others) >= 2.5 * R
+        )
+        risk = eight_on and t != EIGHT and (
+            min(min_path_distance(cue, ghost, eight), min_path_distance(tp, pk, eight)) < 3.5 * R
+        )
+        cut = cut_angle(cue, ghost, tp, pk)
+        s_geo = S_PATH[n_clear] - 8.0 * (d_cue + d_pocket) + 25.0 * (1 - abs(cut) / 180.0) - (300.0 if risk else 0.0)
+        plans.append(PairPlan(t, pid, aim_phi(cue, ghost), d_cue, d_pocket, cut, n_clear, risk, s_geo))
     plans.sort(key=lambda p: -p.s_geo)
     return plans
 

@@ -14,6 +14,7 @@ REGISTRY: dict[str, str] = {
     "basic": "agents.basic:BasicAgent",
     "basic_pro": "agents.basic_pro:BasicAgentPro",
     "new": "agents.new_agent:NewAgent",
+    "champion": "agents.champion:ChampionAgent",
 }
 """Short names to ``module:Class`` paths (imported lazily)."""
 

@@ -1,0 +1,279 @@
+"""ChampionAgent: expected outcome under the known noise, position and safety play, an
+adaptive simulation budget and a break searched offline.
+
+A decision, in order (each ingredient a switch, for the ablation):
+
+1. **Break** (``book``): on the untouched rack, play the break shipped in
+   ``agents/data/champion_break.json`` (found by ``benchmarks/champion_break.py``).
+2. **Candidates**: for the best shot ideas (:func:`agents.position.shot_ideas`:
+   straight pots; with ``rich`` also banks and kicks) speed variants and (``rich``)
+   draw / follow / side variants; with ``safety``, soft full / half-ball contacts on
+   each legal target, which pot nothing and pass the turn.
+3. **Screening**: one noise-free simulation each, valued like the noisy ones below; the
+   best ``n_keep`` go on, plus fine aim variants of the best few.
+4. **Noisy evaluation** (``adaptive``: successive halving, else an even split): each
+   simulation under the environment's Table I noise is judged by the one judge
+   (:func:`pool_marl.simulate_and_judge`) and valued as the shooter's chance to win:
+   1 for a won game, 0 for a lost one, the leave's value when the shooter keeps the
+   table, one minus the opponent's when the turn passes
+   (:class:`agents.position.LeaveValue`; ``position`` off values a leave by the ball
+   counts only). A candidate's score is its mean minus ``risk`` times the spread;
+   with ``veto`` any candidate that lost the game in any sample is ruled out.
+
+The budget is counted in simulation cost units (one per simulation plus one per
+``EVENTS_PER_UNIT`` pooltool events), never in wall time, so a decision depends on the
+seed alone.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import attrs
+import numpy as np
+
+from agents.core import BasePolicy
+from agents.geometry import aim_phi, distance
+from agents.position import LeaveValue, ShotIdea, shot_ideas
+from pool_marl.noise import NoiseModel
+from pool_marl.observation import decode
+from pool_marl.physics import MAX_EVENTS
+from pool_marl.planning import simulate_and_judge
+from pool_marl.rules import EndReason, Ruleset, ShotOutcome
+from pool_marl.table_state import BALL_INDEX, CUE, EIGHT, R, TableState
+
+BREAK_FILE = Path(__file__).with_name("data") / "champion_break.json"
+EVENTS_PER_UNIT = 25
+"""pooltool events that cost about as much as one simulation's fixed overhead."""
+LOSSES = (EndReason.EIGHT_EARLY, EndReason.CUE_AND_EIGHT)
+RACK_START = np.array([0.6, 0.23])
+"""The cue ball's start in pooltool's rack, as fractions of the table (w, l)."""
+
+SPEEDS_PLAIN = ((1.0, 0.0, 0.0), (0.75, 0.0, 0.0), (1.35, 0.0, 0.0), (1.7, 0.0, 0.0))
+SPEEDS_RICH = SPEEDS_PLAIN[:3] + (
+    (1.0, 0.0, 0.3), (1.0, 0.0, -0.35), (1.3, 0.0, -0.35), (1.0, 0.25, 0.0), (1.0, -0.25, 0.0),
+)
+"""Variants of a shot idea: (speed factor, side a, vertical b: + follow, - draw)."""
+SAFETY_SPEEDS = (1.2, 2.2)
+SAFETY_CUTS = (0.0, 0.5, -0.5)
+"""Safety contacts: the cue ball's offset at contact, as a fraction of 2R (0 full ball,
+0.5 half ball either side)."""
+
+
+def base_speed(travel: float) -> float:
+    """Cue speed for a pot: min(4.5, max(1.8, 1.5 + 0.7 travel)) (NewAgent's rule)."""
+    return min(4.5, max(1.8, 1.5 + 0.7 * travel))
+
+
+def load_break(path: Path = BREAK_FILE) -> np.ndarray | None:
+    """The shipped break action, or None if the file is missing."""
+    if not path.exists():
+        return None
+    a = json.loads(path.read_text())["action"]
+    return np.array([a[k] for k in ("V0", "phi", "theta", "a", "b")], dtype=np.float64)
+
+
+def is_rack(state: TableState) -> bool:
+    """The untouched rack: every ball on the table, the cue ball on its start spot and
+    the object balls packed in the triangle."""
+    from pool_marl.table_state import TABLE
+
+    if state.pocketed.any():
+        return False
+    start = RACK_START * (TABLE.w, TABLE.l)
+    if distance(state.xy[BALL_INDEX[CUE]], start) > 0.01:
+        return False
+    obj = state.xy[1:]
+    return float(np.max(np.linalg.norm(obj - obj.mean(axis=0), axis=1))) < 6 * R
+
+
+@attrs.define
+class Arm:
+    """A candidate under evaluation: its action and its sampled values."""
+
+    action: np.ndarray
+    label: str
+    prior: float = 0.0
+    values: list[float] = attrs.Factory(list)
+    lost: int = 0
+
+    def score(self, risk: float) -> float:
+        if not self.values:
+            return -math.inf
+        v = np.asarray(self.values)
+        return float(v.mean() - risk * v.std())
+
+
+class ChampionAgent(BasePolicy):
+    """Our strongest classroom player (see the module docstring for the pipeline).
+
+    Args:
+        seed: seed of the agent's own generator (the noise of its look-ahead).
+        rules: the game's ruleset (name or object): its ``legal_targets`` and the judge.
+        budget: simulation cost units a decision (about 18 ms each on an idle core).
+        screen_share: at most this share of the budget goes to noise-free screening.
+        n_ideas: shot ideas expanded into candidates.
+        n_keep: candidates going from screening to the noisy evaluation.
+        n_fine: best screened candidates that get fine aim variants (+-``fine_phi``).
+        risk: score = mean - risk * std of the sampled values.
+        q: the leave value's generic per-shot pot chance.
+        veto, adaptive, rich, position, safety, book: the ingredients (all on).
+        noise: the noise of the look-ahead (the environment's Table I).
+        max_events: pooltool event cap of a look-ahead shot.
+    """
+
+    name = "champion"
+
+    def __init__(
+        self,
+        seed: int | None = None,
+        *,
+        rules: str | Ruleset = "classroom",
+        budget: float = 260.0,
+        screen_share: float = 0.4,
+        n_ideas: int = 8,
+        n_keep: int = 12,
+        n_fine: int = 3,
+        fine_phi: float = 0.3,
+        risk: float = 0.25,
+        q: float = 0.55,
+        veto: bool = True,
+        adaptive: bool = True,
+        rich: bool = True,
+        position: bool = True,
+        safety: bool = True,
+        book: bool = True,
+        noise: NoiseModel | None = None,
+        max_events: int = MAX_EVENTS,
+    ):
+        super().__init__(seed, rules=rules)
+        self.budget, self.screen_share = budget, screen_share
+        self.n_ideas, self.n_keep, self.n_fine, self.fine_phi = n_ideas, n_keep, n_fine, fine_phi
+        self.risk, self.veto, self.adaptive = risk, veto, adaptive
+        self.rich, self.safety = rich, safety
+        self.leave = LeaveValue(self.rules, q=q, geometric=position)
+        self.break_action = load_break() if book else None
+        self.noise = NoiseModel() if noise is None else noise
+        self.max_events = max_events
+        self.spent = 0.0
+
+    # -- one simulation ----------------------------------------------------------------
+    def _simulate(self, state: TableState, action: np.ndarray, noisy: bool) -> ShotOutcome:
+        o = simulate_and_judge(
+            state, action, rules=self.rules, rng=self.rng if noisy else None,
+            noise=self.noise if noisy else None, max_events=self.max_events,
+        )
+        self.spent += 1.0 + o.shot.n_events / EVENTS_PER_UNIT
+        return o
+
+    def value(self, me: int, o: ShotOutcome) -> float:
+        """The shooter's chance to win after outcome ``o``."""
+        if o.done:
+            return 0.5 if o.winner is None else float(o.winner == me)
+        v = self.leave(o.next_state)
+        return v if o.next_state.shooter == me else 1.0 - v
+
+    def _sample(self, state: TableState, arm: Arm, noisy: bool = True) -> None:
+        o = self._simulate(state, arm.action, noisy)
+        arm.values.append(self.value(state.shooter, o))
+        arm.lost += o.end in LOSSES and o.winner != state.shooter
+
+    # -- the decision ------------------------------------------------------------------
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        state = decode(observation)
+        self.spent = 0.0
+        if self.break_action is not None and is_rack(state):
+            return self.break_action.copy()
+        targets = self.rules.legal_targets(state)
+        arms = self._candidates(state, targets)
+        if not arms:
+            return self._fallback(state, targets)
+        arms = self._screen(state, arms)
+        best = self._evaluate(state, arms)
+        return best.action.copy()
+
+    def _candidates(self, state: TableState, targets: tuple[str, ...]) -> list[Arm]:
+        ideas = [i for i in shot_ideas(state, targets, banks=self.rich) if i.p > 0][: self.n_ideas]
+        arms = []
+        for idea in ideas:
+            v = base_speed(idea.travel)
+            for f, a, b in SPEEDS_RICH if self.rich else SPEEDS_PLAIN:
+                arms.append(Arm(np.array([min(v * f, 7.0), idea.phi, 0.0, a, b]),
+                                f"{idea.kind}:{idea.target}>{idea.pocket}", idea.p))
+        if self.safety or not arms:
+            arms += self._safeties(state, targets)
+        return arms
+
+    def _safeties(self, state: TableState, targets: tuple[str, ...]) -> list[Arm]:
+        """Soft contacts on the nearest legal targets (full ball, half ball each side)."""
+        cue = state.xy[BALL_INDEX[CUE]]
+        near = sorted(targets, key=lambda t: distance(cue, state.xy[BALL_INDEX[t]]))[:4]
+        arms = []
+        for t in near:
+            tp = state.xy[BALL_INDEX[t]]
+            d = max(distance(cue, tp), 2 * R + 1e-6)
+            centre = aim_phi(cue, tp)
+            for k in SAFETY_CUTS:
+                phi = centre + math.degrees(math.asin(min(1.0, 2 * R * k / d)))
+                for v in SAFETY_SPEEDS:
+                    arms.append(Arm(np.array([v, phi % 360.0, 0.0, 0.0, 0.0]), f"safety:{t}", 0.0))
+        return arms
+
+    def _screen(self, state: TableState, arms: list[Arm]) -> list[Arm]:
+        """One noise-free simulation per candidate (best ideas first, within the
+        screening share); the best ``n_keep`` plus fine aim variants of the top few."""
+        cap = self.screen_share * self.budget
+        done: list[Arm] = []
+        for arm in arms:
+            if self.spent >= cap and len(done) >= self.n_keep:
+                break
+            self._sample(state, arm, noisy=False)
+            done.append(arm)
+        done.sort(key=lambda a: -(a.values[0] - (1.0 if a.lost else 0.0)))
+        keep = done[: self.n_keep]
+        for arm in keep[: self.n_fine]:
+            for d in (-self.fine_phi, self.fine_phi):
+                act = arm.action.copy()
+                act[1] = (act[1] + d) % 360.0
+                fine = Arm(act, arm.label + f"{d:+.1f}", arm.prior)
+                self._sample(state, fine, noisy=False)
+                keep.append(fine)
+        keep.sort(key=lambda a: -(a.values[0] - (1.0 if a.lost else 0.0)))
+        for arm in keep:  # the noise-free value ranked them; the noisy ones decide
+            arm.values.clear()
+            arm.lost = 0
+        return keep[: self.n_keep]
+
+    def _key(self, arm: Arm) -> float:
+        if self.veto and arm.lost:
+            return -1.0 - arm.lost / max(len(arm.values), 1)
+        return arm.score(self.risk)
+
+    def _evaluate(self, state: TableState, arms: list[Arm]) -> Arm:
+        """Noisy simulations over ``arms`` until the budget is spent: successive
+        halving (``adaptive``) or an even split; the best by :meth:`_key`."""
+        alive = list(arms)
+        rounds = max(1, math.ceil(math.log2(len(alive)))) if self.adaptive else 1
+        unit = max(self.spent / max(len(arms) + 2 * self.n_fine, 1), 1.0)  # screening cost a sim
+        for r in range(rounds):
+            left = self.budget - self.spent
+            if left <= 0 and r > 0:
+                break
+            per = max(2, int(left / (rounds - r) / (len(alive) * unit)))
+            for _ in range(per):
+                for arm in alive:
+                    if self.veto and arm.lost:
+                        continue
+                    self._sample(state, arm)
+            alive.sort(key=self._key, reverse=True)
+            if self.adaptive and r < rounds - 1:
+                alive = alive[: max(2, math.ceil(len(alive) / 2))]
+        return alive[0]
+
+    def _fallback(self, state: TableState, targets: tuple[str, ...]) -> np.ndarray:
+        """Straight at the nearest legal target, V0 = 2."""
+        cue = state.xy[BALL_INDEX[CUE]]
+        nearest = min(targets, key=lambda t: distance(cue, state.xy[BALL_INDEX[t]]))
+        return np.array([2.0, aim_phi(cue, state.xy[BALL_INDEX[nearest]]), 0.0, 0.0, 0.0])
