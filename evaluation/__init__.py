@@ -1,19 +1,26 @@
 """Evaluation: games, matches and leagues between pool_marl players.
 
 >>> import evaluation
->>> result = evaluation.play_match("random", "random", games=4, seed=7, workers=1)  # doctest: +SKIP
+>>> result = evaluation.play_match("random", "random", games=4, seed=7,
+...                                runner=evaluation.Runner(workers=1))  # doctest: +SKIP
 >>> result.stats.agents[0].as_breaker.win_rate  # doctest: +SKIP
 
-See :func:`play_match`, :func:`run_league` and the ``pool-arena`` command.
+See :func:`play_match`, :func:`run_league`, :class:`pool_marl.settings.GameSettings`
+(how games are played), :class:`Runner` (where) and the ``pool-arena`` command.
 """
 
+from evaluation.config import GameTask, LeagueConfig, MatchConfig, PlayerSpec
 from evaluation.game import GameRecord, derive_seed, play_game
-from evaluation.league import LeagueResult, run_league
-from evaluation.match import MatchConfig, MatchResult, play_match
-from evaluation.runner import GameTask, PlayerSpec
+from evaluation.interrupt import Interrupted
+from evaluation.league import run_league
+from evaluation.match import play_match
+from evaluation.results import LeagueResult, MatchResult, load_league, load_match
+from evaluation.runner import Runner
 from evaluation.stats import MatchStats
+from pool_marl.settings import GameSettings
 
 __all__ = [
-    "GameRecord", "GameTask", "LeagueResult", "MatchConfig", "MatchResult", "MatchStats", "PlayerSpec",
-    "derive_seed", "play_game", "play_match", "run_league",
+    "GameRecord", "GameSettings", "GameTask", "Interrupted", "LeagueConfig", "LeagueResult", "MatchConfig",
+    "MatchResult", "MatchStats", "PlayerSpec", "Runner", "derive_seed", "load_league", "load_match",
+    "play_game", "play_match", "run_league",
 ]

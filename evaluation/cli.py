@@ -6,7 +6,10 @@
     pool-arena report results/ --html     # an HTML report (the rendering part)
     pool-arena replay results/ --game 3 --out game3.html
 
-Re-running a ``match`` or ``league`` command on the same ``--out`` resumes it.
+Re-running a ``match`` or ``league`` command on the same ``--out`` resumes it. Every
+setting is checked before anything is written; a wrong one (or a folder that cannot
+take the run) is one line on stderr and exit code 2. Ctrl-C: exit code 130, the
+finished games kept (see :mod:`evaluation.interrupt`).
 """
 
 from __future__ import annotations
@@ -19,8 +22,13 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from evaluation.game import DECISION_TIMEOUT
-from evaluation.runner import BACKENDS
+from evaluation.interrupt import Interrupted, first_only
+from evaluation.league import run_league
+from evaluation.match import play_match
+from evaluation.records import read_records, unique_by_game
+from evaluation.report import league_markdown, match_markdown, report_text
+from evaluation.runner import BACKENDS, Runner
+from pool_marl.settings import DECISION_TIMEOUT, GameSettings
 
 
 def _noise(text: str) -> bool | float:
@@ -36,8 +44,11 @@ def _noise(text: str) -> bool | float:
 
 
 def _timeout(text: str) -> float | None:
-    v = float(text)
-    return None if v <= 0 else v
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--decision-timeout: seconds, or 0 for none, got {text!r}") from None
+    return None if v == 0 else v
 
 
 def _layout(text: str) -> dict:
@@ -49,7 +60,7 @@ def _layout(text: str) -> dict:
         raise argparse.ArgumentTypeError(f"--layout: not a JSON layout or file ({e})") from None
     if not isinstance(layout, dict):
         raise argparse.ArgumentTypeError("--layout: expected {ball_id: [x, y], ...}")
-    return {str(k): tuple(v) for k, v in layout.items()}
+    return layout
 
 
 def _common(p: argparse.ArgumentParser, games: int, out: str) -> None:
@@ -59,7 +70,8 @@ def _common(p: argparse.ArgumentParser, games: int, out: str) -> None:
                    help="match seed (default: the stored one when resuming, else a fresh one)")
     p.add_argument("--out", default=out, help=f"output directory (default {out})")
     p.add_argument("--backend", choices=BACKENDS, default=None,
-                   help="serial, process (default when workers > 1) or ray (needs the ray extra)")
+                   help="process (default: games in guarded worker processes, --workers 1 included), "
+                        "ray (needs the ray extra) or serial (in this process, unguarded: for debugging)")
     p.add_argument("--ray-address", default=None, help="Ray cluster address (default: $RAY_ADDRESS or local)")
     p.add_argument("--noise", type=_noise, default=True, help="on (default), off, or a scale of Table I")
     p.add_argument("--rules", default="classroom")
@@ -104,56 +116,51 @@ def _lazy(module: str, attr: str, what: str) -> Any:
     return getattr(mod, attr)
 
 
-def _settings(args: argparse.Namespace) -> dict[str, Any]:
-    return dict(games=args.games, seed=args.seed, workers=args.workers, out=args.out, backend=args.backend,
-                noise=args.noise, rules=args.rules, decision_timeout=args.decision_timeout,
-                layout=args.layout, progress=not args.no_progress, ray_address=args.ray_address)
-
-
-def _interrupted(out: str) -> int:
-    from evaluation.records import RECORDS, read_records
-
-    n = sum(len(read_records(p)) for p in Path(out).rglob(RECORDS)) if Path(out).exists() else 0
-    print(f"\ninterrupted: {n} finished games are kept in {out}/; run the same command again to resume",
-          file=sys.stderr)
-    return 130
+def _run_options(args: argparse.Namespace) -> dict[str, Any]:
+    """What ``play_match`` / ``run_league`` take besides the players; every check here
+    or in their own :func:`evaluation.config.prepare` runs before anything is written."""
+    settings = GameSettings(noise=args.noise, rules=args.rules, layout=args.layout,
+                            decision_timeout=args.decision_timeout)
+    runner = Runner(workers=args.workers, backend=args.backend or "process", ray_address=args.ray_address)
+    return dict(games=args.games, seed=args.seed, out=args.out, settings=settings, runner=runner,
+                progress=not args.no_progress)
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = _parser().parse_args(argv)
-    # Like `python -m`, find a researcher's `module:Class` player in the current folder
-    # (worker processes inherit sys.path).
-    if os.getcwd() not in sys.path:
-        sys.path.insert(0, os.getcwd())
-    try:
-        return _run(args)
-    except KeyboardInterrupt:
-        return _interrupted(args.out) if args.command in ("match", "league") else 130
-    except (ValueError, FileNotFoundError) as e:
-        print(f"pool-arena: {e}", file=sys.stderr)
-        return 2
+    with first_only(exiting=True):
+        args = _parser().parse_args(argv)
+        # Like `python -m`, find a researcher's `module:Class` player in the current folder
+        # (worker processes inherit sys.path).
+        if os.getcwd() not in sys.path:
+            sys.path.insert(0, os.getcwd())
+        try:
+            return _run(args)
+        except Interrupted as e:
+            where = f" in {e.out}/" if e.out is not None else ""
+            print(f"\ninterrupted: {e.kept} finished games are kept{where}; run the same command again to resume",
+                  file=sys.stderr)
+            return 130
+        except KeyboardInterrupt:
+            print("\ninterrupted", file=sys.stderr)
+            return 130
+        except (ValueError, OSError) as e:  # the user's input or folder: one line, no traceback
+            print(f"pool-arena: {e}", file=sys.stderr)
+            return 2
 
 
 def _run(args: argparse.Namespace) -> int:
     if args.command == "match":
-        from evaluation.match import play_match
-        from evaluation.report import match_markdown
-
-        result = play_match(*args.players, **_settings(args))
+        result = play_match(*args.players, **_run_options(args))
         print(match_markdown(result))
         print(f"records: {Path(args.out) / 'games.jsonl'}; summary: {Path(args.out) / 'summary.md'}, "
               f"summary.json, winrate.png")
         return 0
     if args.command == "league":
-        from evaluation.league import league_markdown, run_league
-
-        result = run_league(args.players, **_settings(args))
+        result = run_league(args.players, **_run_options(args))
         print(league_markdown(result))
         print(f"league: {args.out}/summary.md, summary.json; one match directory per pair")
         return 0
     if args.command == "report":
-        from evaluation.report import report_text
-
         print(report_text(args.results))
         if args.html is not None:
             write = _lazy("evaluation.html_report", "write_html_report", "report --html")
@@ -162,8 +169,6 @@ def _run(args: argparse.Namespace) -> int:
             print(f"html report: {path}")
         return 0
     if args.command == "replay":
-        from evaluation.records import read_records, unique_by_game
-
         games = unique_by_game(read_records(args.records))
         if args.game not in games:
             raise ValueError(f"{args.records}: no game {args.game} (recorded: {sorted(games)[:10]}...)")

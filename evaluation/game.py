@@ -8,83 +8,20 @@ deterministically (see ``pool_marl.replay``) or to recompute every statistic.
 
 from __future__ import annotations
 
-import contextlib
-import faulthandler
-import signal
-import sys
-import threading
 import time
 import traceback
-from collections.abc import Callable, Iterator
 from typing import Any
 
 import attrs
 import numpy as np
 
 from agents.core import Policy
-from pool_marl import eight_ball_v0
+from evaluation.deadline import DecisionTimeout, decision, player_may_interrupt
 from pool_marl.action import parse_action
+from pool_marl.settings import GameSettings
 from pool_marl.table_state import Group
 
 SEATS = ("player_0", "player_1")
-DECISION_TIMEOUT = 60.0
-"""Default per-decision time limit (s): a player over it forfeits the game."""
-
-
-class DecisionTimeout(BaseException):
-    """Raised inside a policy's ``act`` when it runs past the decision time limit.
-
-    A ``BaseException`` so that a policy's own ``except Exception`` cannot swallow it.
-    """
-
-
-StallGuard = Callable[[str, int, float], None]
-"""``guard(seat, shot, seconds)``: called before each bounded decision (see
-:func:`set_stall_guard`)."""
-
-_stall_guard: tuple[StallGuard, float, Any] | None = None
-
-
-def set_stall_guard(mark: StallGuard | None, grace: float = 5.0, file: Any = None) -> None:
-    """In a worker process: before each decision call ``mark(seat, shot, timeout)``
-    and arm a native watchdog that ends the whole process if the decision has not
-    returned ``grace`` seconds after its time limit (a policy stuck in native code,
-    where the alarm cannot reach it), after writing the stuck thread's traceback to
-    ``file`` (default stderr). The pool then records that game as a forfeit.
-    """
-    global _stall_guard
-    _stall_guard = None if mark is None else (mark, float(grace), file or sys.stderr)
-
-
-@contextlib.contextmanager
-def _deadline(seconds: float | None, seat: str = "", shot: int = 0) -> Iterator[None]:
-    """Interrupt the block with :class:`DecisionTimeout` after ``seconds`` (SIGALRM).
-
-    Only possible in the main thread of a process (where the evaluator's workers run
-    games); elsewhere the block runs unbounded and the caller checks the elapsed time
-    afterwards. Code stuck in native code is interrupted when it returns to Python;
-    in a worker with a stall guard, a native watchdog ends the process after the grace.
-    """
-    if not seconds or seconds <= 0 or threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    def _alarm(signum, frame):
-        raise DecisionTimeout(f"decision exceeded {seconds:g} s")
-
-    guard = _stall_guard
-    if guard is not None:
-        guard[0](seat, shot, seconds)
-        faulthandler.dump_traceback_later(seconds + guard[1], exit=True, file=guard[2])
-    previous = signal.signal(signal.SIGALRM, _alarm)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
-        if guard is not None:
-            faulthandler.cancel_dump_traceback_later()
 
 
 def _error_text(e: BaseException) -> str:
@@ -119,9 +56,11 @@ class GameRecord:
         winner: the winning seat, or None for a draw.
         end: the EndReason value (``eight_legal``, ``shot_limit``, ``forfeit`` ...).
         forfeit: why a player forfeited, else None: ``{"seat", "reason", "kind",
-            "shot"}`` with kind ``error`` (``act`` raised), ``timeout`` (over the
-            decision time limit) or ``invalid_action`` (the environment refused the
-            action, e.g. NaN), and the index of the shot it failed to play.
+            "shot"}`` with kind ``error`` (``reset``/``act`` raised, ``SystemExit``
+            included), ``timeout`` (over the decision time limit), ``invalid_action``
+            (the environment refused the action, e.g. NaN) or ``crash`` (the worker
+            process ended during the game: ``os._exit``, a native crash, a kill), and
+            the index of the shot it failed to play.
         meta: free-form extras. A match's records hold ``game`` (the index in the
             match), ``match_seed``, ``agents`` (the two labels in match order),
             ``breaker_agent`` (which of them sits in ``player_0``) and ``timing``
@@ -150,20 +89,15 @@ class GameRecord:
 
 def start_game(
     seed: int,
+    settings: GameSettings,
     *,
     group: str,
-    noise: bool | float | dict,
-    rules: str,
-    layout: dict | None,
     meta: dict[str, Any] | None,
     names: tuple[str, str],
 ) -> tuple[Any, GameRecord]:
     """The reset environment of a game and its record before the first shot."""
-    env = eight_ball_v0.env(noise=noise, rules=rules)
-    options: dict[str, Any] = {"group": group}
-    if layout is not None:
-        options["layout"] = layout
-    env.reset(seed=seed, options=options)
+    env = settings.make_env()
+    env.reset(seed=seed, options=settings.reset_options(group))
     raw = env.unwrapped
     g0 = Group(group)
     record = GameRecord(
@@ -185,38 +119,52 @@ def forfeit(record: GameRecord, seat: int, kind: str, reason: str) -> None:
     record.end = "forfeit"
 
 
+def failure_of(e: BaseException, seconds: float, limit: float | None) -> tuple[str, str]:
+    """(kind, reason) of a decision that raised ``e`` after ``seconds``."""
+    if isinstance(e, DecisionTimeout):
+        return "timeout", f"decision took {seconds:.3g} s, over the {limit:g} s limit"
+    if isinstance(e, KeyboardInterrupt) and not player_may_interrupt():
+        raise e  # the user's Ctrl-C: it ends the run, not the game
+    if isinstance(e, (SystemExit, KeyboardInterrupt)):
+        return "error", f"{_error_text(e)} (the player tried to end the process)"
+    return "error", _error_text(e)
+
+
 def play_game(
     policies: tuple[Policy, Policy],
     seed: int,
+    settings: GameSettings | None = None,
     *,
     group: str = "solid",
-    noise: bool | float | dict = True,
-    rules: str = "classroom",
-    layout: dict | None = None,
     meta: dict[str, Any] | None = None,
-    decision_timeout: float | None = DECISION_TIMEOUT,
     names: tuple[str, str] | None = None,
 ) -> GameRecord:
     """Play one game: ``policies[0]`` breaks as ``player_0`` and owns ``group``.
 
     Each policy is reset with a seed derived from ``seed`` and its seat, so the game is
-    a function of ``seed`` (and the policies) alone.
+    a function of ``seed``, ``settings`` (default :class:`GameSettings()`) and the
+    policies alone. ``names`` labels the seats (default: each policy's ``name``).
 
-    A policy whose ``act`` raises, runs past ``decision_timeout`` seconds (None: no
-    limit) or returns an action the environment refuses loses the game: ``end`` is
-    ``"forfeit"`` and ``forfeit`` says who and why. ``names`` labels the seats in the
-    record (default: each policy's ``name``).
+    A policy loses the game (``end == "forfeit"``, ``forfeit`` says who and why) when its
+    ``reset`` or ``act`` raises anything (``SystemExit`` included; ``KeyboardInterrupt``
+    too where only a player can raise it, see
+    :func:`evaluation.deadline.player_may_interrupt`), runs past
+    ``settings.decision_timeout`` (the reason gives the time it really took; see
+    :mod:`evaluation.deadline`), or returns an action the environment refuses.
     """
-    env, record = start_game(seed, group=group, noise=noise, rules=rules, layout=layout, meta=meta,
+    settings = settings or GameSettings()
+    limit = settings.decision_timeout
+    env, record = start_game(seed, settings, group=group, meta=meta,
                              names=names or tuple(getattr(p, "name", type(p).__name__) for p in policies))
     raw = env.unwrapped
     for seat, p in enumerate(policies):
+        t0 = time.perf_counter()
         try:
-            with _deadline(decision_timeout, SEATS[seat], 0):
+            with decision(seat, 0, limit):
                 p.reset(derive_seed(seed, seat + 1))
-        except (Exception, DecisionTimeout) as e:  # noqa: BLE001
-            kind = "timeout" if isinstance(e, DecisionTimeout) else "error"
-            forfeit(record, seat, kind, f"reset: {_error_text(e)}")
+        except BaseException as e:  # noqa: BLE001 - any failure of a player forfeits its game
+            kind, reason = failure_of(e, time.perf_counter() - t0, limit)
+            forfeit(record, seat, kind, f"reset: {reason}")
             env.close()
             return record
     for agent in env.agent_iter():
@@ -228,18 +176,15 @@ def play_game(
         failure: tuple[str, str] | None = None
         t0 = time.perf_counter()
         try:
-            with _deadline(decision_timeout, agent, len(record.shots)):
+            with decision(seat, len(record.shots), limit):
                 t0 = time.perf_counter()  # the decision itself, not the guard's set-up
                 action = policies[seat].act(obs.copy())
                 dt = time.perf_counter() - t0
-        except DecisionTimeout as e:
-            failure = ("timeout", str(e))
-        except Exception as e:  # noqa: BLE001 - any policy error forfeits the game
-            failure = ("error", _error_text(e))
-        if failure is not None:
+        except BaseException as e:  # noqa: BLE001
             dt = time.perf_counter() - t0
-        if failure is None and decision_timeout and dt > decision_timeout:
-            failure = ("timeout", f"decision took {dt:.3g} s > {decision_timeout:g} s")
+            failure = failure_of(e, dt, limit)
+        if failure is None and limit and dt > limit:
+            failure = ("timeout", f"decision took {dt:.3g} s, over the {limit:g} s limit")
         if failure is None:
             try:
                 requested = [float(v) for v in parse_action(action)]

@@ -2,7 +2,7 @@
 
 ``pool-arena report RESULTS --html`` calls :func:`write_html_report`. Every number comes
 from :mod:`evaluation.stats` / :mod:`evaluation.league` as recomputed from the records
-(:func:`evaluation.report.load_match`, :func:`evaluation.league.load_league`); this
+(:func:`evaluation.results.load_match`, :func:`evaluation.results.load_league`); this
 module only lays them out. The replay pages (:func:`pool_marl.replay.write_replay_html`)
 go next to the report, in ``replays/``; one already written and newer than its records
 is kept.
@@ -17,8 +17,12 @@ from typing import Any
 from urllib.parse import quote
 
 from evaluation import records as rec_io
+from evaluation.config import folder_kind
 from evaluation.game import SEATS
+from evaluation.report import noise_text
+from evaluation.results import load_league, load_match
 from evaluation.stats import Tally
+from pool_marl.replay import write_replay_html
 
 REPLAYS = "replays"
 
@@ -111,8 +115,6 @@ def _replays(result: Any, out_dir: Path, report_dir: Path, enabled: bool) -> dic
     """Write (or keep) the replay page of every recorded game; game -> relative link."""
     if not enabled:
         return {}
-    from pool_marl.replay import write_replay_html
-
     records_file = None if result.out is None else Path(result.out) / rec_io.RECORDS
     stamp = records_file.stat().st_mtime if records_file is not None and records_file.exists() else None
     links = {}
@@ -127,13 +129,11 @@ def _replays(result: Any, out_dir: Path, report_dir: Path, enabled: bool) -> dic
 
 def _match_section(result: Any, links: dict[int, str], *, heading: bool = True) -> str:
     """Tables, plot and game list of one match (under an ``h2`` naming the pair)."""
-    from evaluation.report import _noise_text
-
     c, st = result.config, result.stats
     a, b = st.agents
     out = [f"<h2>{_e(c.labels[0])} vs {_e(c.labels[1])}</h2>"] if heading else []
     out += [f'<p class="meta">Seed {c.seed}; {len(result.records)} of {c.games} games recorded; '
-           f"{_e(_noise_text(c.noise))}; rules {_e(c.rules)}. Reproduce: <code>pool-arena match "
+           f"{_e(noise_text(c.settings.noise))}; rules {_e(c.settings.rules)}. Reproduce: <code>pool-arena match "
            f"{_e(' '.join(p.spec for p in c.players))} --games {c.games} --seed {c.seed} --out DIR</code></p>"]
     rows = []
     for s in st.agents:
@@ -227,25 +227,22 @@ def write_html_report(results_dir: str | Path, out_path: str | Path | None = Non
     Returns:
         The report's path.
     """
-    from evaluation.league import LEAGUE_CONFIG, load_league
-    from evaluation.match import CONFIG
-    from evaluation.report import load_match
-
     results_dir = Path(results_dir)
     out = Path(out_path) if out_path else results_dir / "report.html"
     out.parent.mkdir(parents=True, exist_ok=True)
     report_dir = out.parent
-    if (results_dir / LEAGUE_CONFIG).exists():
+    kind = folder_kind(results_dir)
+    if kind == "league":
         result = load_league(results_dir)
         title = f"League: {', '.join(result.config.labels)}"
         body = _league_body(result, report_dir, replays)
-    elif (results_dir / CONFIG).exists():
+    elif kind == "match":
         result = load_match(results_dir)
         title = f"Match: {' vs '.join(result.config.labels)}"
         links = _replays(result, report_dir / REPLAYS, report_dir, replays)
         body = f"<h1>{_e(title)}</h1>\n" + _match_section(result, links, heading=False)
     else:
-        raise FileNotFoundError(f"{results_dir}: no {CONFIG} or {LEAGUE_CONFIG} (not a pool-arena results directory)")
+        raise FileNotFoundError(f"{results_dir}: not a pool-arena match or league folder")
     page = (f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>{_e(title)}</title>'
             f"<style>{CSS}</style></head><body>\n{body}\n</body></html>\n")
     out.write_text(page, encoding="utf-8")

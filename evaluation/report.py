@@ -3,18 +3,20 @@ the tables ``pool-arena report`` prints, all recomputed from the records alone."
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
 from evaluation import records as rec_io
+from evaluation.config import LEAGUE_CONFIG, MATCH_CONFIG, folder_kind
+from evaluation.plot import plot_curve
+from evaluation.results import LeagueResult, MatchResult, load_league, load_match
 
 SUMMARY_MD = "summary.md"
 SUMMARY_JSON = "summary.json"
 PLOT = "winrate.png"
 
 
-def _noise_text(noise: Any) -> str:
+def noise_text(noise: Any) -> str:
     if noise is True:
         return "noise on (Table I)"
     if noise in (False, None, 0):
@@ -22,17 +24,18 @@ def _noise_text(noise: Any) -> str:
     return f"noise {noise!r}"
 
 
-def match_markdown(result: Any, *, title: bool = True, plot: str | None = None) -> str:
-    """A :class:`evaluation.match.MatchResult` as Markdown."""
+def match_markdown(result: MatchResult, *, title: bool = True, plot: str | None = None) -> str:
+    """A match result as Markdown."""
     c = result.config
+    s = c.settings
     lines = []
     if title:
         lines += [f"# Match: {c.labels[0]} vs {c.labels[1]}", ""]
-    timeout = "none" if not c.decision_timeout else f"{c.decision_timeout:g} s"
+    timeout = "none" if not s.decision_timeout else f"{s.decision_timeout:g} s"
     specs = " ".join(p.spec for p in c.players)
     lines += [
-        f"Seed {c.seed}; {len(result.records)} of {c.games} games recorded; {_noise_text(c.noise)}; "
-        f"rules {c.rules}; decision time limit {timeout}.",
+        f"Seed {c.seed}; {len(result.records)} of {c.games} games recorded; {noise_text(s.noise)}; "
+        f"rules {s.rules}; decision time limit {timeout}.",
         "",
         f"Resume or reproduce: `pool-arena match {specs} --games {c.games} --seed {c.seed} --out DIR`",
         "",
@@ -43,10 +46,8 @@ def match_markdown(result: Any, *, title: bool = True, plot: str | None = None) 
     return "\n".join(lines)
 
 
-def write_match_summary(out: Path, result: Any) -> None:
+def write_match_summary(out: Path, result: MatchResult) -> None:
     """Write ``summary.md``, ``summary.json`` and ``winrate.png`` into ``out``."""
-    from evaluation.plot import plot_curve
-
     c = result.config
     has_plot = plot_curve(result.stats.curve, out / PLOT, label=c.labels[0], opponent=c.labels[1])
     (out / SUMMARY_MD).write_text(match_markdown(result, plot=PLOT if has_plot else None), encoding="utf-8")
@@ -54,26 +55,43 @@ def write_match_summary(out: Path, result: Any) -> None:
                                            "stats": result.stats.to_dict()})
 
 
-def load_match(out: str | Path) -> Any:
-    """The :class:`evaluation.match.MatchResult` recorded in a match directory."""
-    from evaluation.match import CONFIG, MatchConfig, MatchResult
-    from evaluation.stats import MatchStats
+def league_markdown(result: LeagueResult) -> str:
+    """Ratings, head-to-head matrix and per-pair results in Markdown."""
+    c = result.config
+    n = sum(len(m.records) for m in result.matches.values())
+    lines = [f"# League: {', '.join(c.labels)}", "",
+             f"Seed {c.seed}; {c.games} games per pair, {n} of {c.games * len(c.pairs())} recorded.", "",
+             "Bradley-Terry ratings (Elo scale, mean 0, 95% interval):", "",
+             "| rank | player | rating | 95% interval | games | wins | draws | losses | win rate |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for rank, r in enumerate(result.ratings, 1):
+        t = r.tally
+        wr = "-" if not t.games else f"{100 * t.win_rate:.1f}%"
+        lines.append(f"| {rank} | {r.label} | {r.rating:+.0f} | {r.lo:+.0f} .. {r.hi:+.0f} | {t.games} | "
+                     f"{t.wins} | {t.draws} | {t.losses} | {wr} |")
+    lines += ["", "Head to head (row's win rate against column):", "",
+              "| | " + " | ".join(c.labels) + " |", "|---|" + "---|" * len(c.labels)]
+    for i, lab in enumerate(c.labels):
+        cells = ["-" if v is None else f"{100 * v:.1f}%" for v in result.head_to_head[i]]
+        lines.append(f"| {lab} | " + " | ".join(cells) + " |")
+    for (i, j), m in result.matches.items():
+        lines += ["", f"## {c.labels[i]} vs {c.labels[j]} (`{c.pair_dir(i, j)}/`)", "", m.stats.to_markdown()]
+    return "\n".join(lines)
 
-    out = Path(out)
-    config = MatchConfig.from_dict(json.loads((out / CONFIG).read_text()))
-    done = rec_io.unique_by_game(rec_io.read_records(out / rec_io.RECORDS))
-    recs = [done[i] for i in sorted(done) if i < config.games]
-    return MatchResult(config, recs, MatchStats.from_records(recs, config.labels), out)
+
+def write_league_summary(out: Path, result: LeagueResult) -> None:
+    """Write every pair's match summary and the league's ``summary.md`` / ``summary.json``."""
+    for (i, j), m in result.matches.items():
+        write_match_summary(out / result.config.pair_dir(i, j), m)
+    (out / SUMMARY_MD).write_text(league_markdown(result), encoding="utf-8")
+    rec_io.write_json(out / SUMMARY_JSON, result.to_dict())
 
 
 def report_text(path: str | Path) -> str:
-    """The tables for a match or league directory, recomputed from its records."""
-    from evaluation.league import LEAGUE_CONFIG, league_markdown, load_league
-    from evaluation.match import CONFIG
-
-    path = Path(path)
-    if (path / LEAGUE_CONFIG).exists():
+    """The tables for a match or league folder, recomputed from its records."""
+    kind = folder_kind(path)
+    if kind == "league":
         return league_markdown(load_league(path))
-    if (path / CONFIG).exists():
+    if kind == "match":
         return match_markdown(load_match(path))
-    raise FileNotFoundError(f"{path}: no {CONFIG} or {LEAGUE_CONFIG} (not a pool-arena results directory)")
+    raise FileNotFoundError(f"{path}: no {MATCH_CONFIG} or {LEAGUE_CONFIG} (not a pool-arena results folder)")

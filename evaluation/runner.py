@@ -1,181 +1,168 @@
-"""Run games on a backend: in this process, in a pool of worker processes, or on Ray.
+"""Run games: in guarded worker processes (one or more), on Ray, or in this process.
 
 A :class:`GameTask` holds everything one game needs (the players as registry specs, so
-a worker builds its own; the seed; the seats and groups), and :func:`run_task` turns it
-into a record. A game is a function of its task alone, so every backend gives the same
-records (decision times aside) in whatever order the games finish.
+a worker builds its own; the seed; the seats, groups and settings), and
+:func:`run_task` turns it into a record. A game is a function of its task alone, so
+every backend gives the same records (decision times aside) in whatever order the
+games finish.
+
+Backends (:class:`Runner`):
+
+- ``process`` (the default, ``--workers 1`` included): each game runs in a guarded
+  worker process (see :mod:`evaluation.deadline`). Whatever a player does, its game
+  ends with a record: an exception, ``SystemExit`` or ``KeyboardInterrupt`` in
+  ``act`` forfeits inside the worker; a worker that dies (``os._exit``, a crash, a kill,
+  the native-stall watchdog) is replaced and its game recorded as a forfeit of the seat
+  that was deciding, so a rerun never dies on the same game again.
+- ``ray``: Ray tasks, each playing its game in such a guarded worker on its node.
+- ``serial``: in this process, for debugging: the alarm bounds decisions, but a player
+  calling ``os._exit`` or stuck in native code takes the run down with it.
+
+Tasks are taken from their iterator only as workers free up, so a huge match starts
+at once.
 """
 
 from __future__ import annotations
 
 import contextlib
-import json
 import multiprocessing
+import multiprocessing.connection
 import os
 import signal
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from concurrent.futures.process import BrokenProcessPool
+import traceback
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
 import attrs
 
-import agents
-from evaluation.game import DECISION_TIMEOUT, SEATS, forfeit, play_game, set_stall_guard, start_game
+from evaluation import deadline
+from evaluation.config import GameTask
+from evaluation.deadline import Board, decision, guard_worker
+from evaluation.game import SEATS, failure_of, forfeit, play_game, start_game
 
 BACKENDS = ("serial", "process", "ray")
 
+OnRecord = Callable[[GameTask, dict[str, Any]], None]
 
-@attrs.frozen
-class PlayerSpec:
-    """A player as something any process can build: ``agents.make(spec, **params)``.
 
-    Attributes:
-        spec: a registry name (``"random"``, ``"new"``) or a ``module:Class`` path.
-        params: keyword arguments for the player's constructor.
-        label: the name in records and tables (default: ``spec``).
-    """
+def _workers(value: int | None) -> int:
+    if value is None:
+        return max(1, os.cpu_count() or 1)
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ValueError(f"workers: expected a whole number >= 1, got {value!r}")
+    return value
 
-    spec: str
-    params: dict[str, Any] = attrs.field(factory=dict)
-    label: str = attrs.field()
 
-    @label.default
-    def _label(self) -> str:
-        return self.spec
-
-    @classmethod
-    def of(cls, player: str | PlayerSpec) -> PlayerSpec:
-        return player if isinstance(player, PlayerSpec) else cls(player)
-
-    def target(self) -> str:
-        """The ``module:Class`` path, so worker processes need no runtime registration."""
-        t = agents.REGISTRY.get(self.spec, self.spec)
-        if callable(t):
-            return f"{t.__module__}:{t.__qualname__}"
-        return t
-
-    def build(self, rules: str | None = None) -> agents.Policy:
-        """The player, handed the game's ruleset (``rules``)."""
-        return agents.make(self.target(), rules=rules, **self.params)
-
-    def to_dict(self) -> dict[str, Any]:
-        return {"spec": self.spec, "params": dict(self.params), "label": self.label}
+def _backend(value: str) -> str:
+    if value not in BACKENDS:
+        raise ValueError(f"backend: one of {BACKENDS}, got {value!r}")
+    return value
 
 
 @attrs.frozen
-class GameTask:
-    """One game to play.
+class Runner:
+    """Where and how wide games are played (see the module docstring).
 
     Attributes:
-        key: which match the game belongs to (an output directory, a pair id).
-        index: the game index within its match.
-        seed: the game seed.
-        players: the seat-ordered players (``player_0`` first, it breaks).
-        group: ``player_0``'s group.
-        noise, rules, layout, decision_timeout: as for :func:`evaluation.game.play_game`.
-        meta: extras stored in the record (``game`` is always set to ``index``).
+        workers: parallel games (default: the number of cores).
+        backend: ``process`` (default), ``ray`` or ``serial``.
+        ray_address: a Ray cluster (default: ``$RAY_ADDRESS``, else a local instance).
     """
 
-    key: str
-    index: int
-    seed: int
-    players: tuple[PlayerSpec, PlayerSpec]
-    group: str
-    noise: bool | float | dict = True
-    rules: str = "classroom"
-    layout: dict | None = None
-    decision_timeout: float | None = DECISION_TIMEOUT
-    meta: dict[str, Any] = attrs.field(factory=dict)
+    workers: int = attrs.field(default=None, converter=_workers)
+    backend: str = attrs.field(default="process", converter=_backend)
+    ray_address: str | None = None
+
+    def run(self, tasks: Iterable[GameTask], on_record: OnRecord) -> None:
+        """Play every task, calling ``on_record(task, record)`` in this process as each
+        game finishes (in completion order)."""
+        if self.backend == "serial":
+            for t in tasks:
+                on_record(t, run_task(t))
+            return
+        runs = (_run_guarded(iter(tasks), self.workers) if self.backend == "process"
+                else _run_ray(iter(tasks), self.workers, self.ray_address))
+        with contextlib.closing(runs):  # an error in on_record stops the workers too
+            for t, rec in runs:
+                on_record(t, rec)
 
 
 def run_task(task: GameTask) -> dict[str, Any]:
     """Play the task's game with freshly built players; the record as a dict.
 
-    ``meta["timing"]`` holds the game's wall and CPU seconds and the worker's pid (the
-    only fields, with the decision times, that differ between runs of the same game).
+    Building a player counts as its first decision: if it raises or runs out of time,
+    the player forfeits. ``meta["timing"]`` holds the game's wall and CPU seconds and
+    the worker's pid (the only fields, with the decision times, that differ between
+    runs of the same game).
     """
-    global _current
-    _current = task
     t0, c0 = time.perf_counter(), time.process_time()
-    policies = tuple(p.build(task.rules) for p in task.players)
-    record = play_game(
-        policies,  # type: ignore[arg-type]
-        task.seed,
-        group=task.group,
-        noise=task.noise,
-        rules=task.rules,
-        layout=task.layout,
-        meta={**task.meta, "game": task.index},
-        decision_timeout=task.decision_timeout,
-        names=(task.players[0].label, task.players[1].label),
-    )
+    meta = {**task.meta, "game": task.index}
+    policies = []
+    for seat, spec in enumerate(task.players):
+        tb = time.perf_counter()
+        try:
+            with decision(seat, 0, task.settings.decision_timeout):
+                policies.append(spec.build(task.settings.rules))
+        except BaseException as e:  # noqa: BLE001 - the player's failure, not the run's
+            kind, reason = failure_of(e, time.perf_counter() - tb, task.settings.decision_timeout)
+            _, record = start_game(task.seed, task.settings, group=task.group, meta=meta, names=task.labels)
+            forfeit(record, seat, kind, f"build: {reason}")
+            break
+    else:
+        record = play_game(tuple(policies), task.seed, task.settings, group=task.group, meta=meta,  # type: ignore[arg-type]
+                           names=task.labels)
     record.meta["timing"] = {"wall_s": time.perf_counter() - t0, "cpu_s": time.process_time() - c0,
                              "pid": os.getpid()}
     return record.to_dict()
 
 
-OnRecord = Callable[[GameTask, dict[str, Any]], None]
+def lost_record(task: GameTask, board: dict[str, Any], exitcode: int | None, stall: str,
+                grace: float = deadline.STALL_GRACE) -> dict[str, Any]:
+    """The record of a game whose worker process ended (its shots are lost): a forfeit
+    of the seat that was deciding (see :mod:`evaluation.deadline`)."""
+    seat, elapsed, limit = board["seat"], board["elapsed"], board["limit"]
+    if exitcode is None:
+        how = "it stopped answering"
+    elif exitcode < 0:
+        how = f"killed by {signal.Signals(-exitcode).name}"
+    else:
+        how = f"exit code {exitcode}"
+    if stall.strip():
+        frames = [ln.strip() for ln in stall.splitlines() if ln.strip().startswith("File ")]
+        where = f"; stuck at {frames[0]}" if frames else ""
+        kind = "timeout"
+        reason = (f"decision did not return: ended after {elapsed:.3g} s (limit {limit:g} s + {grace:g} s grace), "
+                  f"stuck outside Python{where}")
+    elif board["deciding"]:
+        kind, reason = "crash", f"the worker process ended during the decision after {elapsed:.3g} s ({how})"
+    else:
+        kind, reason = "crash", f"the worker process ended outside the players' decisions, in this seat's turn ({how})"
+    _, record = start_game(task.seed, task.settings, group=task.group, meta={**task.meta, "game": task.index},
+                           names=task.labels)
+    forfeit(record, seat, kind, reason)
+    record.forfeit.update(shot=board["shot"], shots_lost=True)
+    return record.to_dict()
 
 
-def run_tasks(
-    tasks: Sequence[GameTask],
-    on_record: OnRecord,
-    *,
-    backend: str = "process",
-    workers: int | None = None,
-    ray_address: str | None = None,
-) -> None:
-    """Play every task, calling ``on_record(task, record)`` in this process as each
-    game finishes (in completion order).
-
-    Args:
-        backend: ``serial`` (this process), ``process`` (a pool of ``workers`` forked
-            processes) or ``ray`` (Ray tasks; a local instance with ``workers`` CPUs,
-            or the cluster at ``ray_address`` / ``$RAY_ADDRESS``).
-        workers: parallel games (default: the number of cores).
-    """
-    if backend not in BACKENDS:
-        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
-    workers = max(1, int(workers or os.cpu_count() or 1))
-    if not tasks:
-        return
-    if backend == "serial":
-        for t in tasks:
-            on_record(t, run_task(t))
-        return
-    runs = _run_process_pool(tasks, workers) if backend == "process" else _run_ray(tasks, workers, ray_address)
-    with contextlib.closing(runs):  # an error in on_record stops the workers too
-        for t, rec in runs:
-            on_record(t, rec)
-
-
-STALL_GRACE = 5.0
-"""Seconds past the decision limit after which a worker stuck in native code is ended
-(its game is recorded as a timeout forfeit and the pool restarts)."""
-
-_current: GameTask | None = None  # in a worker: the game being played
-_guard_dir: Path | None = None  # in a worker: where it marks its decisions
-
-
-def _mark_decision(seat: str, shot: int, seconds: float) -> None:
-    """Worker side: say which decision is running, for the parent if we get killed."""
-    if _guard_dir is not None and _current is not None:
-        (_guard_dir / f"{os.getpid()}.json").write_text(json.dumps(
-            {"key": _current.key, "index": _current.index, "seat": seat, "shot": shot, "limit": seconds}))
-
-
-def _worker_init(guard_dir: str, grace: float) -> None:
-    global _guard_dir
-    # Ctrl-C goes to the whole process group: let the parent decide (it stops us).
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    _guard_dir = Path(guard_dir)
-    stall_file = open(_guard_dir / f"{os.getpid()}.stall", "w")  # noqa: SIM115 - open for the process' life
-    set_stall_guard(_mark_decision, grace, stall_file)
+def _worker_main(conn: Any, cells: Any, stall_path: str, grace: float) -> None:
+    """A guarded worker: play the tasks it is sent until told to stop."""
+    guard_worker(Board(cells), open(stall_path, "w"), grace)  # noqa: SIM115 - open for the process' life
+    while True:
+        try:
+            task = conn.recv()
+        except EOFError:
+            return
+        if task is None:
+            return
+        try:
+            out: tuple[str, Any] = ("record", run_task(task))
+        except BaseException:  # noqa: BLE001 - a bug of ours: say it, do not forfeit
+            out = ("bug", traceback.format_exc())
+        conn.send(out)
 
 
 def _mp_context() -> multiprocessing.context.BaseContext:
@@ -189,89 +176,104 @@ def _mp_context() -> multiprocessing.context.BaseContext:
     return ctx
 
 
-def _stop(pool: ProcessPoolExecutor) -> None:
-    """Shut the pool down now, ending workers still in a game."""
-    procs = list((getattr(pool, "_processes", None) or {}).values())
-    pool.shutdown(wait=False, cancel_futures=True)
-    for p in procs:
-        p.terminate()
-    for p in procs:
-        p.join(timeout=5)
+class _Worker:
+    """The parent's handle on one guarded worker process."""
+
+    def __init__(self, ctx: Any, folder: Path, n: int):
+        self.board = Board(ctx.Array("d", 5, lock=False))
+        self.stall = folder / f"{n}.stall"
+        self.conn, child = ctx.Pipe()
+        self.proc = ctx.Process(target=_worker_main, args=(child, self.board.cells, str(self.stall),
+                                                            deadline.STALL_GRACE), daemon=True)
+        self.proc.start()
+        child.close()
+        self.task: GameTask | None = None
+
+    def start(self, task: GameTask) -> None:
+        self.board.cells[:] = [0.0] * 5
+        self.task = task
+        self.conn.send(task)
+
+    def result(self) -> tuple[str, Any] | None:
+        """The worker's answer, or None if it died."""
+        try:
+            if self.conn.poll():
+                return self.conn.recv()
+        except (EOFError, OSError):
+            pass
+        return None
+
+    def lost(self) -> dict[str, Any]:
+        self.proc.join(timeout=5)
+        stall = self.stall.read_text(errors="replace") if self.stall.exists() else ""
+        return lost_record(self.task, self.board.read(), self.proc.exitcode, stall)
+
+    def stop(self) -> None:
+        with contextlib.suppress(OSError, ValueError):
+            if self.task is None and self.proc.is_alive():
+                self.conn.send(None)
+        self.proc.join(timeout=0.5 if self.task is None else 0)
+        if self.proc.is_alive():
+            self.proc.terminate()
+            self.proc.join(timeout=5)
+        if self.proc.is_alive():
+            self.proc.kill()
+            self.proc.join()
+        self.conn.close()
 
 
-def _stalled(guard_dir: Path, remaining: dict[tuple[str, int], GameTask]) -> list[tuple[GameTask, dict]]:
-    """Forfeit records for the games whose worker the stall watchdog ended."""
-    out = []
-    for stall in guard_dir.glob("*.stall"):
-        text = stall.read_text(errors="replace")
-        marker = stall.with_suffix(".json")
-        if not text.strip() or not marker.exists():
-            continue
-        m = json.loads(marker.read_text())
-        task = remaining.get((m["key"], m["index"]))
-        if task is None:
-            continue
-        frames = [ln.strip() for ln in text.splitlines() if ln.strip().startswith("File ")]
-        where = f"; stuck at {frames[0]}" if frames else ""
-        reason = (f"decision did not return within {m['limit']:g} s + {STALL_GRACE:g} s grace "
-                  f"(stuck outside Python: worker ended){where}")
-        out.append((task, stalled_record(task, m["seat"], int(m["shot"]), reason)))
-        stall.unlink()
-        marker.unlink()
-    return out
-
-
-def stalled_record(task: GameTask, seat: str, shot: int, reason: str) -> dict[str, Any]:
-    """The record of a game lost by a stall that ended its worker (its shots are lost)."""
-    _, record = start_game(task.seed, group=task.group, noise=task.noise, rules=task.rules, layout=task.layout,
-                           meta={**task.meta, "game": task.index},
-                           names=(task.players[0].label, task.players[1].label))
-    forfeit(record, SEATS.index(seat), "timeout", reason)
-    record.forfeit.update(shot=shot, shots_lost=True)
-    return record.to_dict()
-
-
-def _run_process_pool(tasks: Sequence[GameTask], workers: int) -> Iterator[tuple[GameTask, dict]]:
+def _run_guarded(tasks: Iterator[GameTask], workers: int) -> Iterator[tuple[GameTask, dict[str, Any]]]:
+    """Play ``tasks`` on up to ``workers`` guarded worker processes (see the module
+    docstring); yields ``(task, record)`` as games finish."""
     ctx = _mp_context()
-    remaining = {(t.key, t.index): t for t in tasks}
-    with tempfile.TemporaryDirectory(prefix="pool-arena-") as guard_dir:
-        while remaining:
-            pool = ProcessPoolExecutor(max_workers=min(workers, len(remaining)), mp_context=ctx,
-                                       initializer=_worker_init, initargs=(guard_dir, STALL_GRACE))
-            broken = False
-            try:
-                pending = {pool.submit(run_task, t): t for t in remaining.values()}
-                while pending and not broken:
-                    done, _ = wait(pending, return_when=FIRST_COMPLETED)
-                    for fut in done:
-                        t = pending.pop(fut)
-                        try:
-                            rec = fut.result()
-                        except BrokenProcessPool:
-                            broken = True
-                            continue
-                        del remaining[(t.key, t.index)]
-                        yield t, rec
-            except BaseException:  # incl. GeneratorExit from closing()
-                # Interrupted or failed: stop the workers now; finished games are already saved.
-                _stop(pool)
-                raise
-            if not broken:
-                pool.shutdown(wait=True)
-                break
-            _stop(pool)
-            lost = _stalled(Path(guard_dir), remaining)
-            if not lost:
-                raise RuntimeError("a worker process died (not a decision stall); finished games are saved, "
-                                   "re-run the same command to resume")
-            for t, rec in lost:
-                del remaining[(t.key, t.index)]
-                yield t, rec
+    with tempfile.TemporaryDirectory(prefix="pool-arena-", ignore_cleanup_errors=True) as tmp:
+        pool: list[_Worker] = []
+        started = 0
+        try:
+            while True:
+                for w in pool:  # idle workers take the next tasks
+                    if w.task is None and (t := next(tasks, None)) is not None:
+                        w.start(t)
+                while len(pool) < workers and (t := next(tasks, None)) is not None:
+                    pool.append(_Worker(ctx, Path(tmp), started))
+                    started += 1
+                    pool[-1].start(t)
+                busy = [w for w in pool if w.task is not None]
+                if not busy:
+                    return
+                ready = set(multiprocessing.connection.wait([w.conn for w in busy] + [w.proc.sentinel for w in busy]))
+                for w in busy:
+                    if w.conn not in ready and w.proc.sentinel not in ready:
+                        continue
+                    task, answer = w.task, w.result()
+                    if answer is None:  # the worker is gone: its game is a forfeit
+                        record = w.lost()
+                        w.task = None
+                        w.stop()
+                        pool.remove(w)
+                        yield task, record
+                        continue
+                    w.task = None
+                    kind, value = answer
+                    if kind == "bug":
+                        raise RuntimeError(f"game {task.index} of {task.key} failed in the evaluator "
+                                           f"(not a player's fault):\n{value}")
+                    yield task, value
+        finally:
+            for w in pool:
+                w.stop()
 
 
-def _run_ray(tasks: Sequence[GameTask], workers: int, address: str | None) -> Iterator[tuple[GameTask, dict]]:
+def _ray_game(task: GameTask) -> dict[str, Any]:
+    """One game in a guarded worker on this Ray node."""
+    for _, record in _run_guarded(iter([task]), 1):
+        return record
+    raise AssertionError("no record")
+
+
+def _run_ray(tasks: Iterator[GameTask], workers: int, address: str | None) -> Iterator[tuple[GameTask, dict]]:
     try:
-        import ray
+        import ray  # an optional extra: imported only when this backend is asked for
     except ImportError as e:
         raise RuntimeError("the ray backend needs Ray: `uv sync --extra ray` or `pip install .[ray]`") from e
     address = address or os.environ.get("RAY_ADDRESS")
@@ -285,10 +287,14 @@ def _run_ray(tasks: Sequence[GameTask], workers: int, address: str | None) -> It
             ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False,
                      runtime_env={"env_vars": {"PYTHONPATH": path}})
         started = True
-    remote = ray.remote(num_cpus=1, max_retries=0)(run_task)
-    pending = {remote.remote(t): t for t in tasks}
+    remote = ray.remote(num_cpus=1, max_retries=0)(_ray_game)
+    pending: dict[Any, GameTask] = {}
     try:
-        while pending:
+        while True:
+            while len(pending) < 2 * workers and (t := next(tasks, None)) is not None:
+                pending[remote.remote(t)] = t
+            if not pending:
+                return
             done, _ = ray.wait(list(pending), num_returns=1)
             for ref in done:
                 yield pending.pop(ref), ray.get(ref)

@@ -50,8 +50,17 @@ def slot(match_seed: int, index: int) -> GameSlot:
     )
 
 
+def check_games(games: int) -> None:
+    """``games`` must be a positive multiple of 4 (the rotation)."""
+    if isinstance(games, bool) or not isinstance(games, int) or games <= 0 or games % 4:
+        raise ValueError(f"games: a match is a positive multiple of 4 games (the rotation), got {games!r}")
+
+
 def rotation(match_seed: int, games: int) -> list[GameSlot]:
-    """Every game of a ``games``-game match (a positive multiple of 4)."""
-    if games <= 0 or games % 4:
-        raise ValueError(f"a match is a positive multiple of 4 games (the rotation), got {games}")
+    """Every game of a ``games``-game match (a positive multiple of 4).
+
+    A match builds its games one at a time with :func:`slot` instead (so a huge match
+    starts at once); this list is for inspecting a schedule.
+    """
+    check_games(games)
     return [slot(match_seed, i) for i in range(games)]

@@ -7,6 +7,7 @@ import time
 import numpy as np
 
 from agents.random_agent import RandomAgent
+from evaluation import GameSettings, Runner
 
 
 class _Counting(RandomAgent):
@@ -70,6 +71,10 @@ SMALL = {"cue": (0.5, 0.5), "1": (0.5, 1.2), "2": (0.2, 0.9), "9": (0.3, 1.5), "
 TINY = {"cue": (0.5, 0.5), "1": (0.5, 1.2), "9": (0.3, 1.5), "8": (0.7, 1.6)}
 """One ball each and the 8: the cheapest real game."""
 
+SMALL_SETTINGS = GameSettings(layout=SMALL)
+SERIAL = Runner(backend="serial")
+"""In this process: for tests of what the games give, not of how they are guarded."""
+
 
 def strip_times(records):
     """Records without the (machine-dependent) timings, in game order."""
@@ -95,3 +100,34 @@ class NativeStaller(_Counting):
 
             hashlib.pbkdf2_hmac("sha256", b"p", b"s", 200_000_000)
         return super().act(observation)
+
+
+GATE = "POOL_ARENA_TEST_GATE"
+
+
+class Gated(RandomAgent):
+    """Plays randomly; while the file named by ``$POOL_ARENA_TEST_GATE`` exists, blocks
+    in ``act`` unless its reset seed is listed in that file. A test lets chosen games
+    finish and holds the others, so it can act on a state instead of on timing."""
+
+    name = "gated"
+
+    def reset(self, seed=None):
+        super().reset(seed)
+        self.seed = seed
+
+    def act(self, observation):
+        import os
+        from pathlib import Path
+
+        gate = os.environ.get(GATE)
+        while gate and Path(gate).exists() and str(self.seed) not in Path(gate).read_text().split():
+            time.sleep(0.02)
+        return super().act(observation)
+
+
+def gate_seeds(match_seed: int, games) -> list[int]:
+    """The reset seeds a player has in ``games`` of a match, whatever its seat."""
+    from evaluation.game import derive_seed
+
+    return [derive_seed(derive_seed(match_seed, i), seat + 1) for i in games for seat in (0, 1)]

@@ -1,5 +1,10 @@
-"""Ctrl-C on a running `pool-arena match`: finished games are kept, workers stop, and
-the same command resumes to the result of an uninterrupted run."""
+"""Ctrl-C on a running `pool-arena match`: finished games are kept, workers stop, later
+Ctrl-C presses cannot disturb the clean-up, and the same command resumes to the result
+of an uninterrupted run.
+
+The games are held by a gate (``arena_helpers:Gated``): games 0 and 1 may finish, the
+others block until the gate is removed, so the signal always lands in a running match
+(a state, not a race)."""
 
 from __future__ import annotations
 
@@ -10,9 +15,11 @@ import subprocess
 import sys
 import time
 
-from arena_helpers import SMALL, strip_times
+import pytest
+from arena_helpers import GATE, SERIAL, SMALL, gate_seeds, strip_times
 
 import evaluation
+from evaluation import GameSettings
 from evaluation.records import read_records
 
 
@@ -21,34 +28,82 @@ def _alive(pid: int) -> bool:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
-    # a zombie is dead too
-    try:
+    try:  # a zombie is dead too
         with open(f"/proc/{pid}/stat") as f:
             return f.read().split(")")[-1].split()[0] != "Z"
     except FileNotFoundError:
         return False
 
 
-def test_ctrl_c_then_resume(tmp_path):
-    out = tmp_path / "m"
-    cmd = [sys.executable, "-m", "evaluation.cli", "match", "random", "random", "--games", "16", "--workers", "2",
-           "--seed", "4", "--out", str(out), "--layout", json.dumps(SMALL), "--no-progress"]
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+def _children(pid: int) -> set[int]:
+    out = set()
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                with open(f"/proc/{d}/stat") as f:
+                    if int(f.read().split(")")[-1].split()[1]) == pid:
+                        out.add(int(d))
+            except (FileNotFoundError, ProcessLookupError, ValueError):
+                pass
+    return out
+
+
+def _start(tmp_path, out):
+    gate = tmp_path / "gate"
+    gate.write_text(" ".join(map(str, gate_seeds(4, range(2)))))
+    cmd = [sys.executable, "-m", "evaluation.cli", "match", "arena_helpers:Gated", "random", "--games", "8",
+           "--workers", "2", "--seed", "4", "--out", str(out), "--layout", json.dumps(SMALL), "--no-progress",
+           "--decision-timeout", "0"]
+    here = os.path.dirname(os.path.abspath(__file__))
+    env = {**os.environ, GATE: str(gate), "PYTHONPATH": os.pathsep.join(filter(None, [here, os.environ.get("PYTHONPATH")]))}
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                         env=env)
     deadline = time.monotonic() + 120
     while len(read_records(out)) < 2 and p.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)
-    os.killpg(p.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole process group
+    assert p.poll() is None, p.communicate()
+    assert len(read_records(out)) == 2  # the other games are held at the gate
+    workers = _children(p.pid)
+    return cmd, env, gate, p, workers
+
+
+def _check_interrupted(p, workers, out):
     _, err = p.communicate(timeout=60)
     assert p.returncode == 130, err
-    assert "run the same command again to resume" in err
+    assert "interrupted: 2 finished games are kept" in err and "run the same command again to resume" in err
+    assert "Traceback" not in err, err
     kept = read_records(out)
-    assert 2 <= len(kept) < 16
-    time.sleep(1)
-    assert not any(_alive(r["meta"]["timing"]["pid"]) for r in kept)  # the workers were stopped
+    assert len(kept) == 2
+    assert not any(_alive(w) for w in workers)  # the workers were stopped (and reaped)
+    return kept
 
-    done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+
+def _resume_and_compare(cmd, env, gate, out, kept):
+    gate.unlink()
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=env)
     assert done.returncode == 0, done.stderr
     resumed = read_records(out)
-    assert len(resumed) == 16 and resumed[: len(kept)] == kept  # nothing replayed or rewritten
-    full = evaluation.play_match("random", "random", games=16, seed=4, workers=1, layout=SMALL)
+    assert len(resumed) == 8 and resumed[:2] == kept  # nothing replayed or rewritten
+    full = evaluation.play_match("arena_helpers:Gated", "random", games=8, seed=4, runner=SERIAL,
+                                 settings=GameSettings(layout=SMALL, decision_timeout=None))
     assert strip_times(resumed) == strip_times(full.records)
+
+
+def test_ctrl_c_then_resume(tmp_path):
+    out = tmp_path / "m"
+    cmd, env, gate, p, workers = _start(tmp_path, out)
+    assert len(workers) >= 2
+    os.killpg(p.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole process group
+    kept = _check_interrupted(p, workers, out)
+    _resume_and_compare(cmd, env, gate, out, kept)
+
+
+@pytest.mark.parametrize("gap", [0.0, 0.2])
+def test_further_ctrl_c_cannot_disturb_the_clean_up(tmp_path, gap):
+    # `uv run` forwards a second SIGINT ~200 ms after the first; users press twice.
+    out = tmp_path / "m"
+    _, _, _, p, workers = _start(tmp_path, out)
+    for _ in range(4):
+        os.killpg(p.pid, signal.SIGINT)
+        time.sleep(gap)
+    _check_interrupted(p, workers, out)

@@ -6,11 +6,11 @@ import math
 
 import numpy as np
 import pytest
-from arena_helpers import SMALL
+from arena_helpers import SERIAL, SMALL, SMALL_SETTINGS
 
 import evaluation
 from evaluation import runner
-from evaluation.league import ELO, bradley_terry, load_league
+from evaluation.results import ELO, bradley_terry, load_league
 from evaluation.report import report_text
 
 
@@ -36,7 +36,7 @@ def test_bradley_terry_orders_players_and_keeps_the_unbeaten_finite():
 
 def test_league_round_robin(tmp_path, monkeypatch):
     players = ["random", "random", "arena_helpers:Crasher"]
-    res = evaluation.run_league(players, games=4, seed=5, workers=1, out=tmp_path, layout=SMALL)
+    res = evaluation.run_league(players, games=4, seed=5, runner=SERIAL, out=tmp_path, settings=SMALL_SETTINGS)
     labels = res.config.labels
     assert labels == ("random#1", "random#2", "arena_helpers:Crasher")
     assert sorted(res.matches) == [(0, 1), (0, 2), (1, 2)]
@@ -62,6 +62,6 @@ def test_league_round_robin(tmp_path, monkeypatch):
 
     played = []
     monkeypatch.setattr(runner, "run_task", lambda t: played.append(t) or {})
-    evaluation.run_league(players, games=4, seed=5, workers=1, out=tmp_path, layout=SMALL)
+    evaluation.run_league(players, games=4, seed=5, runner=SERIAL, out=tmp_path, settings=SMALL_SETTINGS)
     assert played == []  # a finished league resumes to nothing to play
     assert len((tmp_path / "random#1-vs-random#2" / "games.jsonl").read_text().splitlines()) == 4

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 import pytest
-from arena_helpers import SMALL
+from arena_helpers import SERIAL, SMALL, SMALL_SETTINGS
 
 import evaluation
 from evaluation.stats import MatchStats, Tally, wilson
@@ -53,7 +53,7 @@ def test_seat_group_and_timing_stats_of_synthetic_records():
 
 
 def test_per_seat_counts_add_up_to_totals_in_a_played_match():
-    res = evaluation.play_match("random", "random", games=8, seed=5, workers=1, layout=SMALL)
+    res = evaluation.play_match("random", "random", games=8, seed=5, runner=SERIAL, settings=SMALL_SETTINGS)
     st = res.stats
     assert st.games == 8 and sum(st.ends.values()) == 8
     total = 0.0

@@ -5,9 +5,10 @@ from __future__ import annotations
 import json
 
 import pytest
-from arena_helpers import SMALL, strip_times
+from arena_helpers import SERIAL, SMALL, SMALL_SETTINGS, strip_times
 
 import evaluation
+from evaluation import GameSettings, Runner
 from evaluation.records import RECORDS, RecordWriter, read_records
 
 
@@ -49,20 +50,22 @@ def _interrupt_after(n):
 
 @pytest.mark.parametrize("backend", ["serial", "process"])
 def test_interrupted_match_resumes_to_the_same_result(tmp_path, backend):
-    kw = dict(games=8, seed=21, layout=SMALL)
-    full = evaluation.play_match("random", "random", workers=1, out=tmp_path / "full", **kw)
+    kw = dict(games=8, seed=21, settings=GameSettings(layout=SMALL))
+    full = evaluation.play_match("random", "random", runner=Runner(backend="serial"), out=tmp_path / "full", **kw)
 
     out = tmp_path / "cut"
     on_game, seen = _interrupt_after(3)
     with pytest.raises(KeyboardInterrupt):
-        evaluation.play_match("random", "random", workers=2, backend=backend, out=out, on_game=on_game, **kw)
+        evaluation.play_match("random", "random", runner=Runner(workers=2, backend=backend), out=out, on_game=on_game,
+                              **kw)
     assert len(read_records(out)) == 3
     with open(out / RECORDS, "a") as f:
         f.write('{"seed": 1, "sho')  # and a crash mid-write on top
     first = set(seen)
 
     on_game2, replayed = _interrupt_after(99)
-    resumed = evaluation.play_match("random", "random", workers=2, backend=backend, out=out, on_game=on_game2,
+    resumed = evaluation.play_match("random", "random", runner=Runner(workers=2, backend=backend), out=out,
+                                    on_game=on_game2,
                                     **{**kw, "seed": None})  # the seed comes from match.json
     assert len(replayed) == 5 and not first & set(replayed)  # no finished game played again
     assert strip_times(resumed.records) == strip_times(full.records)
@@ -70,11 +73,13 @@ def test_interrupted_match_resumes_to_the_same_result(tmp_path, backend):
     assert resumed.stats.ends == full.stats.ends
     assert (out / "summary.md").exists() and (out / "summary.json").exists()
 
-    again = evaluation.play_match("random", "random", workers=1, out=out, on_game=on_game2, **kw)
+    again = evaluation.play_match("random", "random", runner=Runner(backend="serial"), out=out, on_game=on_game2,
+                                  **kw)
     assert len(replayed) == 5 and len(again.records) == 8  # nothing left to play
 
 
 def test_resume_refuses_a_different_match(tmp_path):
-    evaluation.play_match("random", "random", games=4, seed=1, workers=1, out=tmp_path, layout=SMALL)
+    evaluation.play_match("random", "random", games=4, seed=1, runner=SERIAL, out=tmp_path, settings=SMALL_SETTINGS)
     with pytest.raises(ValueError, match="different run"):
-        evaluation.play_match("random", "random", games=4, seed=2, workers=1, out=tmp_path, layout=SMALL)
+        evaluation.play_match("random", "random", games=4, seed=2, runner=SERIAL, out=tmp_path,
+                              settings=SMALL_SETTINGS)

@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import pytest
-from arena_helpers import TINY
+from arena_helpers import SERIAL, TINY
 
 import evaluation
+from evaluation import GameSettings
 from evaluation.game import derive_seed
-from evaluation.match import MatchConfig
-from evaluation.runner import PlayerSpec
+from evaluation.config import MatchConfig, PlayerSpec
 from evaluation.schedule import rotation
 
 # game -> (agent in seat A = player_0 = breaker, seat A's group); from classroom-rules.md
@@ -46,7 +46,7 @@ def test_games_must_be_a_positive_multiple_of_4(games):
 
 
 def test_played_records_follow_the_rotation():
-    res = evaluation.play_match("random", "random", games=8, seed=11, workers=1, layout=TINY)
+    res = evaluation.play_match("random", "random", games=8, seed=11, runner=SERIAL, settings=GameSettings(layout=TINY))
     for i, r in enumerate(res.records):
         breaker, group = EXPECTED_8[i]
         assert r["meta"]["game"] == i and r["seed"] == derive_seed(11, i)

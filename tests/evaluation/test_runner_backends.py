@@ -6,29 +6,30 @@ import pytest
 from arena_helpers import SMALL, strip_times
 
 import evaluation
+from evaluation import GameSettings, Runner
 
 
 def test_process_pool_equals_serial():
-    kw = dict(games=8, seed=99, layout=SMALL)
-    serial = evaluation.play_match("random", "random", workers=1, backend="serial", **kw)
-    parallel = evaluation.play_match("random", "random", workers=2, backend="process", **kw)
+    kw = dict(games=8, seed=99, settings=GameSettings(layout=SMALL))
+    serial = evaluation.play_match("random", "random", runner=Runner(backend="serial"), **kw)
+    parallel = evaluation.play_match("random", "random", runner=Runner(workers=2), **kw)
     assert strip_times(parallel.records) == strip_times(serial.records)
     assert serial.records[0]["noise"] is True
 
 
 def test_process_pool_equals_serial_on_full_racks():
     kw = dict(games=4, seed=3)
-    serial = evaluation.play_match("random", "random", workers=1, backend="serial", **kw)
-    parallel = evaluation.play_match("random", "random", workers=2, backend="process", **kw)
+    serial = evaluation.play_match("random", "random", runner=Runner(backend="serial"), **kw)
+    parallel = evaluation.play_match("random", "random", runner=Runner(workers=2), **kw)
     assert strip_times(parallel.records) == strip_times(serial.records)
     assert len(serial.records[0]["initial"]) == 16
 
 
 def test_ray_equals_serial_and_enforces_the_timeout():
     pytest.importorskip("ray")
-    kw = dict(games=4, seed=99, layout=SMALL, decision_timeout=0.5)
+    kw = dict(games=4, seed=99, settings=GameSettings(layout=SMALL, decision_timeout=0.5))
     players = ("arena_helpers:Sleeper", "random")
-    serial = evaluation.play_match(*players, workers=1, backend="serial", **kw)
-    distributed = evaluation.play_match(*players, workers=2, backend="ray", **kw)
+    serial = evaluation.play_match(*players, runner=Runner(backend="serial"), **kw)
+    distributed = evaluation.play_match(*players, runner=Runner(workers=2, backend="ray"), **kw)
     assert strip_times(distributed.records) == strip_times(serial.records)
     assert any(r["forfeit"] and r["forfeit"]["kind"] == "timeout" for r in distributed.records)

@@ -9,10 +9,9 @@ from urllib.parse import unquote
 
 import pytest
 
-from evaluation import play_match, run_league
+from evaluation import GameSettings, Runner, play_match, run_league
 from evaluation.html_report import write_html_report
-from evaluation.league import load_league
-from evaluation.report import load_match
+from evaluation.results import load_league, load_match
 
 from .conftest import SMALL
 
@@ -28,7 +27,7 @@ def _embedded(path: Path) -> dict:
 
 def test_match_report(tmp_path):
     out = tmp_path / "match"
-    play_match("random", "random", games=4, seed=3, workers=1, out=out, layout=SMALL)
+    play_match("random", "random", games=4, seed=3, runner=Runner(backend="serial"), out=out, settings=GameSettings(layout=SMALL))
     report = write_html_report(out)
     assert report == out / "report.html"
     page = report.read_text()
@@ -57,7 +56,7 @@ def test_match_report(tmp_path):
 
 def test_league_report(tmp_path):
     out = tmp_path / "league"
-    run_league(["random", "random"], games=4, seed=5, workers=1, out=out, layout=SMALL)
+    run_league(["random", "random"], games=4, seed=5, runner=Runner(backend="serial"), out=out, settings=GameSettings(layout=SMALL))
     report = write_html_report(out, tmp_path / "site" / "index.html")
     page = report.read_text()
     res = load_league(out)

@@ -1,0 +1,290 @@
+"""What defines a run: its players, its games as tasks, match and league configs, and
+the folder that holds one kind of run.
+
+A match folder holds ``match.json`` (``"kind": "match"``); a league folder holds
+``league.json`` (``"kind": "league"``) and one match folder per pair. :func:`prepare`
+checks everything about a run (players, games, settings, the folder and what it
+already holds) before anything is written.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import secrets
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+from typing import Any
+
+import attrs
+
+import agents
+from evaluation import records as rec_io
+from evaluation.game import derive_seed
+from evaluation.schedule import check_games, slot
+from pool_marl.settings import GameSettings
+
+MATCH_CONFIG = "match.json"
+LEAGUE_CONFIG = "league.json"
+
+
+@attrs.frozen
+class PlayerSpec:
+    """A player as something any process can build: ``agents.make(spec, **params)``.
+
+    Attributes:
+        spec: a registry name (``"random"``, ``"new"``) or a ``module:Class`` path.
+        params: keyword arguments for the player's constructor.
+        label: the name in records and tables (default: ``spec``).
+    """
+
+    spec: str
+    params: dict[str, Any] = attrs.field(factory=dict)
+    label: str = attrs.field()
+
+    @label.default
+    def _label(self) -> str:
+        return self.spec
+
+    @classmethod
+    def of(cls, player: str | PlayerSpec) -> PlayerSpec:
+        return player if isinstance(player, PlayerSpec) else cls(player)
+
+    def target(self) -> str:
+        """The ``module:Class`` path, so worker processes need no runtime registration."""
+        t = agents.REGISTRY.get(self.spec, self.spec)
+        if callable(t):
+            return f"{t.__module__}:{t.__qualname__}"
+        return t
+
+    def build(self, rules: str | None = None) -> agents.Policy:
+        """The player, handed the game's ruleset (``rules``)."""
+        return agents.make(self.target(), rules=rules, **self.params)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"spec": self.spec, "params": dict(self.params), "label": self.label}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> PlayerSpec:
+        return cls(d["spec"], dict(d.get("params") or {}), d["label"])
+
+
+@attrs.frozen
+class GameTask:
+    """One game to play: everything a worker needs to play it and record it.
+
+    Attributes:
+        key: which match the game belongs to (an output directory, a pair id).
+        index: the game index within its match.
+        seed: the game seed.
+        players: the seat-ordered players (``player_0`` first, it breaks).
+        group: ``player_0``'s group.
+        settings: how the game is played.
+        meta: extras stored in the record (``game`` is always set to ``index``).
+    """
+
+    key: str
+    index: int
+    seed: int
+    players: tuple[PlayerSpec, PlayerSpec]
+    group: str
+    settings: GameSettings = attrs.field(factory=GameSettings)
+    meta: dict[str, Any] = attrs.field(factory=dict)
+
+    @property
+    def labels(self) -> tuple[str, str]:
+        return (self.players[0].label, self.players[1].label)
+
+
+def unique_labels(players: Sequence[PlayerSpec]) -> tuple[PlayerSpec, ...]:
+    """Give players with the same label distinct ones (``random#1``, ``random#2``)."""
+    labels = [p.label for p in players]
+    out = []
+    for k, p in enumerate(players):
+        if labels.count(p.label) > 1:
+            p = attrs.evolve(p, label=f"{p.label}#{labels[:k].count(p.label) + 1}")
+        out.append(p)
+    return tuple(out)
+
+
+def _to_dict(config: MatchConfig | LeagueConfig, kind: str) -> dict[str, Any]:
+    return {"kind": kind, "players": [p.to_dict() for p in config.players], "games": config.games,
+            "seed": config.seed, "settings": config.settings.to_dict()}
+
+
+def _from_dict(d: dict[str, Any]) -> dict[str, Any]:
+    # Folders written before the settings type kept its fields at the top level.
+    settings = d.get("settings") or {k: d[k] for k in attrs.fields_dict(GameSettings) if k in d}
+    return {"players": tuple(PlayerSpec.from_dict(p) for p in d["players"]), "games": int(d["games"]),
+            "seed": int(d["seed"]), "settings": GameSettings.from_dict(settings)}
+
+
+@attrs.frozen
+class MatchConfig:
+    """What defines a match (stored as ``match.json`` next to its records).
+
+    Attributes:
+        players: the two players (agent 0 and agent 1 of the rotation).
+        games: number of games (a positive multiple of 4).
+        seed: the match seed; game ``i`` has seed ``derive_seed(seed, i)``.
+        settings: how every game is played.
+    """
+
+    players: tuple[PlayerSpec, PlayerSpec]
+    games: int
+    seed: int
+    settings: GameSettings = attrs.field(factory=GameSettings)
+
+    @property
+    def labels(self) -> tuple[str, str]:
+        return (self.players[0].label, self.players[1].label)
+
+    def to_dict(self) -> dict[str, Any]:
+        return _to_dict(self, "match")
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> MatchConfig:
+        return cls(**_from_dict(d))
+
+    def tasks(self, key: str, skip: set[int] | frozenset[int] = frozenset()) -> Iterator[GameTask]:
+        """The games still to play (indices not in ``skip``), built one at a time."""
+        for i in range(self.games):
+            if i in skip:
+                continue
+            s = slot(self.seed, i)
+            seats = (self.players[s.breaker], self.players[1 - s.breaker])
+            yield GameTask(key=key, index=s.index, seed=s.seed, players=seats, group=s.group,
+                           settings=self.settings,
+                           meta={"match_seed": self.seed, "breaker_agent": s.breaker, "agents": list(self.labels)})
+
+
+@attrs.frozen
+class LeagueConfig:
+    """What defines a league (stored as ``league.json``).
+
+    Attributes:
+        players: the K players (labels unique).
+        games: games per pair (a positive multiple of 4).
+        seed: the league seed; pair (i, j) plays a match seeded ``derive_seed(seed, i, j)``.
+        settings: how every game is played.
+    """
+
+    players: tuple[PlayerSpec, ...]
+    games: int
+    seed: int
+    settings: GameSettings = attrs.field(factory=GameSettings)
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        return tuple(p.label for p in self.players)
+
+    def pairs(self) -> list[tuple[int, int]]:
+        k = len(self.players)
+        return [(i, j) for i in range(k) for j in range(i + 1, k)]
+
+    def match(self, i: int, j: int) -> MatchConfig:
+        return MatchConfig(players=(self.players[i], self.players[j]), games=self.games,
+                           seed=derive_seed(self.seed, i, j), settings=self.settings)
+
+    def pair_dir(self, i: int, j: int) -> str:
+        return "-vs-".join(re.sub(r"[^A-Za-z0-9_.#+-]+", "_", self.labels[k]) for k in (i, j))
+
+    def to_dict(self) -> dict[str, Any]:
+        return _to_dict(self, "league")
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> LeagueConfig:
+        return cls(**_from_dict(d))
+
+
+KINDS: dict[str, tuple[str, type]] = {"match": (MATCH_CONFIG, MatchConfig), "league": (LEAGUE_CONFIG, LeagueConfig)}
+
+
+def folder_kind(path: str | Path) -> str | None:
+    """``"match"``, ``"league"`` or None: what kind of run the folder holds."""
+    path = Path(path)
+    for kind, (name, _) in KINDS.items():
+        if (path / name).is_file():
+            return kind
+    return None
+
+
+def load_config(path: str | Path, kind: str | None = None) -> MatchConfig | LeagueConfig:
+    """The config stored in a run folder (of ``kind``, if given)."""
+    path = Path(path)
+    found = folder_kind(path)
+    if found is None:
+        raise FileNotFoundError(f"{path}: no {MATCH_CONFIG} or {LEAGUE_CONFIG} (not a pool-arena results folder)")
+    if kind is not None and found != kind:
+        raise ValueError(f"out: {path} holds a {found}, not a {kind}; use another folder")
+    name, cls = KINDS[found]
+    try:
+        return cls.from_dict(json.loads((path / name).read_text()))
+    except (KeyError, TypeError, ValueError) as e:
+        raise ValueError(f"{path / name}: not a {found} config ({type(e).__name__}: {e})") from None
+
+
+def _check_folder(out: Path, kind: str) -> None:
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"out: {out} exists and is not a folder")
+    found = folder_kind(out) if out.is_dir() else None
+    if found is not None and found != kind:
+        raise ValueError(f"out: {out} holds a {found}, not a {kind}; use another folder")
+    existing = next(p for p in (out, *out.absolute().parents) if p.exists())
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise ValueError(f"out: cannot write into {existing} (permission denied)")
+
+
+def _recorded_past(folder: Path, games: int) -> int:
+    """How many recorded games in ``folder`` lie beyond the first ``games``."""
+    return sum(1 for i in rec_io.unique_by_game(rec_io.read_records(folder / rec_io.RECORDS)) if i >= games)
+
+
+def prepare(kind: str, players: Sequence[str | PlayerSpec], games: int, seed: int | None,
+            settings: GameSettings, out: str | Path | None) -> MatchConfig | LeagueConfig:
+    """The config of a new run, or of the run stored in ``out`` when resuming; writes nothing.
+
+    A resumed run must have the same players, seed and settings (``seed=None`` takes the
+    stored seed; a new run without a seed draws one). ``games`` may grow (to extend a
+    run) or shrink down to the games already recorded, never below: a smaller ``games``
+    than a folder holds is refused (its games would silently drop out of the summary).
+
+    Raises:
+        ValueError: one line naming what is wrong (a player, ``games``, ``out``, a
+            setting that differs from the stored run).
+    """
+    n = len(players)
+    if kind == "match" and n != 2:
+        raise ValueError(f"players: a match has two players, got {n}")
+    if kind == "league" and n < 2:
+        raise ValueError(f"players: a league needs at least two players, got {n}")
+    check_games(games)
+    specs = unique_labels([PlayerSpec.of(p) for p in players])
+    for p in specs:
+        agents.resolve(p.target())  # an unknown player fails here, before any game starts
+    _, cls = KINDS[kind]
+    folder = None if out is None else Path(out)
+    stored = None
+    if folder is not None:
+        _check_folder(folder, kind)
+        if folder_kind(folder) == kind:
+            stored = load_config(folder, kind)
+    if seed is None:
+        seed = stored.seed if stored is not None else secrets.randbits(32)
+    config = cls(players=specs, games=int(games), seed=int(seed), settings=settings)
+    if stored is not None:
+        a, b = stored.to_dict(), config.to_dict()
+        diff = [k for k in a if k != "games" and a[k] != b[k]]
+        if diff:
+            raise ValueError(
+                f"out: {folder} holds a different run "
+                f"({'; '.join(f'{k}: {a[k]!r} there, {b[k]!r} now' for k in diff)}); "
+                "use another folder, or the same settings to resume")
+        match_dirs = [folder] if kind == "match" else [folder / config.pair_dir(i, j) for i, j in config.pairs()]
+        extra = sum(_recorded_past(d, config.games) for d in match_dirs)
+        if extra:
+            raise ValueError(f"games: {folder} holds {extra} recorded games beyond the first {config.games} "
+                             f"(it was run with --games {stored.games}); use --games {stored.games} or more, "
+                             "or `pool-arena report` to read it")
+    return config
