@@ -27,7 +27,7 @@ def _load() -> str:
 def measure(players: list[str], games: int, workers: int, seed: int) -> dict:
     load_before = _load()
     t0 = time.perf_counter()
-    res = evaluation.play_match(*players, games=games, seed=seed, workers=workers, backend="process")
+    res = evaluation.play_match(*players, games=games, seed=seed, runner=evaluation.Runner(workers=workers))
     wall = time.perf_counter() - t0
     shots = sum(len(r["shots"]) for r in res.records)
     cpu = sum(r["meta"]["timing"]["cpu_s"] for r in res.records)
@@ -48,8 +48,8 @@ def main() -> None:
 
     # Start and warm the pool's fork server (paid once per process, not per match).
     tiny = {"cue": (0.5, 0.5), "1": (0.5, 1.2), "9": (0.3, 1.5), "8": (0.7, 1.6)}
-    evaluation.play_match("random", "random", games=4, seed=0, workers=max(args.workers), backend="process",
-                          layout=tiny)
+    evaluation.play_match("random", "random", games=4, seed=0, runner=evaluation.Runner(workers=max(args.workers)),
+                          settings=evaluation.GameSettings(layout=tiny))
 
     rows = []
     for w in args.workers:

@@ -35,17 +35,34 @@ def _alive(pid: int) -> bool:
         return False
 
 
-def _children(pid: int) -> set[int]:
-    out = set()
+def _descendants(pid: int) -> set[int]:
+    """The processes below ``pid`` (the fork server and the workers)."""
+    parent = {}
     for d in os.listdir("/proc"):
         if d.isdigit():
             try:
                 with open(f"/proc/{d}/stat") as f:
-                    if int(f.read().split(")")[-1].split()[1]) == pid:
-                        out.add(int(d))
+                    parent[int(d)] = int(f.read().split(")")[-1].split()[1])
             except (FileNotFoundError, ProcessLookupError, ValueError):
                 pass
+    out, todo = set(), [pid]
+    while todo:
+        p = todo.pop()
+        kids = {c for c, pp in parent.items() if pp == p}
+        out |= kids
+        todo += kids
     return out
+
+
+def _all_gone(pids: set[int], within: float = 30.0) -> bool:
+    """Wait until every process in ``pids`` has ended (the fork server notices its
+    parent's exit a moment later); False if some still run after ``within`` s."""
+    end = time.monotonic() + within
+    while any(_alive(p) for p in pids):
+        if time.monotonic() > end:
+            return False
+        time.sleep(0.05)
+    return True
 
 
 def _start(tmp_path, out):
@@ -63,7 +80,7 @@ def _start(tmp_path, out):
         time.sleep(0.05)
     assert p.poll() is None, p.communicate()
     assert len(read_records(out)) == 2  # the other games are held at the gate
-    workers = _children(p.pid)
+    workers = _descendants(p.pid)
     return cmd, env, gate, p, workers
 
 
@@ -74,7 +91,7 @@ def _check_interrupted(p, workers, out):
     assert "Traceback" not in err, err
     kept = read_records(out)
     assert len(kept) == 2
-    assert not any(_alive(w) for w in workers)  # the workers were stopped (and reaped)
+    assert _all_gone(workers)  # the workers and the fork server stopped
     return kept
 
 
@@ -92,7 +109,7 @@ def _resume_and_compare(cmd, env, gate, out, kept):
 def test_ctrl_c_then_resume(tmp_path):
     out = tmp_path / "m"
     cmd, env, gate, p, workers = _start(tmp_path, out)
-    assert len(workers) >= 2
+    assert len(workers) >= 3  # the fork server and two workers
     os.killpg(p.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole process group
     kept = _check_interrupted(p, workers, out)
     _resume_and_compare(cmd, env, gate, out, kept)
