@@ -121,7 +121,7 @@ def run_task(task: GameTask) -> dict[str, Any]:
 
 
 def lost_record(task: GameTask, board: dict[str, Any], exitcode: int | None, stall: str,
-                grace: float = deadline.STALL_GRACE) -> dict[str, Any]:
+                grace: float) -> dict[str, Any]:
     """The record of a game whose worker process ended (its shots are lost): a forfeit
     of the seat that was deciding (see :mod:`evaluation.deadline`)."""
     seat, elapsed, limit = board["seat"], board["elapsed"], board["limit"]
@@ -182,9 +182,10 @@ class _Worker:
     def __init__(self, ctx: Any, folder: Path, n: int):
         self.board = Board(ctx.Array("d", 5, lock=False))
         self.stall = folder / f"{n}.stall"
+        self.grace = deadline.STALL_GRACE
         self.conn, child = ctx.Pipe()
-        self.proc = ctx.Process(target=_worker_main, args=(child, self.board.cells, str(self.stall),
-                                                            deadline.STALL_GRACE), daemon=True)
+        self.proc = ctx.Process(target=_worker_main, args=(child, self.board.cells, str(self.stall), self.grace),
+                                daemon=True)
         self.proc.start()
         child.close()
         self.task: GameTask | None = None
@@ -206,7 +207,7 @@ class _Worker:
     def lost(self) -> dict[str, Any]:
         self.proc.join(timeout=5)
         stall = self.stall.read_text(errors="replace") if self.stall.exists() else ""
-        return lost_record(self.task, self.board.read(), self.proc.exitcode, stall)
+        return lost_record(self.task, self.board.read(), self.proc.exitcode, stall, self.grace)
 
     def stop(self) -> None:
         with contextlib.suppress(OSError, ValueError):

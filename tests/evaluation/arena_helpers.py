@@ -131,3 +131,78 @@ def gate_seeds(match_seed: int, games) -> list[int]:
     from evaluation.game import derive_seed
 
     return [derive_seed(derive_seed(match_seed, i), seat + 1) for i in games for seat in (0, 1)]
+
+
+class _Misbehaving(RandomAgent):
+    """Misbehaves (``bad()``) on its first decision."""
+
+    def act(self, observation):
+        self.bad()
+        return super().act(observation)
+
+
+class SysExit(_Misbehaving):
+    """Calls ``sys.exit(0)`` (``SystemExit`` is not an ``Exception``)."""
+
+    name = "sys_exit"
+
+    def bad(self):
+        import sys
+
+        sys.exit(0)
+
+
+class OsExit(_Misbehaving):
+    """Ends its process at once: ``os._exit(3)``."""
+
+    name = "os_exit"
+
+    def bad(self):
+        import os
+
+        os._exit(3)
+
+
+class RaisesKeyboardInterrupt(_Misbehaving):
+    """Raises ``KeyboardInterrupt`` as if the user had pressed Ctrl-C."""
+
+    name = "keyboard_interrupt"
+
+    def bad(self):
+        raise KeyboardInterrupt
+
+
+class KillsItself(_Misbehaving):
+    """Its process is killed (``SIGKILL``, as the OOM killer does)."""
+
+    name = "killed"
+
+    def bad(self):
+        import os
+        import signal
+
+        os.kill(os.getpid(), signal.SIGKILL)
+
+
+class NativeFor(_Counting):
+    """Spends ``iterations`` of a key derivation (native code, the alarm waits for it)
+    in its second decision, and notes how long that took."""
+
+    name = "native_for"
+
+    def __init__(self, seed=None, iterations: int = 2_000_000):
+        self.iterations = iterations
+        self.native_seconds = None
+        super().__init__(seed)
+
+    def act(self, observation):
+        self.decisions += 1
+        if self.decisions == 2:
+            import hashlib
+
+            t0 = time.perf_counter()
+            try:  # the alarm's exception is raised right after the native call returns
+                hashlib.pbkdf2_hmac("sha256", b"p", b"s", self.iterations)
+            finally:
+                self.native_seconds = time.perf_counter() - t0
+        return super().act(observation)
