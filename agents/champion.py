@@ -112,7 +112,7 @@ class ChampionAgent(BasePolicy):
     Args:
         seed: seed of the agent's own generator (the noise of its look-ahead).
         rules: the game's ruleset (name or object): its ``legal_targets`` and the judge.
-        budget: simulation cost units a decision (about 18 ms each on an idle core).
+        budget: simulation cost units a decision (a mid-game decision: 191 units in 1.8 s).
         screen_share: at most this share of the budget goes to noise-free screening.
         n_ideas: shot ideas expanded into candidates.
         n_keep: candidates going from screening to the noisy evaluation.
