@@ -1,0 +1,464 @@
+"""pooltool's event loop, with the search for the next event compiled.
+
+pooltool 0.6.0 finds each next event in Python: per event it walks every ball pair and
+every ball-cushion and ball-pocket pair, looks each up in a dict cache and takes the
+``min`` of every cache. :func:`simulate` runs the same algorithm with the ball states and
+the per-pair event times held in arrays and one numba call per event that
+
+1. updates the caches for the balls of the last event (the same entries pooltool
+   invalidates, recomputed at the same time from the same states),
+2. picks the next event exactly as pooltool does (earliest time; within a kind of event
+   the entry pooltool's dict would meet first; across kinds pooltool's own priority
+   function, evaluated in Python on the rare exact ties),
+3. evolves every ball to that time (pooltool's ``evolve_ball_motion``, interval by
+   interval as pooltool chains it).
+
+Collision times come from pooltool's numba kernels (``solve.ball_*_collision_time``) and
+every event is resolved by the engine's own resolver on the ``System``'s balls, so the
+events (types, times, ids, agent states), the ball histories and the final states are
+bit-identical to stock ``pooltool.simulate``;
+``tests/pool_marl/test_fast_simulate.py`` checks this event by event. Anything outside
+the path this project takes (balls moving at the start, ``t_final``, a custom
+``include``, a NaN time, an exception) reruns the shot with stock pooltool from the
+untouched input, so the outcome is stock's by construction.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+import pooltool as pt
+import pooltool.constants as const
+import pooltool.evolution.event_based.simulate as _stock
+from pooltool.events import (
+    EventType,
+    ball_ball_collision,
+    ball_circular_cushion_collision,
+    ball_linear_cushion_collision,
+    ball_pocket_collision,
+    null_event,
+    rolling_spinning_transition,
+    rolling_stationary_transition,
+    sliding_rolling_transition,
+    spinning_stationary_transition,
+    stick_ball_collision,
+)
+from pooltool.evolution.continuous import continuize
+from pooltool.evolution.event_based import solve
+from pooltool.evolution.event_based.config import INCLUDED_EVENTS
+from pooltool.objects.ball.datatypes import BallHistory, BallState
+from pooltool.physics.evolve import evolve_ball_motion
+from pooltool.ptmath import get_ball_energy
+from pooltool.ptmath.utils import get_roll_time, get_slide_time, get_spin_time, norm3d
+
+# Columns of the ball-parameter array P.
+_R, _M, _US, _USP, _UR, _G = range(6)
+# Candidate kinds, in the order pooltool lists its candidates.
+STICK, TRANSITION, BALL_BALL, CIRCULAR, LINEAR, POCKET = range(6)
+# Transition kinds (Q's last column).
+NO_TRANSITION, SPIN_STAT, ROLL_STAT, ROLL_SPIN, SLIDE_ROLL = range(5)
+# ctl (int64) slots
+_SEQ, _INV_I, _INV_J, _HIST_ROW, _WITH_STICK, _CODE, _OUT_A, _OUT_B, _FLAG = range(9)
+_CAND_I = 9  # 6 candidates x (a, b) from here
+# ftl (float64) slots
+_T_NOW, _T_STICK, _T_OUT = range(3)
+_CAND_T = 3  # 6 candidate times from here
+# flags
+OK, TIE, ANOMALY = range(3)
+
+_TRANSITION_EVENTS = {
+    SPIN_STAT: spinning_stationary_transition,
+    ROLL_STAT: rolling_stationary_transition,
+    ROLL_SPIN: rolling_spinning_transition,
+    SLIDE_ROLL: sliding_rolling_transition,
+}
+
+
+@njit(cache=True)
+def _moving(s):
+    return s == const.sliding or s == const.rolling
+
+
+@njit(cache=True)
+def _mu(P, i, s):
+    return P[i, _US] if s == const.sliding else P[i, _UR]
+
+
+@njit(cache=True)
+def _pair_time(rvw, s, P, i, j, t):
+    """pooltool's ball-ball cache entry for balls ``i < j`` at time ``t``."""
+    si, sj = s[i], s[j]
+    if si == const.pocketed or sj == const.pocketed:
+        return np.inf
+    if not _moving(si) and not _moving(sj):
+        return np.inf
+    if norm3d(rvw[i, 0] - rvw[j, 0]) < P[i, _R] + P[j, _R]:
+        return t
+    return t + solve.ball_ball_collision_time(
+        rvw[i], rvw[j], si, sj, _mu(P, i, si), _mu(P, j, sj),
+        P[i, _M], P[j, _M], P[i, _G], P[j, _G], P[i, _R],
+    )
+
+
+@njit(cache=True)
+def _object_time(rvw, s, P, G, nl, nc, i, k, t):
+    """pooltool's cache entry for ball ``i`` and table object ``k`` (the linear
+    cushions, then the circular ones, then the pockets) at time ``t``."""
+    si = s[i]
+    if not _moving(si):
+        return np.inf
+    mu, m, g, R = _mu(P, i, si), P[i, _M], P[i, _G], P[i, _R]
+    if k < nl:
+        return t + solve.ball_linear_cushion_collision_time(
+            rvw[i], si, G[k, 0], G[k, 1], G[k, 2], G[k, 3:6], G[k, 6:9], int(G[k, 9]),
+            mu, m, g, R,
+        )
+    if k < nl + nc:
+        return t + solve.ball_circular_cushion_collision_time(
+            rvw[i], si, G[k, 0], G[k, 1], G[k, 2], mu, m, g, R
+        )
+    return t + solve.ball_pocket_collision_time(rvw[i], si, G[k, 0], G[k, 1], G[k, 2], mu, m, g, R)
+
+
+@njit(cache=True)
+def _transition(rvw, s, bt, P, i):
+    """pooltool's next transition of ball ``i`` (``_next_transition``): (time, kind)."""
+    si = s[i]
+    if si == const.stationary or si == const.pocketed:
+        return np.inf, NO_TRANSITION
+    if si == const.spinning:
+        return bt[i] + get_spin_time(rvw[i], P[i, _R], P[i, _USP], P[i, _G]), SPIN_STAT
+    if si == const.rolling:
+        spin = get_spin_time(rvw[i], P[i, _R], P[i, _USP], P[i, _G])
+        roll = get_roll_time(rvw[i], P[i, _UR], P[i, _G])
+        return bt[i] + roll, (ROLL_SPIN if spin > roll else ROLL_STAT)
+    if si == const.sliding:
+        return bt[i] + get_slide_time(rvw[i], P[i, _R], P[i, _US], P[i, _G]), SLIDE_ROLL
+    return np.nan, NO_TRANSITION
+
+
+@njit(cache=True)
+def _refresh(rvw, s, bt, P, G, cnt, T, Q, ctl, t):
+    """Recompute what pooltool's caches drop after an event (ctl's two balls; -2: all,
+    the start), numbering new entries in the order pooltool's dicts receive them."""
+    n = rvw.shape[0]
+    nl, nc, npk = cnt[0], cnt[1], cnt[2]
+    a, b = ctl[_INV_I], ctl[_INV_J]
+    every = a == -2
+    tc = T.shape[1] - 1
+    for i in range(n):
+        if every or i == a or i == b:
+            T[i, tc], Q[i, tc] = _transition(rvw, s, bt, P, i)
+    bt[:] = t
+    seq = ctl[_SEQ]
+    for i in range(n):  # ball-ball, in itertools.combinations order
+        for j in range(i + 1, n):
+            if every or i == a or i == b or j == a or j == b:
+                T[i, j] = _pair_time(rvw, s, P, i, j, t)
+                Q[i, j] = seq
+                seq += 1
+    for lo, hi in ((0, nl), (nl, nl + nc), (nl + nc, nl + nc + npk)):
+        for i in range(n):  # ball-major, then the table's dict order
+            if every or i == a or i == b:
+                for k in range(lo, hi):
+                    T[i, n + k] = _object_time(rvw, s, P, G, nl, nc, i, k, t)
+                    Q[i, n + k] = seq
+                    seq += 1
+    ctl[_SEQ] = seq
+
+
+@njit(cache=True)
+def _best(T, Q, n, lo, hi, pairs):
+    """First entry pooltool's ``min`` over a cache meets: least time, then least seq."""
+    bt_, bq, ba, bb = np.inf, np.iinfo(np.int64).max, -1, -1
+    bad = False
+    for i in range(n):
+        for c in range(i + 1 if pairs else lo, hi):
+            t = T[i, c]
+            if t != t:
+                bad = True
+            elif t < bt_ or (t == bt_ and Q[i, c] < bq):
+                bt_, bq, ba, bb = t, Q[i, c], i, c
+    return bt_, ba, bb, bad
+
+
+@njit(cache=True)
+def evolve_all(rvw, s, bt, P, t_now, t_event):
+    """pooltool's ``_SimulationState.evolve``: every ball moved ``t_event - t_now``."""
+    dt = t_event - t_now
+    for i in range(rvw.shape[0]):
+        if s[i] != const.stationary and s[i] != const.pocketed:
+            new, _ = evolve_ball_motion(
+                s[i], rvw[i], P[i, _R], P[i, _M], P[i, _US], P[i, _USP], P[i, _UR], P[i, _G], dt
+            )
+            rvw[i] = new
+        bt[i] = t_now + dt
+
+
+@njit(cache=True)
+def advance(rvw, s, bt, P, G, cnt, T, Q, ctl, ftl, H, Hs):
+    """One step: record the resolved event, refresh the caches, pick the next event and
+    (unless it is a tie or an anomaly for Python to handle) evolve every ball to it."""
+    n = rvw.shape[0]
+    nl, nc, npk = cnt[0], cnt[1], cnt[2]
+    t = ftl[_T_NOW]
+    _refresh(rvw, s, bt, P, G, cnt, T, Q, ctl, t)
+    k = ctl[_HIST_ROW]
+    H[k] = rvw
+    Hs[k] = s
+    # the candidates, in pooltool's order
+    tc = T.shape[1] - 1
+    ct = ftl[_CAND_T:_CAND_T + 6]
+    ci = ctl[_CAND_I:_CAND_I + 12]
+    ct[:] = np.inf
+    ci[:] = -1
+    bad = False
+    if ctl[_WITH_STICK]:
+        ct[STICK] = ftl[_T_STICK]
+    for i in range(n):  # transitions: the dict keeps ball order
+        tt = T[i, tc]
+        if tt != tt:
+            bad = True
+        elif tt < ct[TRANSITION]:
+            ct[TRANSITION], ci[2 * TRANSITION], ci[2 * TRANSITION + 1] = tt, i, Q[i, tc]
+    ct[BALL_BALL], ci[2 * BALL_BALL], ci[2 * BALL_BALL + 1], b0 = _best(T, Q, n, 0, n, True)
+    ct[CIRCULAR], ci[2 * CIRCULAR], ci[2 * CIRCULAR + 1], b1 = _best(T, Q, n, n + nl, n + nl + nc, False)
+    ct[LINEAR], ci[2 * LINEAR], ci[2 * LINEAR + 1], b2 = _best(T, Q, n, n, n + nl, False)
+    ct[POCKET], ci[2 * POCKET], ci[2 * POCKET + 1], b3 = _best(T, Q, n, n + nl + nc, n + nl + nc + npk, False)
+    first, count = -1, 0
+    for c in range(6):
+        if c == STICK and not ctl[_WITH_STICK]:
+            continue
+        if first < 0 or ct[c] < ct[first]:
+            first = c
+    for c in range(6):
+        if (c != STICK or ctl[_WITH_STICK]) and ct[c] == ct[first]:
+            count += 1
+    ctl[_CODE], ctl[_OUT_A], ctl[_OUT_B] = first, ci[2 * first], ci[2 * first + 1]
+    ftl[_T_OUT] = ct[first]
+    if bad or b0 or b1 or b2 or b3 or ct[first] < t:
+        ctl[_FLAG] = ANOMALY
+    elif ct[first] == np.inf:
+        ctl[_FLAG] = OK
+        ctl[_CODE] = -1
+    elif count > 1:
+        ctl[_FLAG] = TIE
+    else:
+        ctl[_FLAG] = OK
+        evolve_all(rvw, s, bt, P, t, ct[first])
+
+
+STATS: dict = {"fast": 0, "stock": 0, "last_reason": None}
+"""Shots run by the compiled loop and shots handed to stock pooltool (diagnostics)."""
+
+
+class _Fallback(Exception):
+    """The shot leaves the path this loop reproduces: stock pooltool runs it."""
+
+
+def _geometry(table):
+    """Linear cushions (lx, ly, l0, p1, p2, direction), then circular (a, b, r), then
+    pockets (a, b, r), as one array, plus the objects in the same order."""
+    lin = list(table.cushion_segments.linear.values()) if table.has_linear_cushions else []
+    circ = list(table.cushion_segments.circular.values()) if table.has_circular_cushions else []
+    pockets = list(table.pockets.values()) if table.has_pockets else []
+    G = np.zeros((len(lin) + len(circ) + len(pockets), 10))
+    for k, c in enumerate(lin):
+        G[k, :3] = c.lx, c.ly, c.l0
+        G[k, 3:6], G[k, 6:9], G[k, 9] = c.p1, c.p2, c.direction
+    for k, c in enumerate(circ + pockets, start=len(lin)):
+        G[k, :3] = c.a, c.b, c.radius
+    return G, np.array([len(lin), len(circ), len(pockets)], dtype=np.int64), lin + circ + pockets
+
+
+def simulate(
+    shot: pt.System,
+    engine=None,
+    inplace: bool = False,
+    continuous: bool = False,
+    dt: float | None = None,
+    t_final: float | None = None,
+    include=INCLUDED_EVENTS,
+    max_events: int = 0,
+) -> pt.System:
+    """Drop-in for ``pooltool.simulate`` (same arguments, same result, bit for bit)."""
+    if not inplace:
+        shot = shot.copy()
+    engine = engine or _stock.DEFAULT_ENGINE
+    if t_final is not None or include != INCLUDED_EVENTS:
+        return _stock.simulate(shot, engine, True, continuous, dt, t_final, include, max_events)
+    balls = list(shot.balls.values())
+    start = [b.state for b in balls]
+    contains = {k: set(p.contains) for k, p in shot.table.pockets.items()}
+    try:
+        _run(shot, engine, balls, start, max_events)
+        STATS["fast"] += 1
+    except Exception as e:  # noqa: BLE001  stock decides: same result, or the same error
+        STATS["stock"] += 1
+        STATS["last_reason"] = repr(e)
+        for b, st in zip(balls, start):
+            b.state = st
+        for k, p in shot.table.pockets.items():
+            p.contains.clear()
+            p.contains.update(contains[k])
+        shot.reset_history()
+        _stock.simulate(shot, engine, True, False, None, None, include, max_events)
+    if continuous:
+        continuize(shot, dt=0.01 if dt is None else dt, inplace=True)
+    return shot
+
+
+def _run(shot, engine, balls, start, max_events):
+    n = len(balls)
+    ids = [b.id for b in balls]
+    index = {b: i for i, b in enumerate(ids)}
+    cue_id = shot.cue.cue_ball_id
+    if n == 0 or cue_id not in index:
+        raise _Fallback
+    rvw = np.array([b.state.rvw for b in balls], dtype=np.float64)
+    s = np.array([b.state.s for b in balls], dtype=np.int64)
+    if any(x not in (const.stationary, const.pocketed) for x in s) or _has_energy(balls, rvw):
+        raise _Fallback  # pooltool's loop is only reproduced from a table at rest
+    P = np.array([[b.params.R, b.params.m, b.params.u_s, b.params.u_sp, b.params.u_r, b.params.g]
+                  for b in balls], dtype=np.float64)
+    G, cnt, objects = _geometry(shot.table)
+    nl, nc = int(cnt[0]), int(cnt[1])
+    bt = np.array([b.state.t for b in balls], dtype=np.float64)
+    width = n + len(objects) + 1
+    T = np.full((n, width), np.inf)
+    Q = np.zeros((n, width), dtype=np.int64)
+    ctl = np.zeros(_CAND_I + 12, dtype=np.int64)
+    ftl = np.zeros(_CAND_T + 6)
+    cap = 64 if max_events <= 0 else min(max_events + 3, 1024)
+    H = np.empty((cap, n, 3, 3))
+    Hs = np.empty((cap, n), dtype=np.int64)
+    times = [0]  # pooltool's first null event and clock are the int 0
+    events = [null_event(time=0)]
+    resolver = engine.resolver
+    cue = shot.cue
+    cue_i = index[cue_id]
+    table = shot.table
+    ctl[_INV_I] = ctl[_INV_J] = -2
+    shot_t = 0
+    stick_t = None
+    num_events = 0
+    while True:
+        k = len(times) - 1
+        if k >= H.shape[0]:
+            H = np.concatenate([H, np.empty_like(H)])
+            Hs = np.concatenate([Hs, np.empty_like(Hs)])
+        ctl[_HIST_ROW] = k
+        with_stick = shot_t == 0
+        if with_stick and stick_t is None:
+            stick_t = 0.0 if cue.V0 > 0 and not _has_energy(balls, rvw) else np.inf
+        ctl[_WITH_STICK] = with_stick
+        ftl[_T_NOW] = shot_t
+        ftl[_T_STICK] = np.inf if stick_t is None else stick_t
+        advance(rvw, s, bt, P, G, cnt, T, Q, ctl, ftl, H, Hs)
+        flag = ctl[_FLAG]
+        if flag == ANOMALY:
+            raise _Fallback
+        if ctl[_CODE] < 0:  # nothing left: pooltool closes with a null event
+            events.append(null_event(time=shot_t))
+            _finish(shot, balls, start, H, Hs, times, events)
+            return
+        if flag == TIE:
+            code, a, b = _break_tie(shot, balls, objects, nl, nc, rvw, s, ctl, ftl)
+            t_ev = float(ftl[_CAND_T + code])
+            evolve_all(rvw, s, bt, P, shot_t, t_ev)
+        else:
+            code, a, b, t_ev = int(ctl[_CODE]), int(ctl[_OUT_A]), int(ctl[_OUT_B]), float(ftl[_T_OUT])
+        if code == STICK:
+            a = cue_i
+        event = _event(code, a, b, t_ev, cue, balls, objects, n, nl, nc)
+        involved = (a, b) if code == BALL_BALL else (a,)
+        for i in involved:
+            balls[i].state = BallState(rvw[i].copy(), s[i], bt[i])
+        resolver.resolve(shot, event)
+        for i in involved:
+            st = balls[i].state
+            rvw[i] = st.rvw
+            s[i] = st.s
+            bt[i] = st.t
+        events.append(event)
+        times.append(t_ev)
+        shot_t = t_ev
+        if max_events > 0 and num_events > max_events:  # pooltool stops every ball
+            k = len(times) - 1
+            if k >= H.shape[0]:
+                H = np.concatenate([H, np.empty_like(H)])
+                Hs = np.concatenate([Hs, np.empty_like(Hs)])
+            H[k] = rvw
+            Hs[k] = s
+            H[k, :, 1:] = 0.0
+            Hs[k] = const.stationary
+            events.append(null_event(time=shot_t))
+            _finish(shot, balls, start, H, Hs, times, events)
+            return
+        num_events += 1
+        if cue_i in involved:
+            stick_t = None
+        ctl[_INV_I] = involved[0]
+        ctl[_INV_J] = involved[1] if len(involved) == 2 else -1
+
+
+def _has_energy(balls, rvw) -> bool:
+    return any(bool(get_ball_energy(rvw[i], b.params.R, b.params.m)) for i, b in enumerate(balls))
+
+
+def _event(code, a, b, t, cue, balls, objects, n, nl, nc):
+    if code == STICK:
+        return stick_ball_collision(stick=cue, ball=balls[a], time=t)
+    if code == TRANSITION:
+        return _TRANSITION_EVENTS[b](balls[a], t)
+    if code == BALL_BALL:
+        return ball_ball_collision(balls[a], balls[b], t)
+    obj = objects[b - n]
+    if code == LINEAR:
+        return ball_linear_cushion_collision(balls[a], obj, t)
+    if code == CIRCULAR:
+        return ball_circular_cushion_collision(balls[a], obj, t)
+    return ball_pocket_collision(balls[a], obj, t)
+
+
+def _break_tie(shot, balls, objects, nl, nc, rvw, s, ctl, ftl):
+    """pooltool's choice among simultaneous candidates: its priority (tier, then the
+    energy of the states before the event), first in candidate order."""
+    n = len(balls)
+    for i, b in enumerate(balls):
+        b.state = BallState(rvw[i].copy(), s[i], b.state.t)
+    cue_i = [b.id for b in balls].index(shot.cue.cue_ball_id)
+    t_min = ftl[_T_OUT]
+    best, best_key = None, None
+    for c in range(6):
+        if c == STICK and not ctl[_WITH_STICK]:
+            continue
+        if ftl[_CAND_T + c] != t_min:
+            continue
+        a, b = int(ctl[_CAND_I + 2 * c]), int(ctl[_CAND_I + 2 * c + 1])
+        if c == STICK:
+            a = cue_i
+        e = _event(c, a, b, float(t_min), shot.cue, balls, objects, n, nl, nc)
+        tier, energy = _stock.get_event_priority(e, shot)
+        key = (tier, -energy)
+        if best is None or key < best_key:
+            best, best_key = (c, a, b), key
+    return best
+
+
+def _finish(shot, balls, start, H, Hs, times, events):
+    """Write pooltool's end state: per ball the history (the state at the start, one
+    state per event, the last one again for the closing null event), the final state;
+    the events and the clock."""
+    K = len(times)
+    for i, ball in enumerate(balls):
+        first = start[i]
+        first.t = 0.0
+        states = [first] + [BallState(H[k, i], Hs[k, i], times[k]) for k in range(1, K)]
+        states.append(states[-1])
+        ball.history = BallHistory(states)
+        ball.history_cts = BallHistory()
+        ball.state = states[-1]
+    shot.t = times[-1]
+    shot.events = events
