@@ -49,7 +49,7 @@ def _timed(key: str, fn):
 
 
 def _patch() -> None:
-    physics.pt.simulate = _timed("simulate", physics.pt.simulate)
+    physics.run_pooltool = _timed("simulate", physics.run_pooltool)
     from bayes_opt import BayesianOptimization
     from sklearn.gaussian_process import GaussianProcessRegressor
 

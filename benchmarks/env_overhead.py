@@ -31,7 +31,7 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
 
     inside: list[float] = []
-    real_simulate = physics.pt.simulate
+    real_simulate = physics.run_pooltool
 
     def timed(*a, **kw):
         t0 = time.perf_counter()
@@ -40,7 +40,7 @@ def main(argv: list[str] | None = None) -> int:
         finally:
             inside.append(time.perf_counter() - t0)
 
-    physics.pt.simulate = timed
+    physics.run_pooltool = timed
     steps, events, capped = [], [], 0
     env = eight_ball_v0.env()
     space = env.action_space("player_0")
@@ -60,7 +60,7 @@ def main(argv: list[str] | None = None) -> int:
             o = env.unwrapped.last_outcome
             events.append(o.shot.n_events)
             capped += o.shot.capped
-    physics.pt.simulate = real_simulate
+    physics.run_pooltool = real_simulate
     steps_a, inside_a, ev = np.array(steps), np.array(inside), np.array(events)
     overhead = steps_a.sum() / inside_a.sum() - 1
     per_shot = (steps_a - inside_a) * 1e3

@@ -25,6 +25,9 @@ untouched input, so the outcome is stock's by construction.
 
 from __future__ import annotations
 
+import gc
+import math
+
 import numpy as np
 from numba import njit
 
@@ -49,8 +52,23 @@ from pooltool.evolution.event_based import solve
 from pooltool.evolution.event_based.config import INCLUDED_EVENTS
 from pooltool.objects.ball.datatypes import BallHistory, BallState
 from pooltool.physics.evolve import evolve_ball_motion
+from pooltool.physics.resolve.ball_cushion.stronge_compliant.model import (
+    StrongeCompliantCircular,
+    StrongeCompliantLinear,
+)
+from pooltool.physics.resolve.stronge_compliant import (
+    resolve_collinear_compliant_frictional_inelastic_collision as _stronge_1d,
+)
 from pooltool.ptmath import get_ball_energy
-from pooltool.ptmath.utils import get_roll_time, get_slide_time, get_spin_time, norm3d
+from pooltool.ptmath.utils import (
+    cross,
+    decompose_normal_tangent,
+    get_roll_time,
+    get_slide_time,
+    get_spin_time,
+    norm3d,
+    surface_velocity,
+)
 
 # Columns of the ball-parameter array P.
 _R, _M, _US, _USP, _UR, _G = range(6)
@@ -58,14 +76,8 @@ _R, _M, _US, _USP, _UR, _G = range(6)
 STICK, TRANSITION, BALL_BALL, CIRCULAR, LINEAR, POCKET = range(6)
 # Transition kinds (Q's last column).
 NO_TRANSITION, SPIN_STAT, ROLL_STAT, ROLL_SPIN, SLIDE_ROLL = range(5)
-# ctl (int64) slots
-_SEQ, _INV_I, _INV_J, _HIST_ROW, _WITH_STICK, _CODE, _OUT_A, _OUT_B, _FLAG = range(9)
-_CAND_I = 9  # 6 candidates x (a, b) from here
-# ftl (float64) slots
-_T_NOW, _T_STICK, _T_OUT = range(3)
-_CAND_T = 3  # 6 candidate times from here
-# flags
-OK, TIE, ANOMALY = range(3)
+# What advance reports besides an event to resolve.
+OK, DONE, TIE, ANOMALY = range(4)
 
 _TRANSITION_EVENTS = {
     SPIN_STAT: spinning_stationary_transition,
@@ -139,19 +151,19 @@ def _transition(rvw, s, bt, P, i):
 
 
 @njit(cache=True)
-def _refresh(rvw, s, bt, P, G, cnt, T, Q, ctl, t):
-    """Recompute what pooltool's caches drop after an event (ctl's two balls; -2: all,
-    the start), numbering new entries in the order pooltool's dicts receive them."""
+def _refresh(rvw, s, bt, P, G, cnt, T, Q, seq_, a, b, t):
+    """Recompute what pooltool's caches drop after an event of balls ``a`` and ``b``
+    (-1: none; ``a == -2``: every ball, the start), numbering the new entries in the
+    order pooltool's dicts receive them."""
     n = rvw.shape[0]
     nl, nc, npk = cnt[0], cnt[1], cnt[2]
-    a, b = ctl[_INV_I], ctl[_INV_J]
     every = a == -2
     tc = T.shape[1] - 1
     for i in range(n):
         if every or i == a or i == b:
             T[i, tc], Q[i, tc] = _transition(rvw, s, bt, P, i)
     bt[:] = t
-    seq = ctl[_SEQ]
+    seq = seq_[0]
     for i in range(n):  # ball-ball, in itertools.combinations order
         for j in range(i + 1, n):
             if every or i == a or i == b or j == a or j == b:
@@ -165,7 +177,7 @@ def _refresh(rvw, s, bt, P, G, cnt, T, Q, ctl, t):
                     T[i, n + k] = _object_time(rvw, s, P, G, nl, nc, i, k, t)
                     Q[i, n + k] = seq
                     seq += 1
-    ctl[_SEQ] = seq
+    seq_[0] = seq
 
 
 @njit(cache=True)
@@ -197,56 +209,52 @@ def evolve_all(rvw, s, bt, P, t_now, t_event):
 
 
 @njit(cache=True)
-def advance(rvw, s, bt, P, G, cnt, T, Q, ctl, ftl, H, Hs):
-    """One step: record the resolved event, refresh the caches, pick the next event and
-    (unless it is a tie or an anomaly for Python to handle) evolve every ball to it."""
+def advance(rvw, s, bt, P, G, cnt, T, Q, seq, cand_i, cand_t, H, Hs, a, b, k, with_stick, t, t_stick):
+    """One step of pooltool's loop after the event of balls ``a``, ``b`` at time ``t``
+    was resolved: record the history row ``k``, refresh the caches, find the next event
+    and (unless it ties or is an anomaly, for Python) evolve every ball to it.
+
+    Returns ``(status, kind, i, j, time)``; the candidates of each kind are left in
+    ``cand_i``, ``cand_t``, in pooltool's order."""
     n = rvw.shape[0]
     nl, nc, npk = cnt[0], cnt[1], cnt[2]
-    t = ftl[_T_NOW]
-    _refresh(rvw, s, bt, P, G, cnt, T, Q, ctl, t)
-    k = ctl[_HIST_ROW]
+    _refresh(rvw, s, bt, P, G, cnt, T, Q, seq, a, b, t)
     H[k] = rvw
     Hs[k] = s
-    # the candidates, in pooltool's order
     tc = T.shape[1] - 1
-    ct = ftl[_CAND_T:_CAND_T + 6]
-    ci = ctl[_CAND_I:_CAND_I + 12]
-    ct[:] = np.inf
-    ci[:] = -1
+    cand_t[:] = np.inf
+    cand_i[:] = -1
     bad = False
-    if ctl[_WITH_STICK]:
-        ct[STICK] = ftl[_T_STICK]
-    for i in range(n):  # transitions: the dict keeps ball order
+    if with_stick:
+        cand_t[STICK] = t_stick
+    for i in range(n):  # transitions: pooltool's dict keeps ball order
         tt = T[i, tc]
         if tt != tt:
             bad = True
-        elif tt < ct[TRANSITION]:
-            ct[TRANSITION], ci[2 * TRANSITION], ci[2 * TRANSITION + 1] = tt, i, Q[i, tc]
-    ct[BALL_BALL], ci[2 * BALL_BALL], ci[2 * BALL_BALL + 1], b0 = _best(T, Q, n, 0, n, True)
-    ct[CIRCULAR], ci[2 * CIRCULAR], ci[2 * CIRCULAR + 1], b1 = _best(T, Q, n, n + nl, n + nl + nc, False)
-    ct[LINEAR], ci[2 * LINEAR], ci[2 * LINEAR + 1], b2 = _best(T, Q, n, n, n + nl, False)
-    ct[POCKET], ci[2 * POCKET], ci[2 * POCKET + 1], b3 = _best(T, Q, n, n + nl + nc, n + nl + nc + npk, False)
-    first, count = -1, 0
-    for c in range(6):
-        if c == STICK and not ctl[_WITH_STICK]:
-            continue
-        if first < 0 or ct[c] < ct[first]:
+        elif tt < cand_t[TRANSITION]:
+            cand_t[TRANSITION], cand_i[TRANSITION, 0], cand_i[TRANSITION, 1] = tt, i, Q[i, tc]
+    for kind, lo, hi in ((BALL_BALL, 0, n), (CIRCULAR, n + nl, n + nl + nc),
+                         (LINEAR, n, n + nl), (POCKET, n + nl + nc, n + nl + nc + npk)):
+        tk, ik, jk, badk = _best(T, Q, n, lo, hi, kind == BALL_BALL)
+        cand_t[kind], cand_i[kind, 0], cand_i[kind, 1] = tk, ik, jk
+        bad = bad or badk
+    first = STICK if with_stick else TRANSITION
+    for c in range(first + 1, 6):
+        if cand_t[c] < cand_t[first]:
             first = c
-    for c in range(6):
-        if (c != STICK or ctl[_WITH_STICK]) and ct[c] == ct[first]:
+    t_ev = cand_t[first]
+    count = 0
+    for c in range(0 if with_stick else 1, 6):
+        if cand_t[c] == t_ev:
             count += 1
-    ctl[_CODE], ctl[_OUT_A], ctl[_OUT_B] = first, ci[2 * first], ci[2 * first + 1]
-    ftl[_T_OUT] = ct[first]
-    if bad or b0 or b1 or b2 or b3 or ct[first] < t:
-        ctl[_FLAG] = ANOMALY
-    elif ct[first] == np.inf:
-        ctl[_FLAG] = OK
-        ctl[_CODE] = -1
-    elif count > 1:
-        ctl[_FLAG] = TIE
-    else:
-        ctl[_FLAG] = OK
-        evolve_all(rvw, s, bt, P, t, ct[first])
+    if bad or t_ev < t:
+        return ANOMALY, first, -1, -1, t_ev
+    if t_ev == np.inf:
+        return DONE, first, -1, -1, t_ev
+    if count > 1:
+        return TIE, first, -1, -1, t_ev
+    evolve_all(rvw, s, bt, P, t, t_ev)
+    return OK, first, cand_i[first, 0], cand_i[first, 1], t_ev
 
 
 STATS: dict = {"fast": 0, "stock": 0, "last_reason": None}
@@ -257,19 +265,33 @@ class _Fallback(Exception):
     """The shot leaves the path this loop reproduces: stock pooltool runs it."""
 
 
+_GEOMETRY: dict = {}
+
+
 def _geometry(table):
-    """Linear cushions (lx, ly, l0, p1, p2, direction), then circular (a, b, r), then
-    pockets (a, b, r), as one array, plus the objects in the same order."""
-    lin = list(table.cushion_segments.linear.values()) if table.has_linear_cushions else []
-    circ = list(table.cushion_segments.circular.values()) if table.has_circular_cushions else []
+    """The table as arrays: linear cushions (lx, ly, l0, p1, p2, direction), then
+    circular ones (a, b, r), then pockets (a, b, r), one row each, their counts, and the
+    objects in the same order (the order pooltool's loops visit them). The cushion rows
+    are cached per (immutable) cushion set."""
+    cushions = table.cushion_segments
     pockets = list(table.pockets.values()) if table.has_pockets else []
-    G = np.zeros((len(lin) + len(circ) + len(pockets), 10))
-    for k, c in enumerate(lin):
-        G[k, :3] = c.lx, c.ly, c.l0
-        G[k, 3:6], G[k, 6:9], G[k, 9] = c.p1, c.p2, c.direction
-    for k, c in enumerate(circ + pockets, start=len(lin)):
-        G[k, :3] = c.a, c.b, c.radius
-    return G, np.array([len(lin), len(circ), len(pockets)], dtype=np.int64), lin + circ + pockets
+    key = (id(cushions), tuple((p.id, p.a, p.b, p.radius) for p in pockets))
+    hit = _GEOMETRY.get(key)
+    if hit is None or hit[0] is not cushions:
+        lin = list(cushions.linear.values()) if table.has_linear_cushions else []
+        circ = list(cushions.circular.values()) if table.has_circular_cushions else []
+        G = np.zeros((len(lin) + len(circ) + len(pockets), 10))
+        for k, c in enumerate(lin):
+            G[k, :3] = c.lx, c.ly, c.l0
+            G[k, 3:6], G[k, 6:9], G[k, 9] = c.p1, c.p2, c.direction
+        for k, c in enumerate(circ + pockets, start=len(lin)):
+            G[k, :3] = c.a, c.b, c.radius
+        if len(_GEOMETRY) > 16:
+            _GEOMETRY.clear()
+        hit = _GEOMETRY[key] = (cushions, G, np.array([len(lin), len(circ), len(pockets)], dtype=np.int64),
+                                lin + circ)
+    _, G, cnt, objects = hit
+    return G, cnt, objects + pockets
 
 
 def simulate(
@@ -291,6 +313,8 @@ def simulate(
     balls = list(shot.balls.values())
     start = [b.state for b in balls]
     contains = {k: set(p.contains) for k, p in shot.table.pockets.items()}
+    collecting = gc.isenabled()
+    gc.disable()  # the loop makes no reference cycles; collections only cost time
     try:
         _run(shot, engine, balls, start, max_events)
         STATS["fast"] += 1
@@ -304,6 +328,9 @@ def simulate(
             p.contains.update(contains[k])
         shot.reset_history()
         _stock.simulate(shot, engine, True, False, None, None, include, max_events)
+    finally:
+        if collecting:
+            gc.enable()
     if continuous:
         continuize(shot, dt=0.01 if dt is None else dt, inplace=True)
     return shot
@@ -323,13 +350,13 @@ def _run(shot, engine, balls, start, max_events):
     P = np.array([[b.params.R, b.params.m, b.params.u_s, b.params.u_sp, b.params.u_r, b.params.g]
                   for b in balls], dtype=np.float64)
     G, cnt, objects = _geometry(shot.table)
-    nl, nc = int(cnt[0]), int(cnt[1])
     bt = np.array([b.state.t for b in balls], dtype=np.float64)
     width = n + len(objects) + 1
     T = np.full((n, width), np.inf)
     Q = np.zeros((n, width), dtype=np.int64)
-    ctl = np.zeros(_CAND_I + 12, dtype=np.int64)
-    ftl = np.zeros(_CAND_T + 6)
+    seq = np.zeros(1, dtype=np.int64)
+    cand_i = np.empty((6, 2), dtype=np.int64)
+    cand_t = np.empty(6)
     cap = 64 if max_events <= 0 else min(max_events + 3, 1024)
     H = np.empty((cap, n, 3, 3))
     Hs = np.empty((cap, n), dtype=np.int64)
@@ -338,8 +365,7 @@ def _run(shot, engine, balls, start, max_events):
     resolver = engine.resolver
     cue = shot.cue
     cue_i = index[cue_id]
-    table = shot.table
-    ctl[_INV_I] = ctl[_INV_J] = -2
+    a = b = -2  # the balls of the last event; -2: every ball, at the start
     shot_t = 0
     stick_t = None
     num_events = 0
@@ -348,34 +374,32 @@ def _run(shot, engine, balls, start, max_events):
         if k >= H.shape[0]:
             H = np.concatenate([H, np.empty_like(H)])
             Hs = np.concatenate([Hs, np.empty_like(Hs)])
-        ctl[_HIST_ROW] = k
         with_stick = shot_t == 0
         if with_stick and stick_t is None:
             stick_t = 0.0 if cue.V0 > 0 and not _has_energy(balls, rvw) else np.inf
-        ctl[_WITH_STICK] = with_stick
-        ftl[_T_NOW] = shot_t
-        ftl[_T_STICK] = np.inf if stick_t is None else stick_t
-        advance(rvw, s, bt, P, G, cnt, T, Q, ctl, ftl, H, Hs)
-        flag = ctl[_FLAG]
-        if flag == ANOMALY:
+        status, code, a, b, t_ev = advance(rvw, s, bt, P, G, cnt, T, Q, seq, cand_i, cand_t, H, Hs, a, b, k,
+                                           with_stick, shot_t, np.inf if stick_t is None else stick_t)
+        if status == ANOMALY:
             raise _Fallback
-        if ctl[_CODE] < 0:  # nothing left: pooltool closes with a null event
+        if status == DONE:  # nothing left: pooltool closes with a null event
             events.append(null_event(time=shot_t))
             _finish(shot, balls, start, H, Hs, times, events)
             return
-        if flag == TIE:
-            code, a, b = _break_tie(shot, balls, objects, nl, nc, rvw, s, ctl, ftl)
-            t_ev = float(ftl[_CAND_T + code])
+        if status == TIE:
+            code, a, b = _break_tie(shot, balls, objects, rvw, s, cand_i, cand_t, t_ev, with_stick)
             evolve_all(rvw, s, bt, P, shot_t, t_ev)
-        else:
-            code, a, b, t_ev = int(ctl[_CODE]), int(ctl[_OUT_A]), int(ctl[_OUT_B]), float(ftl[_T_OUT])
         if code == STICK:
             a = cue_i
-        event = _event(code, a, b, t_ev, cue, balls, objects, n, nl, nc)
+        event = _event(code, a, b, t_ev, cue, balls, objects, n)
         involved = (a, b) if code == BALL_BALL else (a,)
         for i in involved:
             balls[i].state = BallState(rvw[i].copy(), s[i], bt[i])
-        resolver.resolve(shot, event)
+        if code == LINEAR and type(resolver.ball_linear_cushion) is StrongeCompliantLinear:
+            _resolve_cushion(resolver.ball_linear_cushion, event, balls[a], objects[b - n])
+        elif code == CIRCULAR and type(resolver.ball_circular_cushion) is StrongeCompliantCircular:
+            _resolve_cushion(resolver.ball_circular_cushion, event, balls[a], objects[b - n])
+        else:
+            resolver.resolve(shot, event)
         for i in involved:
             st = balls[i].state
             rvw[i] = st.rvw
@@ -399,15 +423,54 @@ def _run(shot, engine, balls, start, max_events):
         num_events += 1
         if cue_i in involved:
             stick_t = None
-        ctl[_INV_I] = involved[0]
-        ctl[_INV_J] = involved[1] if len(involved) == 2 else -1
+        if code != BALL_BALL:
+            b = -1
+
+
+def _resolve_cushion(model, event, ball, cushion) -> None:
+    """``Resolver.resolve`` of a cushion event under pooltool's Stronge compliant model
+    (the default): the same snapshots, ``make_kiss`` and arithmetic, in the same order,
+    without the model's debug logging, whose f-strings format numpy arrays on every
+    call (most of a cushion event's time) whether or not anything is logged."""
+    ball_agent, cushion_agent = event.agents
+    ball_agent.set_initial(ball)
+    cushion_agent.set_initial(cushion)
+    model.make_kiss(ball, cushion)
+    R = ball.params.R
+    rvw = ball.state.rvw.copy()
+    normal = cushion.get_normal_3d(ball.xyz)
+    v_n_0, v_t_0, tangent = decompose_normal_tangent(surface_velocity(rvw, -normal, R), normal, True)
+    beta_t, beta_n = 3.5, 1.0  # the sphere on a half-space, as in pooltool's model
+    v_t_f, v_n_f = _stronge_1d(
+        v_t_0=v_t_0, v_n_0=v_n_0, m=ball.params.m, beta_t=beta_t, beta_n=beta_n, mu=ball.params.f_c,
+        e_n=ball.params.e_c, k_n=1e3, eta_squared=(beta_t / beta_n / model.omega_ratio**2),
+    )
+    dv_n = (v_n_f - v_n_0) / beta_n
+    rvw[1] += dv_n * normal
+    dv_t = (v_t_f - v_t_0) / beta_t
+    rvw[1] += dv_t * tangent
+    rvw[2] += (2.5 / R) * cross(-normal, dv_t * tangent)
+    contact = v_n_f * normal + v_t_f * tangent
+    assert _allclose(contact, surface_velocity(rvw, -normal, R))  # pooltool's own check
+    rvw[1][2] = 0.0
+    ball.state = BallState(rvw, const.sliding)
+    ball.state.t = event.time
+    ball_agent.set_final(ball)
+
+
+def _allclose(x, y) -> bool:
+    """``np.allclose(x, y)`` of two small float arrays, by numpy's own formula
+    (``|x - y| <= atol + rtol * |y|`` for a finite ``y``, or ``x == y``), minus its
+    per-call overhead."""
+    return all((abs(a - b) <= 1e-08 + 1e-05 * abs(b) and math.isfinite(b)) or a == b
+               for a, b in zip(x.tolist(), y.tolist()))
 
 
 def _has_energy(balls, rvw) -> bool:
     return any(bool(get_ball_energy(rvw[i], b.params.R, b.params.m)) for i, b in enumerate(balls))
 
 
-def _event(code, a, b, t, cue, balls, objects, n, nl, nc):
+def _event(code, a, b, t, cue, balls, objects, n):
     if code == STICK:
         return stick_ball_collision(stick=cue, ball=balls[a], time=t)
     if code == TRANSITION:
@@ -422,28 +485,20 @@ def _event(code, a, b, t, cue, balls, objects, n, nl, nc):
     return ball_pocket_collision(balls[a], obj, t)
 
 
-def _break_tie(shot, balls, objects, nl, nc, rvw, s, ctl, ftl):
-    """pooltool's choice among simultaneous candidates: its priority (tier, then the
-    energy of the states before the event), first in candidate order."""
-    n = len(balls)
-    for i, b in enumerate(balls):
-        b.state = BallState(rvw[i].copy(), s[i], b.state.t)
-    cue_i = [b.id for b in balls].index(shot.cue.cue_ball_id)
-    t_min = ftl[_T_OUT]
+def _break_tie(shot, balls, objects, rvw, s, cand_i, cand_t, t_min, with_stick):
+    """pooltool's choice among simultaneous candidates: its own priority function (tier,
+    then the energy of the states before the event), the first best in candidate order."""
+    for i, ball in enumerate(balls):
+        ball.state = BallState(rvw[i].copy(), s[i], ball.state.t)
+    cue_i = [ball.id for ball in balls].index(shot.cue.cue_ball_id)
     best, best_key = None, None
-    for c in range(6):
-        if c == STICK and not ctl[_WITH_STICK]:
+    for c in range(0 if with_stick else 1, 6):
+        if cand_t[c] != t_min:
             continue
-        if ftl[_CAND_T + c] != t_min:
-            continue
-        a, b = int(ctl[_CAND_I + 2 * c]), int(ctl[_CAND_I + 2 * c + 1])
-        if c == STICK:
-            a = cue_i
-        e = _event(c, a, b, float(t_min), shot.cue, balls, objects, n, nl, nc)
-        tier, energy = _stock.get_event_priority(e, shot)
-        key = (tier, -energy)
-        if best is None or key < best_key:
-            best, best_key = (c, a, b), key
+        a, b = (cue_i, -1) if c == STICK else (int(cand_i[c, 0]), int(cand_i[c, 1]))
+        tier, energy = _stock.get_event_priority(_event(c, a, b, t_min, shot.cue, balls, objects, len(balls)), shot)
+        if best is None or (tier, -energy) < best_key:
+            best, best_key = (c, a, b), (tier, -energy)
     return best
 
 

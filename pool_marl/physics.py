@@ -1,8 +1,10 @@
 """The physics bridge: simulate one shot of a :class:`TableState` with pooltool.
 
 Physics is pooltool's. This module builds a ``System`` straight from the state's arrays
-(no deep copy of a table per call), runs ``pooltool.simulate`` with a deterministic
-``max_events`` cap, and reads the events back as a :class:`ShotEvents`.
+(no deep copy of a table per call), runs it with a deterministic ``max_events`` cap
+through :data:`run_pooltool` (our compiled re-implementation of pooltool's event loop,
+bit-identical to ``pooltool.simulate``), and reads the events back as a
+:class:`ShotEvents`.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import pooltool as pt
 from pooltool.events import EventType
 from pooltool.objects.ball.datatypes import BallOrientation, BallState
 
-from pool_marl import pooltool_speedups
+from pool_marl import fast_simulate
 from pool_marl.action import Action, parse_action
 from pool_marl.noise import NoiseModel
 from pool_marl.table_state import BALL_IDS, BALL_INDEX, BALL_PARAMS, CUE, R, TABLE, TableState
@@ -27,8 +29,11 @@ has more events. Deterministic, unlike a wall clock. Measured on 150 random shot
 full rack: median 146 events, p99 about 1300, max 3769 (2.9 s); so the cap almost never
 binds and bounds a runaway shot to a few seconds."""
 
-if os.environ.get("POOL_MARL_STOCK_POOLTOOL") != "1":
-    pooltool_speedups.install()
+STOCK_POOLTOOL: bool = os.environ.get("POOL_MARL_STOCK_POOLTOOL") == "1"
+"""Set ``POOL_MARL_STOCK_POOLTOOL=1`` to simulate with stock ``pooltool.simulate``."""
+run_pooltool = pt.simulate if STOCK_POOLTOOL else fast_simulate.simulate
+"""The one pooltool call of every shot: :func:`pool_marl.fast_simulate.simulate` (the
+same events bit for bit, several times faster) or, with the switch, stock pooltool."""
 
 _ORIENTATION = BallOrientation(pos=(1.0, 1.0, 1.0, 1.0), sphere=(1.0, 0.0, 0.0, 0.0))
 _CUSHION_EVENTS = (EventType.BALL_LINEAR_CUSHION, EventType.BALL_CIRCULAR_CUSHION)
@@ -164,7 +169,7 @@ def simulate(
     played = action.with_strike(arr) if isinstance(action, Action) else Action.from_array(arr)
     system = build_system(state, played)
     try:
-        pt.simulate(system, inplace=True, max_events=max_events)
+        run_pooltool(system, inplace=True, max_events=max_events)
         shot = read_events(state, played, system, max_events)
     except Exception as e:  # pooltool failing must not kill a game
         shot = ShotEvents(played, None, (), (), state, error=f"{type(e).__name__}: {e}")

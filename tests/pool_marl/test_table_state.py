@@ -102,7 +102,7 @@ def test_pooltool_error_is_reported_not_raised(monkeypatch):
     def boom(*args, **kwargs):
         raise RuntimeError("solver diverged")
 
-    monkeypatch.setattr(physics.pt, "simulate", boom)
+    monkeypatch.setattr(physics, "run_pooltool", boom)
     state = TableState.from_layout({"cue": (0.5, 0.5), "1": (0.5, 1.0)})
     shot = simulate(state, Action(2.0, 90.0))
     assert shot.error == "RuntimeError: solver diverged" and shot.final == state

@@ -1,0 +1,268 @@
+"""The compiled event loop against stock pooltool, event by event and bit for bit.
+
+Every shot is simulated twice from the same fresh ``System``: by stock
+``pooltool.simulate`` (0.6.0) and by :func:`fast_simulate.simulate`.
+The whole simulated system must match: every event (type, agent ids, time and its type,
+each agent's state before and after), every ball's history (positions, velocities,
+spins as bytes, motion states, times), which history entries are the same object, the
+final states, the pockets' contents and the clock. The shots cover full-rack breaks,
+random layouts, clusters of touching balls, balls on pocket jaws, tables of random
+games, noise on and off and event-capped shots; the default run takes a sample, ``-m
+slow`` all of them (over 2,000).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pooltool as pt
+from pooltool.objects.ball.datatypes import Ball
+from pooltool.objects.table.components import Pocket
+from pool_marl import Action, NoiseModel, TableState, eight_ball_v0, fast_simulate, rack
+from pool_marl.action import HIGH, LOW, clip
+from pool_marl.physics import build_system
+from pool_marl.table_state import BALL_IDS, POCKETS, R, TABLE
+
+NOISE = NoiseModel()
+
+
+def _agent_state(o):
+    if isinstance(o, Ball):
+        return ("ball", o.id, o.state.rvw.tobytes(), o.state.s, o.state.t, type(o.state.t))
+    if isinstance(o, Pocket):
+        return ("pocket", o.id, tuple(sorted(o.contains)))
+    return None if o is None else (type(o).__name__, getattr(o, "id", None))
+
+
+def signature(system: pt.System):
+    """Everything a simulation writes into a System, in comparable form."""
+    events = [(e.event_type, e.ids, e.time, type(e.time),
+               tuple((a.agent_type, a.id, _agent_state(a.initial), _agent_state(a.final)) for a in e.agents))
+              for e in system.events]
+    balls = {}
+    for bid, b in system.balls.items():
+        h = b.history.states
+        balls[bid] = ([(x.rvw.tobytes(), x.s, x.t) for x in h], (b.state.rvw.tobytes(), b.state.s, b.state.t),
+                      b.state is h[-1], len(h) > 1 and h[-1] is h[-2], len(b.history_cts))
+    pockets = {k: tuple(sorted(p.contains)) for k, p in system.table.pockets.items()}
+    return events, balls, pockets, system.t, type(system.t)
+
+
+def run(state: TableState, action: Action, max_events: int, fast: bool) -> pt.System:
+    system = build_system(state, action)
+    return (fast_simulate.simulate if fast else pt.simulate)(system, inplace=True, max_events=max_events)
+
+
+def outcome(state: TableState, action: Action, max_events: int, fast: bool):
+    """The signature of the simulated system, or the exception pooltool raised."""
+    try:
+        return signature(run(state, action, max_events, fast))
+    except Exception as e:  # noqa: BLE001  (pooltool's own assertions fail on some shots)
+        return ("raised", type(e).__name__, str(e))
+
+
+def first_difference(stock, fast) -> str:
+    for i, (x, y) in enumerate(zip(stock[0], fast[0])):
+        if x != y:
+            return f"event {i}: stock {x[:4]} / fast {y[:4]}"
+    if len(stock[0]) != len(fast[0]):
+        return f"{len(stock[0])} events stock, {len(fast[0])} fast"
+    return "events equal; histories, final states, pockets or clock differ"
+
+
+# ---- shot sets: (state, action, max_events) -------------------------------------------
+
+
+def _noisy(action: Action, rng, noise: bool) -> Action:
+    return Action.from_array(NOISE.apply(action.to_array(), rng)) if noise else action
+
+
+def _table(xy: dict[str, tuple[float, float]]) -> TableState:
+    arr, pk = np.zeros((16, 2)), np.ones(16, dtype=bool)
+    for bid, p in xy.items():
+        i = BALL_IDS.index(bid)
+        arr[i], pk[i] = p, False
+    return TableState(arr, pk, 0, (None, None), 1)
+
+
+def _random_action(rng) -> Action:
+    arr = rng.uniform(LOW, HIGH)
+    if rng.random() < 0.6:
+        arr[2] = rng.uniform(0, 12)  # mostly level cues, some elevated (masse) ones
+    return Action.from_array(clip(arr))
+
+
+def breaks(n: int, seed: int, noise: bool = False, max_events: int = 5000):
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        a = Action(float(rng.uniform(3, 8)), float(90 + rng.uniform(-6, 6)), float(rng.uniform(0, 6)),
+                   float(rng.uniform(-0.3, 0.3)), float(rng.uniform(-0.3, 0.3)))
+        out.append((rack(rng), _noisy(a, rng, noise), max_events))
+    return out
+
+
+def capped(n: int, seed: int):
+    rng = np.random.default_rng(seed)
+    return [(s, a, int(rng.choice([1, 2, 3, 7, 20, 60, 150]))) for s, a, _ in breaks(n, seed)]
+
+
+def layouts(n: int, seed: int, noise: bool = False, n_balls: int | None = None):
+    """Random tables of ``n_balls`` (default: 2 to 16) balls, no overlaps, random strikes."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        k = int(rng.integers(1, 16)) if n_balls is None else n_balls - 1
+        pts: list[np.ndarray] = []
+        while len(pts) < k + 1:
+            p = rng.uniform((R, R), (TABLE.w - R, TABLE.l - R))
+            if all(np.hypot(*(p - q)) > 2 * R for q in pts):
+                pts.append(p)
+        ids = ("cue",) + tuple(str(b) for b in rng.permutation(np.arange(1, 16))[:k])
+        out.append((_table(dict(zip(ids, map(tuple, pts)))), _noisy(_random_action(rng), rng, noise), 5000))
+    return out
+
+
+def clusters(n: int, seed: int, noise: bool = False):
+    """Touching balls: frozen rows and tight triangles (centres exactly 2R apart, or a
+    hair more or less), the cue aimed at them from a distance."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        c = rng.uniform((0.35, 0.5), (TABLE.w - 0.35, TABLE.l - 0.5))
+        gap = 2 * R + float(rng.choice([0.0, 0.0, 1e-9, -1e-9, 1e-6, 1e-4]))
+        ang = rng.uniform(0, 2 * np.pi)
+        u, v = np.array([np.cos(ang), np.sin(ang)]), np.array([-np.sin(ang), np.cos(ang)])
+        if rng.random() < 0.5:
+            pts = [c + i * gap * u for i in range(int(rng.integers(2, 6)))]
+        else:
+            pts = [c + i * gap * u + (j - i / 2) * gap * v for i in range(3) for j in range(i + 1)]
+        ids = [str(b) for b in rng.permutation(np.arange(1, 16))[:len(pts)]]
+        d = rng.uniform(0.2, 0.5)
+        back = rng.uniform(-0.4, 0.4)
+        cue = c - d * (np.cos(back) * u + np.sin(back) * v)
+        cue = np.clip(cue, R, (TABLE.w - R, TABLE.l - R))
+        xy = dict(zip(ids, map(tuple, pts)))
+        xy["cue"] = tuple(cue)
+        aim = np.degrees(np.arctan2(*(c - cue)[::-1])) + rng.normal(0, 3)
+        a = Action(float(rng.uniform(0.5, 8)), float(aim % 360), float(rng.uniform(0, 10)),
+                   float(rng.uniform(-0.4, 0.4)), float(rng.uniform(-0.4, 0.4)))
+        out.append((_table(xy), _noisy(a, rng, noise), 5000))
+    return out
+
+
+def jaws(n: int, seed: int, noise: bool = False):
+    """A ball rolled at a pocket's mouth, aimed at or beside its centre, past the jaws
+    (circular cushions) or into them; sometimes an object ball sits in the mouth."""
+    rng = np.random.default_rng(seed)
+    out = []
+    centre = np.array([TABLE.w / 2, TABLE.l / 2])
+    for _ in range(n):
+        pid = list(POCKETS)[int(rng.integers(6))]
+        p = np.array(POCKETS[pid])
+        inward = (centre - p) / np.hypot(*(centre - p))
+        start = p + inward * rng.uniform(0.15, 0.6) + rng.normal(0, 0.05, 2)
+        start = np.clip(start, 2 * R, (TABLE.w - 2 * R, TABLE.l - 2 * R))
+        xy = {"cue": tuple(start)}
+        if rng.random() < 0.5:
+            xy["8"] = tuple(np.clip(p + inward * rng.uniform(0.06, 0.12), R, (TABLE.w - R, TABLE.l - R)))
+        aim = np.degrees(np.arctan2(*(p - start)[::-1])) + rng.normal(0, 4)
+        a = Action(float(rng.uniform(0.5, 5)), float(aim % 360), float(rng.uniform(0, 8)),
+                   float(rng.uniform(-0.4, 0.4)), float(rng.uniform(-0.4, 0.4)))
+        out.append((_table(xy), _noisy(a, rng, noise), 5000))
+    return out
+
+
+def game_tables(n_games: int, seed: int):
+    """Every shot of random games of the environment (its noise on): real tables."""
+    env = eight_ball_v0.env()
+    out = []
+    for g in range(n_games):
+        env.reset(seed=seed + g)
+        rng = np.random.default_rng(seed + g)
+        space = env.action_space("player_0")
+        for _agent in env.agent_iter():
+            _, _, term, trunc, _ = env.last()
+            if term or trunc:
+                env.step(None)
+                continue
+            before = env.unwrapped.table_state
+            env.step(rng.uniform(space.low, space.high))
+            out.append((before, env.unwrapped.last_outcome.shot.action, 5000))
+    return out
+
+
+def check(shots) -> int:
+    """Assert every shot bit-identical (or raising the same error); return the number
+    of events compared."""
+    before = dict(fast_simulate.STATS)
+    n_events = raised = 0
+    for k, (state, action, max_events) in enumerate(shots):
+        stock = outcome(state, action, max_events, fast=False)
+        fast = outcome(state, action, max_events, fast=True)
+        where = f"shot {k} ({action}, max_events={max_events})"
+        if stock[0] == "raised":
+            assert fast == stock, where
+            raised += 1
+            continue
+        assert stock == fast, f"{where}: {first_difference(stock, fast)}"
+        n_events += len(stock[0])
+    # the comparison is only worth something if the compiled loop ran (not its fallback);
+    # a shot where pooltool raises is handed to stock so that it raises the same
+    assert fast_simulate.STATS["fast"] - before["fast"] == len(shots) - raised, fast_simulate.STATS["last_reason"]
+    return n_events
+
+
+def test_breaks_and_capped_breaks():
+    assert check(breaks(6, 11) + breaks(4, 12, noise=True) + capped(8, 13)) > 1500
+
+
+def test_layouts_clusters_jaws():
+    shots = layouts(25, 21) + layouts(10, 22, noise=True) + clusters(25, 23) + jaws(25, 24, noise=True)
+    assert check(shots) > 1500
+
+
+def test_game_tables():
+    assert check(game_tables(1, 31)) > 300
+
+
+def test_stock_handles_what_the_loop_does_not_reproduce():
+    """A ball moving at the start is stock's path: same System, counted as stock."""
+    state, action, _ = breaks(1, 41)[0]
+    system = build_system(state, action)
+    system.balls["1"].state.rvw[1] = (0.3, 0.1, 0.0)
+    system.balls["1"].state.s = pt.constants.sliding
+    n_stock = fast_simulate.STATS["stock"]
+    fast = fast_simulate.simulate(system.copy(), max_events=500)
+    assert fast_simulate.STATS["stock"] == n_stock + 1
+    assert signature(fast) == signature(pt.simulate(system.copy(), max_events=500))
+
+
+def test_a_shot_pooltool_fails_fails_the_same():
+    """pooltool's cushion model asserts on this jaw shot; ours hands it to stock, so the
+    same AssertionError comes out (physics.simulate reports it as the shot's error)."""
+    state, action, max_events = jaws(100, 109, noise=True)[51]
+    stock = outcome(state, action, max_events, fast=False)
+    assert stock[:2] == ("raised", "AssertionError")
+    n_stock = fast_simulate.STATS["stock"]
+    assert outcome(state, action, max_events, fast=True) == stock
+    assert fast_simulate.STATS["stock"] == n_stock + 1
+
+
+def test_zero_speed_strike_and_no_copy():
+    state = rack(np.random.default_rng(5))
+    system = build_system(state, Action(0.5, 90.0))
+    system.cue.set_state(V0=0.0)
+    out = fast_simulate.simulate(system)
+    assert out is not system and not system.events
+    assert signature(out) == signature(pt.simulate(system))
+
+
+@pytest.mark.slow
+def test_bit_identical_over_two_thousand_shots():
+    shots = (breaks(300, 101) + breaks(200, 102, noise=True) + capped(150, 103)
+             + layouts(400, 104) + layouts(200, 105, noise=True) + clusters(250, 106) + clusters(100, 107, noise=True)
+             + jaws(200, 108) + jaws(100, 109, noise=True) + game_tables(6, 110))
+    assert len(shots) >= 2000
+    assert check(shots) > 200_000
