@@ -40,14 +40,14 @@ def _noise(text: str) -> bool | float:
     try:
         return float(t)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"--noise: on, off or a scale of Table I, got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"on, off or a scale of Table I, got {text!r}") from None
 
 
 def _timeout(text: str) -> float | None:
     try:
         v = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"--decision-timeout: seconds, or 0 for none, got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"seconds, or 0 for none, got {text!r}") from None
     return None if v == 0 else v
 
 
@@ -57,9 +57,9 @@ def _layout(text: str) -> dict:
         raw = Path(text).read_text() if Path(text).is_file() else text
         layout = json.loads(raw)
     except (OSError, json.JSONDecodeError) as e:
-        raise argparse.ArgumentTypeError(f"--layout: not a JSON layout or file ({e})") from None
+        raise argparse.ArgumentTypeError(f"not a JSON layout or file ({e})") from None
     if not isinstance(layout, dict):
-        raise argparse.ArgumentTypeError("--layout: expected {ball_id: [x, y], ...}")
+        raise argparse.ArgumentTypeError("expected {ball_id: [x, y], ...}")
     return layout
 
 
@@ -82,8 +82,17 @@ def _common(p: argparse.ArgumentParser, games: int, out: str) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar / progress lines")
 
 
+class _UsageError(ValueError):
+    """A command line argparse refused (reported as one line, exit code 2)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise _UsageError(f"{message} (see `{self.prog} --help`)")
+
+
 def _parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="pool-arena", description="Matches and leagues between pool_marl players.")
+    ap = _Parser(prog="pool-arena", description="Matches and leagues between pool_marl players.")
     sub = ap.add_subparsers(dest="command", required=True)
     m = sub.add_parser("match", help="play (or resume) a match between two players")
     m.add_argument("players", nargs=2, help="registry names (random, basic, basic_pro, new) or module:Class")
@@ -128,13 +137,12 @@ def _run_options(args: argparse.Namespace) -> dict[str, Any]:
 
 def main(argv: list[str] | None = None) -> int:
     with first_only(exiting=True):
-        args = _parser().parse_args(argv)
         # Like `python -m`, find a researcher's `module:Class` player in the current folder
         # (worker processes inherit sys.path).
         if os.getcwd() not in sys.path:
             sys.path.insert(0, os.getcwd())
         try:
-            return _run(args)
+            return _run(_parser().parse_args(argv))
         except Interrupted as e:
             where = f" in {e.out}/" if e.out is not None else ""
             print(f"\ninterrupted: {e.kept} finished games are kept{where}; run the same command again to resume",
