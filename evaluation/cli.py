@@ -1,5 +1,7 @@
-"""``pool-arena``: matches, leagues, reports and replays from the command line.
+"""``pool-arena``: games, matches, leagues, reports and replays from the command line.
 
+    pool-arena play --seed 7              # NewAgent vs BasicAgentPro, one game shot by shot
+    pool-arena play --random              # the same with two random players (seconds)
     pool-arena match new basic --games 120 --workers 2 --seed 7 --out results/
     pool-arena league new basic basic_pro random --games 40 --out league/
     pool-arena report results/            # the tables again, from the records
@@ -19,16 +21,21 @@ import importlib
 import json
 import os
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
+from evaluation.config import PlayerSpec, unique_labels
+from evaluation.game import SEATS, play_game
 from evaluation.interrupt import Interrupted, first_only
 from evaluation.league import run_league
 from evaluation.match import play_match
 from evaluation.records import read_records, unique_by_game
 from evaluation.report import league_markdown, match_markdown, report_text
 from evaluation.runner import BACKENDS, Runner
+from pool_marl.rules import ShotOutcome
 from pool_marl.settings import DECISION_TIMEOUT, GameSettings
+from pool_marl.text import describe_shot
 
 
 def _noise(text: str) -> bool | float:
@@ -94,6 +101,15 @@ class _Parser(argparse.ArgumentParser):
 def _parser() -> argparse.ArgumentParser:
     ap = _Parser(prog="pool-arena", description="Matches and leagues between pool_marl players.")
     sub = ap.add_subparsers(dest="command", required=True)
+    pl = sub.add_parser("play", help="play one game in this process and print it shot by shot")
+    pl.add_argument("players", nargs="*", default=list(PLAY_DEFAULT),
+                    help=f"two players (default: {' '.join(PLAY_DEFAULT)}, NewAgent vs BasicAgentPro)")
+    pl.add_argument("--random", action="store_true", help="two random players instead (a game in seconds)")
+    pl.add_argument("--seed", type=int, default=7, help="game seed: rack, noise, players (default 7)")
+    pl.add_argument("--group", choices=["solid", "stripe"], default="solid", help="the breaker's group")
+    pl.add_argument("--noise", type=_noise, default=True, help="on (default), off, or a scale of Table I")
+    pl.add_argument("--rules", default="classroom")
+    pl.add_argument("--layout", type=_layout, default=None, help="start from this layout instead of a rack")
     m = sub.add_parser("match", help="play (or resume) a match between two players")
     m.add_argument("players", nargs=2, help="registry names (random, basic, basic_pro, new) or module:Class")
     _common(m, 120, "results")
@@ -156,7 +172,36 @@ def main(argv: list[str] | None = None) -> int:
             return 2
 
 
+PLAY_DEFAULT = ("new", "basic_pro")
+
+
+def _play(args: argparse.Namespace) -> int:
+    """One game in this process, printed shot by shot as it is played."""
+    players = ["random", "random"] if args.random else args.players
+    if len(players) != 2:
+        raise ValueError(f"players: a game has two players, got {len(players)}")
+    settings = GameSettings(noise=args.noise, rules=args.rules, layout=args.layout, decision_timeout=None)
+    specs = unique_labels([PlayerSpec.of(p) for p in players])
+    policies = tuple(p.build(settings.rules) for p in specs)
+    labels = {seat: p.label for seat, p in zip(SEATS, specs)}
+    other = "stripe" if args.group == "solid" else "solid"
+    print(f"8-ball, {settings.rules} rules, seed {args.seed}: {labels[SEATS[0]]} ({SEATS[0]}, {args.group}s, breaks) "
+          f"vs {labels[SEATS[1]]} ({SEATS[1]}, {other}s)", flush=True)
+    t0 = time.perf_counter()
+
+    def show(o: ShotOutcome, seconds: float) -> None:
+        print(f"{describe_shot(o)}  [{labels[SEATS[o.shooter]]}, {seconds:.2f} s]", flush=True)
+
+    r = play_game(policies, args.seed, settings, group=args.group, names=tuple(labels.values()), on_shot=show)
+    winner = "draw" if r.winner is None else f"{labels[r.winner]} ({r.winner}) wins"
+    why = f"; {r.forfeit['seat']} forfeited: {r.forfeit['reason']}" if r.forfeit else ""
+    print(f"result: {winner} ({r.end}) after {len(r.shots)} shots, {time.perf_counter() - t0:.1f} s{why}")
+    return 0
+
+
 def _run(args: argparse.Namespace) -> int:
+    if args.command == "play":
+        return _play(args)
     if args.command == "match":
         result = play_match(*args.players, **_run_options(args))
         print(match_markdown(result))

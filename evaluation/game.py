@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import time
 import traceback
+from collections.abc import Callable
 from typing import Any
 
 import attrs
@@ -18,6 +19,7 @@ import numpy as np
 from agents.core import Policy
 from evaluation.deadline import DecisionTimeout, decision, player_may_interrupt
 from pool_marl.action import parse_action
+from pool_marl.rules import ShotOutcome
 from pool_marl.settings import GameSettings
 from pool_marl.table_state import Group
 
@@ -138,12 +140,14 @@ def play_game(
     group: str = "solid",
     meta: dict[str, Any] | None = None,
     names: tuple[str, str] | None = None,
+    on_shot: Callable[[ShotOutcome, float], None] | None = None,
 ) -> GameRecord:
     """Play one game: ``policies[0]`` breaks as ``player_0`` and owns ``group``.
 
     Each policy is reset with a seed derived from ``seed`` and its seat, so the game is
     a function of ``seed``, ``settings`` (default :class:`GameSettings()`) and the
     policies alone. ``names`` labels the seats (default: each policy's ``name``).
+    ``on_shot(outcome, decision_seconds)`` is called after each shot (e.g. to print it).
 
     A policy loses the game (``end == "forfeit"``, ``forfeit`` says who and why) when its
     ``reset`` or ``act`` raises anything (``SystemExit`` included; ``KeyboardInterrupt``
@@ -204,6 +208,8 @@ def play_game(
             rest=_layout_json(o.shot.final.to_layout()),
         )
         record.shots.append(shot)
+        if on_shot is not None:
+            on_shot(o, dt)
         if o.done:
             record.winner = None if o.winner is None else SEATS[o.winner]
             record.end = str(o.end)

@@ -57,3 +57,15 @@ def test_replay_and_html_report_are_wired(tmp_path, capsys):
     assert "no game 9" in capsys.readouterr().err
     assert main(["report", str(out), "--html", str(tmp_path / "r.html")]) == 0
     assert (tmp_path / "r.html").stat().st_size > 0
+
+
+def test_play_prints_a_game_shot_by_shot(capsys):
+    layout = '{"cue": [0.5, 0.5], "1": [0.5, 1.2], "9": [0.3, 1.5], "8": [0.7, 1.6]}'
+    assert main(["play", "--random", "--seed", "3", "--layout", layout]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("8-ball, classroom rules, seed 3: random#1 (player_0, solids, breaks)")
+    assert lines[1].startswith("# 1 player_0") and "[random#1, " in lines[1]
+    assert lines[-1].startswith("result: ") and "GAME OVER" in lines[-2]
+    assert main(["play", "arena_helpers:Crasher", "random", "--layout", layout]) == 0
+    assert "player_0 forfeited: RuntimeError: boom" in capsys.readouterr().out
+    assert main(["play", "random"]) == 2
