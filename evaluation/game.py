@@ -19,7 +19,7 @@ import numpy as np
 from agents.core import Policy
 from evaluation.deadline import DecisionTimeout, decision, player_may_interrupt
 from pool_marl.action import parse_action
-from pool_marl.rules import ShotOutcome
+from pool_marl.rules import EndReason, ShotOutcome
 from pool_marl.settings import GameSettings
 from pool_marl.table_state import Group
 
@@ -118,7 +118,7 @@ def forfeit(record: GameRecord, seat: int, kind: str, reason: str) -> None:
     """End ``record`` as a forfeit by ``seat`` (0/1): the other seat wins."""
     record.forfeit = {"seat": SEATS[seat], "reason": reason, "kind": kind, "shot": len(record.shots)}
     record.winner = SEATS[1 - seat]
-    record.end = "forfeit"
+    record.end = str(EndReason.FORFEIT)
 
 
 def failure_of(e: BaseException, seconds: float, limit: float | None) -> tuple[str, str]:

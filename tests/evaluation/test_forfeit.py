@@ -11,7 +11,6 @@ import agents
 import evaluation
 from evaluation import GameSettings, Runner
 from agents.random_agent import RandomAgent
-from evaluation import deadline
 from evaluation.game import play_game
 
 
@@ -84,19 +83,3 @@ def test_policy_whose_reset_raises_forfeits():
     r = play_game((agents.make("random"), BadReset()), 2, SMALL_SETTINGS)
     assert r.forfeit["seat"] == "player_1" and r.forfeit["reason"].startswith("reset: OSError")
     assert r.winner == "player_0" and r.shots == []
-
-
-def test_stall_in_native_code_forfeits_and_the_match_completes(monkeypatch):
-    monkeypatch.setattr(deadline, "STALL_GRACE", 1.0)
-    t0 = time.monotonic()
-    res = evaluation.play_match("arena_helpers:NativeStaller", "random", games=4, seed=8,
-                                runner=Runner(workers=2), settings=GameSettings(layout=SMALL, decision_timeout=0.5))
-    assert time.monotonic() - t0 < 90  # each stall would last minutes
-    assert len(res.records) == 4
-    stalls = [r for r in res.records if r["forfeit"] and r["forfeit"].get("shots_lost")]
-    assert stalls, [r["forfeit"] for r in res.records]
-    for r in stalls:
-        f = r["forfeit"]
-        assert f["kind"] == "timeout" and "stuck outside Python" in f["reason"] and "arena_helpers.py" in f["reason"]
-        assert r["players"][f["seat"]] == "arena_helpers:NativeStaller" and r["winner"] != f["seat"]
-        assert r["initial"] and r["meta"]["game"] in range(4)

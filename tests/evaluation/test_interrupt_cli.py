@@ -115,12 +115,16 @@ def test_ctrl_c_then_resume(tmp_path):
     _resume_and_compare(cmd, env, gate, out, kept)
 
 
-@pytest.mark.parametrize("gap", [0.0, 0.2])
-def test_further_ctrl_c_cannot_disturb_the_clean_up(tmp_path, gap):
-    # `uv run` forwards a second SIGINT ~200 ms after the first; users press twice.
+@pytest.mark.parametrize("target,gap", [("group", 0.0), ("process", 0.2)])
+def test_further_ctrl_c_cannot_disturb_the_clean_up(tmp_path, target, gap):
+    # Users press twice; `uv run` forwards a second SIGINT ~200 ms after the first. The
+    # signal may reach the whole group (a terminal) or the main process alone (kill).
     out = tmp_path / "m"
     _, _, _, p, workers = _start(tmp_path, out)
     for _ in range(4):
-        os.killpg(p.pid, signal.SIGINT)
+        if target == "group":
+            os.killpg(p.pid, signal.SIGINT)
+        else:
+            os.kill(p.pid, signal.SIGINT)
         time.sleep(gap)
     _check_interrupted(p, workers, out)
