@@ -21,7 +21,7 @@ from evaluation.progress import Progress
 from evaluation.report import write_match_summary
 from evaluation.results import MatchResult, match_result
 from evaluation.runner import Runner
-from evaluation.stats import MatchStats
+from evaluation.stats import Tally, result_of, seat_of
 from pool_marl.settings import GameSettings
 
 OnGame = Callable[[dict[str, Any]], None]
@@ -46,6 +46,12 @@ class MatchSession:
             done = rec_io.unique_by_game(rec_io.read_records(self.out / rec_io.RECORDS))
             self.records = {i: r for i, r in done.items() if i < config.games}
             self._writer = rec_io.RecordWriter(self.out / rec_io.RECORDS)
+        self._tally = Tally()  # agent 0's, for the progress line (kept up as games finish)
+        for r in self.records.values():
+            self._count(r)
+
+    def _count(self, record: dict[str, Any]) -> None:
+        self._tally = self._tally.add(result_of(record, seat_of(record, self.config.labels[0])))
 
     def pending(self) -> Any:
         """The games still to play, built lazily."""
@@ -58,12 +64,12 @@ class MatchSession:
         if self._writer is not None:
             self._writer.write(record)
         self.records[i] = record
+        self._count(record)
 
     def running_status(self) -> str:
-        recs = list(self.records.values())
-        if not recs:
+        t = self._tally
+        if not t.games:
             return ""
-        t = MatchStats.from_records(recs, self.config.labels).agents[0].overall
         lo, hi = t.interval
         return f"{self.config.labels[0]} {100 * t.win_rate:.0f}% [{100 * lo:.0f}-{100 * hi:.0f}]"
 
