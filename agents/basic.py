@@ -11,7 +11,8 @@ from sklearn.gaussian_process.kernels import Matern
 from threadpoolctl import threadpool_limits
 
 from agents.core import BasePolicy
-from agents.lookahead import score_shot
+from agents.lookahead import score_and_call, score_shot
+from agents.placement import choose_break, choose_spot, lookahead_score
 from pool_marl.action import FIELDS, HIGH, LOW
 from pool_marl.observation import decode
 from pool_marl.physics import MAX_EVENTS
@@ -76,15 +77,31 @@ class BasicAgent(BasePolicy):
 
     def act(self, observation: np.ndarray) -> np.ndarray:
         state = decode(observation)
+        if state.break_shot:  # standard rules: a placement in the kitchen and a power break
+            return self.finish(*choose_break(state, self.rules, BASIC, max_events=self.max_events))
+        # Ball in hand (standard rules): the spot its own look-ahead likes best.
+        state = choose_spot(state, self.rules, lambda s: lookahead_score(s, self.rules, BASIC,
+                                                                         max_events=self.max_events))
+        calls: dict[tuple[float, ...], str] = {}
 
         def objective(V0, phi, theta, a, b):
-            return score_shot(state, np.array([V0, phi, theta, a, b]), BASIC, rules=self.rules,
-                              max_events=self.max_events)
+            strike = np.array([V0, phi, theta, a, b])
+            if not self.dict_action:
+                return score_shot(state, strike, BASIC, rules=self.rules, max_events=self.max_events)
+            # Called where the noise-free 8 drops (the judge reads the call on the 8 only).
+            score, calls[tuple(strike)] = score_and_call(state, strike, BASIC, rules=self.rules,
+                                                         max_events=self.max_events)
+            return score
 
         opt = self.optimiser(objective, int(self.rng.integers(1_000_000)))
         with threadpool_limits(limits=self.blas_threads, user_api="blas"):
             opt.maximize(init_points=self.init_points, n_iter=self.n_iter)
         best = opt.max
         if best is None or best["target"] < self.threshold:
-            return self.rng.uniform(LOW, HIGH)
-        return np.array([float(best["params"][f]) for f in FIELDS])
+            strike = self.rng.uniform(LOW, HIGH)
+        else:
+            strike = np.array([float(best["params"][f]) for f in FIELDS])
+        call = calls.get(tuple(strike))
+        if self.dict_action and call is None:
+            call = score_and_call(state, strike, BASIC, rules=self.rules, max_events=self.max_events)[1]
+        return self.finish(state, strike, call)

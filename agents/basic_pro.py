@@ -9,7 +9,8 @@ import numpy as np
 
 from agents.core import BasePolicy
 from agents.geometry import aim_phi, distance, ghost_ball
-from agents.lookahead import score_shot
+from agents.lookahead import as_action, score_shot
+from agents.placement import choose_break, choose_spot, lookahead_score
 from pool_marl.noise import NoiseModel
 from pool_marl.observation import decode
 from pool_marl.physics import MAX_EVENTS
@@ -36,6 +37,11 @@ def ghost_candidates(state: TableState, targets: tuple[str, ...]) -> list[np.nda
             for V0, p in ((v, phi), (min(v + 1.5, 7.5), phi), (v, phi + 0.5), (v, phi - 0.5)):
                 out.append(np.array([V0, p % 360.0, 0.0, 0.0, 0.0]))
     return out
+
+
+def ghost_pockets(targets: tuple[str, ...]) -> list[str]:
+    """The pocket each of :func:`ghost_candidates`' actions aims at (the call on the 8)."""
+    return [pid for _ in targets for pid in POCKETS for _ in range(4)]
 
 
 def normalise(score: float) -> float:
@@ -75,9 +81,15 @@ class BasicAgentPro(BasePolicy):
 
     def act(self, observation: np.ndarray) -> np.ndarray:
         state = decode(observation)
-        cands = ghost_candidates(state, self.rules.legal_targets(state))
+        if state.break_shot:  # standard rules: a placement in the kitchen and a power break
+            return self.finish(*choose_break(state, self.rules, BASIC_PRO, max_events=self.max_events))
+        # Ball in hand (standard rules): the spot its own look-ahead likes best.
+        state = choose_spot(state, self.rules, lambda s: lookahead_score(s, self.rules, BASIC_PRO,
+                                                                         max_events=self.max_events))
+        targets = self.rules.legal_targets(state)
+        cands, pockets = ghost_candidates(state, targets), ghost_pockets(targets)
         order = self.rng.permutation(len(cands))[: self.n_candidates]
-        cands = [cands[i] for i in order]
+        cands = [as_action(state, cands[i], pockets[i]) for i in order]
         n = len(cands)
         visits = np.zeros(n)
         total = np.zeros(n)
@@ -93,4 +105,5 @@ class BasicAgentPro(BasePolicy):
             total[i] += normalise(s)
         seen = visits > 0
         mean = np.where(seen, total / np.maximum(visits, 1), -np.inf)
-        return cands[int(np.argmax(mean))].copy()
+        best = cands[int(np.argmax(mean))]
+        return self.finish(state, best.to_array(), best.pocket)

@@ -5,8 +5,12 @@ from __future__ import annotations
 from typing import Protocol, runtime_checkable
 
 import numpy as np
+from gymnasium import spaces
 
+from agents.lookahead import as_action
+from pool_marl.action import Action
 from pool_marl.rules import Ruleset, get_ruleset
+from pool_marl.table_state import TableState
 
 
 @runtime_checkable
@@ -42,6 +46,7 @@ class BasePolicy:
 
     def __init__(self, seed: int | None = None, *, rules: str | Ruleset = "classroom"):
         self.rules: Ruleset = get_ruleset(rules)
+        self.dict_action = isinstance(self.rules.action_space(), spaces.Dict)
         self.reset(seed)
 
     def reset(self, seed: int | None = None) -> None:
@@ -49,3 +54,11 @@ class BasePolicy:
 
     def act(self, observation: np.ndarray) -> np.ndarray:  # pragma: no cover - abstract
         raise NotImplementedError
+
+    def finish(self, state: TableState, strike: np.ndarray, pocket: str | None = None) -> np.ndarray | Action:
+        """What ``act`` returns for the five numbers ``strike`` planned from ``state``:
+        the array under a ``Box``-action ruleset; under a ``Dict`` one (standard) an
+        :class:`~pool_marl.Action` with the cue ball where ``state`` placed it (under
+        ball in hand) and ``pocket`` as the call (read by the judge on the 8 only)."""
+        strike = np.array(strike, dtype=np.float64)
+        return as_action(state, strike, pocket) if self.dict_action else strike

@@ -6,14 +6,18 @@ so the judge (``pool_marl``'s ruleset) is the only place a rule lives.
 
 from __future__ import annotations
 
+import math
+
+import attrs
 import numpy as np
 
+from pool_marl.action import Action, parse_action
 from pool_marl.noise import NoiseModel
 from pool_marl.physics import MAX_EVENTS
 from pool_marl.planning import simulate_and_judge
 from pool_marl.rewards import RewardTable
-from pool_marl.rules import Ruleset, ShotOutcome
-from pool_marl.table_state import TableState
+from pool_marl.rules import EndReason, Ruleset, ShotOutcome
+from pool_marl.table_state import CUE, EIGHT, POCKETS, TableState
 
 CAPPED_SCORE: float = 0.0
 """Score of a look-ahead shot that hit the ``max_events`` cap. The course agents gave a
@@ -40,6 +44,44 @@ def score_shot(
     max_events: int = MAX_EVENTS,
 ) -> float:
     """Simulate ``action`` from ``state`` (with ``noise`` drawn from ``rng`` if given),
-    judge it with ``rules`` (the player's ruleset) and score it with ``table``."""
-    outcome = simulate_and_judge(state, action, rules=rules, rng=rng, noise=noise, max_events=max_events)
+    judge it with ``rules`` (the player's ruleset) and score it with ``table``.
+    Under ball in hand ``state`` is a placed state (the cue ball shoots from where it
+    stands, see :func:`as_action`)."""
+    outcome = simulate_and_judge(state, as_action(state, action), rules=rules, rng=rng, noise=noise,
+                                 max_events=max_events)
     return score_outcome(table, outcome)
+
+
+def as_action(state: TableState, action: np.ndarray | Action, pocket: str | None = None) -> Action:
+    """``action`` as an :class:`Action` played from ``state``: under ball in hand the cue
+    ball's placement is where ``state`` has it (a state the ruleset's ``place_cue``
+    placed), and ``pocket`` (if given) is the call, which the judge reads on the 8."""
+    a = action if isinstance(action, Action) else Action.from_array(parse_action(action))
+    if state.ball_in_hand is not None and a.cue is None:
+        a = attrs.evolve(a, cue=state.position(CUE))
+    return a if pocket is None else attrs.evolve(a, pocket=pocket)
+
+
+def nearest_pocket(state: TableState, ball: str = EIGHT) -> str:
+    """The pocket nearest ``ball`` (a first guess of a call)."""
+    x, y = state.position(ball)
+    return min(POCKETS, key=lambda p: math.hypot(POCKETS[p][0] - x, POCKETS[p][1] - y))
+
+
+def score_and_call(
+    state: TableState,
+    action: np.ndarray,
+    table: RewardTable,
+    *,
+    rules: str | Ruleset,
+    max_events: int = MAX_EVENTS,
+) -> tuple[float, str]:
+    """The noise-free score of ``action`` called in the pocket its 8 drops in (a player
+    calls where its plan sends the 8), and that call. One simulation, two when the
+    first guess (the pocket nearest the 8) was not where the 8 went."""
+    call = nearest_pocket(state) if state.on_table(EIGHT) else next(iter(POCKETS))
+    outcome = simulate_and_judge(state, as_action(state, action, call), rules=rules, max_events=max_events)
+    if outcome.end is EndReason.EIGHT_WRONG_POCKET:
+        call = next(p for b, p, _ in outcome.shot.pocketed if b == EIGHT)
+        outcome = simulate_and_judge(state, as_action(state, action, call), rules=rules, max_events=max_events)
+    return score_outcome(table, outcome), call

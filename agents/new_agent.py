@@ -11,8 +11,10 @@ import attrs
 import numpy as np
 
 from agents.core import BasePolicy
-from agents.geometry import aim_phi, cut_angle, distance, min_path_distance, pot_lines
-from agents.lookahead import score_shot
+from agents.geometry import aim_phi, distance
+from agents.pairs import S_PATH, PairPlan, analyse_pairs, base_speed  # noqa: F401 (S_PATH: re-exported)
+from agents.lookahead import as_action, nearest_pocket, score_shot
+from agents.placement import choose_break, choose_spot, lookahead_score
 from pool_marl.noise import NoiseModel
 from pool_marl.observation import decode
 from pool_marl.physics import MAX_EVENTS
@@ -25,34 +27,6 @@ LOCAL_MOVES: tuple[tuple[float, float], ...] = ((2.0, 0.0), (0.0, 0.4), (1.0, 0.
 """Local-optimisation rounds cycle through these (phi half-range deg, V0 half-range m/s):
 phi U(-2, 2); V0 U(-0.4, 0.4); both with smaller ranges (half: phi 1, V0 0.2, our
 choice, the seed gives no numbers); fine phi U(-0.5, 0.5)."""
-
-
-@attrs.frozen
-class PairPlan:
-    """The geometric pre-analysis of one (target ball, pocket) pair.
-
-    Attributes:
-        target: the object ball id.
-        pocket: the pocket id.
-        phi: aim angle from the cue ball to the ghost ball (degrees).
-        d_cue: cue ball to ghost ball distance (m).
-        d_pocket: target to pocket distance (m).
-        cut: cut angle (degrees).
-        n_clear: how many of the two paths are clear (0, 1, 2).
-        eight_risk: the 8 lies within 3.5 R of either path.
-        s_geo: the geometric score.
-    """
-
-    target: str
-    pocket: str
-    phi: float
-    d_cue: float
-    d_pocket: float
-    cut: float
-    n_clear: int
-    eight_risk: bool
-    s_geo: float
-
 
 @attrs.frozen
 class Candidate:
@@ -67,38 +41,6 @@ class Candidate:
     action: np.ndarray = attrs.field(eq=False)
     pair: PairPlan | None
     s_ideal: float = 0.0
-
-
-S_PATH: dict[int, float] = {2: 100.0, 1: 50.0, 0: 25.0}
-"""S_path by the number of clear paths (both, one, none)."""
-
-
-def analyse_pairs(state: TableState, targets: tuple[str, ...]) -> list[PairPlan]:
-    """Step 1: the geometric pre-analysis of every (target, pocket) pair, best first."""
-    on = state.balls_on_table()
-    cue = state.xy[BALL_INDEX[CUE]]
-    eight_on = EIGHT in on
-    eight = state.xy[BALL_INDEX[EIGHT]]
-    plans = []
-    for t, tp, pid, pk, ghost, others in pot_lines(state, targets):
-        d_cue, d_pocket = distance(cue, ghost), distance(tp, pk)
-        n_clear = int(min_path_distance(cue, ghost, others) >= 2.5 * R) + int(
-            min_path_distance(tp, pk, others) >= 2.5 * R
-        )
-        risk = eight_on and t != EIGHT and (
-            min(min_path_distance(cue, ghost, eight), min_path_distance(tp, pk, eight)) < 3.5 * R
-        )
-        cut = cut_angle(cue, ghost, tp, pk)
-        s_geo = S_PATH[n_clear] - 8.0 * (d_cue + d_pocket) + 25.0 * (1 - abs(cut) / 180.0) - (300.0 if risk else 0.0)
-        plans.append(PairPlan(t, pid, aim_phi(cue, ghost), d_cue, d_pocket, cut, n_clear, risk, s_geo))
-    plans.sort(key=lambda p: -p.s_geo)
-    return plans
-
-
-def base_speed(plan: PairPlan) -> float:
-    """Step 2: V0 = min(4.5, max(1.8, 1.5 + 0.7 (d_cue + d_pocket)))."""
-    return min(4.5, max(1.8, 1.5 + 0.7 * (plan.d_cue + plan.d_pocket)))
-
 
 class NewAgent(BasePolicy):
     """The seed's four-stage hybrid planner (plus local optimisation and a fallback).
@@ -144,14 +86,20 @@ class NewAgent(BasePolicy):
         self.max_events = max_events
         super().__init__(seed, rules=rules)
 
-    def _score(self, state: TableState, action: np.ndarray, noisy: bool = False) -> float:
+    def _score(self, state: TableState, action: np.ndarray, noisy: bool = False,
+               pair: PairPlan | None = None) -> float:
+        """The look-ahead score (the call: ``pair``'s pocket)."""
         return score_shot(
-            state, action, NEW_AGENT, rules=self.rules, rng=self.rng if noisy else None,
-            noise=self.noise if noisy else None, max_events=self.max_events,
+            state, as_action(state, action, pair.pocket if pair else None), NEW_AGENT, rules=self.rules,
+            rng=self.rng if noisy else None, noise=self.noise if noisy else None, max_events=self.max_events,
         )
 
     def act(self, observation: np.ndarray) -> np.ndarray:
         state = decode(observation)
+        if state.break_shot:  # standard rules: a placement in the kitchen and a power break
+            return self.finish(*choose_break(state, self.rules, NEW_AGENT, max_events=self.max_events))
+        # Ball in hand (standard rules): the spot its own look-ahead likes best.
+        state = choose_spot(state, self.rules, self._spot_score)
         targets = self.rules.legal_targets(state)
         plans = analyse_pairs(state, targets)
 
@@ -184,12 +132,16 @@ class NewAgent(BasePolicy):
         # Step 6: fallback.
         if best is None or best_comb <= self.fallback_below:
             return self._fallback(state, targets)
-        return best.action.copy()
+        return self.finish(state, best.action, best.pair.pocket if best.pair else None)
+
+    def _spot_score(self, placed: TableState) -> float:
+        """A ball-in-hand spot, by the noise-free look-ahead of its two best pairs."""
+        return lookahead_score(placed, self.rules, NEW_AGENT, max_events=self.max_events)
 
     def _screen(self, state: TableState, action: np.ndarray, pair: PairPlan | None) -> Candidate:
         """Step 3 for one action: its noise-free score S_ideal; a candidate flagged for
         8-ball risk scoring below 50 loses 100 more."""
-        s = self._score(state, action)
+        s = self._score(state, action, pair=pair)
         if pair is not None and pair.eight_risk and s < 50:
             s -= 100.0
         return Candidate(action, pair, s)
@@ -211,11 +163,12 @@ class NewAgent(BasePolicy):
 
     def _robust(self, state: TableState, c: Candidate) -> float:
         """S_combined = 0.4 S_ideal + 0.6 mean(S_noisy) over ``n_noisy`` noisy trials."""
-        noisy = [self._score(state, c.action, noisy=True) for _ in range(self.n_noisy)]
+        noisy = [self._score(state, c.action, noisy=True, pair=c.pair) for _ in range(self.n_noisy)]
         return 0.4 * c.s_ideal + 0.6 * float(np.mean(noisy))
 
     def _fallback(self, state: TableState, targets: tuple[str, ...]) -> np.ndarray:
         """Aim straight at the nearest legal target with V0 = 2.0."""
         cue = state.xy[BALL_INDEX[CUE]]
         nearest = min(targets, key=lambda t: distance(cue, state.xy[BALL_INDEX[t]]))
-        return np.array([2.0, aim_phi(cue, state.xy[BALL_INDEX[nearest]]), 0.0, 0.0, 0.0])
+        strike = np.array([2.0, aim_phi(cue, state.xy[BALL_INDEX[nearest]]), 0.0, 0.0, 0.0])
+        return self.finish(state, strike, nearest_pocket(state, nearest))

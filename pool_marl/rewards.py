@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import attrs
 
-from pool_marl.rules.core import Foul, ShotOutcome
+from pool_marl.rules.core import EndReason, Foul, ShotOutcome
 from pool_marl.table_state import CUE, EIGHT
 
 
@@ -27,6 +27,11 @@ class RewardTable:
         no_rail_foul: contact, nothing pocketed, no cushion.
         legal_nothing: a clean shot that would otherwise score 0.
         sim_error: the simulation raised (the course's agents score that -500).
+        other_foul: each foul the classroom rules do not have (standard rules: an
+            illegal break, a ball off the table).
+
+    The 8 is scored from the judge's verdict (``end``): legal, or any of the ways it
+    loses; an 8 spotted on a standard break scores nothing.
     """
 
     own_ball: float = 50
@@ -39,17 +44,23 @@ class RewardTable:
     no_rail_foul: float = -30
     legal_nothing: float = 10
     sim_error: float = -500
+    other_foul: float = -30
 
     def score(self, o: ShotOutcome) -> float:
         if Foul.SIM_ERROR in o.fouls:
             return self.sim_error
         s = 0.0
-        if o.cue_pocketed and o.eight_pocketed:
+        eight_lost = o.end in EIGHT_LOSSES
+        if o.cue_pocketed and eight_lost:
             s += self.cue_and_eight
         elif o.cue_pocketed:
             s += self.cue
-        elif o.eight_pocketed:
-            s += self.legal_eight if o.was_on_eight else self.illegal_eight
+        elif o.end is EndReason.EIGHT_LEGAL:
+            s += self.legal_eight
+        elif eight_lost:
+            s += self.illegal_eight
+        others = sum(f in OTHER_FOULS for f in o.fouls)
+        s += self.other_foul * others
         contact_foul = Foul.WRONG_FIRST_CONTACT in o.fouls or (
             Foul.NO_CONTACT in o.fouls and not _only_cue_and_eight(o)
         )
@@ -58,10 +69,17 @@ class RewardTable:
         if Foul.NO_RAIL in o.fouls:
             s += self.no_rail_foul
         s += self.own_ball * len(o.own_pocketed) + self.opponent_ball * len(o.opponent_pocketed)
-        clean = not (o.cue_pocketed or o.eight_pocketed or contact_foul or Foul.NO_RAIL in o.fouls)
+        clean = not (o.cue_pocketed or eight_lost or o.end is EndReason.EIGHT_LEGAL or contact_foul
+                     or Foul.NO_RAIL in o.fouls or others)
         if s == 0 and clean:
             s = self.legal_nothing
         return s
+
+
+EIGHT_LOSSES = frozenset({EndReason.EIGHT_EARLY, EndReason.CUE_AND_EIGHT, EndReason.EIGHT_WRONG_POCKET,
+                          EndReason.EIGHT_FOUL, EndReason.EIGHT_OFF_TABLE})
+"""The ends that lose the game by the 8."""
+OTHER_FOULS = frozenset({Foul.ILLEGAL_BREAK, Foul.BALL_OFF_TABLE})
 
 
 def _only_cue_and_eight(o: ShotOutcome) -> bool:

@@ -52,7 +52,10 @@ from pool_marl.table_state import (
 MAX_SHOTS = 200
 KEYS = ("shot", "cue", "pocket")
 """The ``Dict`` action's keys."""
-SURFACE = ((R, TABLE.w - R), (R, TABLE.l - R))
+CUSHION_GAP = 1e-3
+"""A placed cue ball keeps this much (m) from every cushion: pooltool 0.6 lets a ball
+placed touching a cushion (its centre R from it) pass through it on the next shot."""
+SURFACE = ((R + CUSHION_GAP, TABLE.w - R - CUSHION_GAP), (R + CUSHION_GAP, TABLE.l - R - CUSHION_GAP))
 """Where a cue ball's centre may be placed: (x range, y range)."""
 _GAP = 1e-6
 """The nearest legal placement keeps this much (m) between the cue and a ball."""
@@ -174,7 +177,8 @@ class Standard:
         x, y = xy
         if not (SURFACE[0][0] <= x <= SURFACE[0][1] and SURFACE[1][0] <= y <= SURFACE[1][1]):
             return (f"off the playing surface (x in [{x0:.4f}, {x1:.4f}], "
-                    f"y in [{SURFACE[1][0]:.4f}, {SURFACE[1][1]:.4f}])")
+                    f"y in [{SURFACE[1][0]:.4f}, {SURFACE[1][1]:.4f}]: the centre at least R + 1 mm "
+                    "from every cushion)")
         if kitchen and y > y1:
             return f"outside the kitchen (y <= {y1:.4f}, the head string)"
         d = _distances(_obstacles(state), np.array([x, y]))

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from pool_marl import Action, EndReason, Foul, ShotEvents, TableState, get_ruleset, simulate
-from pool_marl.rules.standard import MAX_SHOTS, spot_point
+from pool_marl.rules.standard import CUSHION_GAP, MAX_SHOTS, spot_point
 from pool_marl.table_state import FOOT_SPOT, HEAD_STRING, TABLE, BallInHand, Group, R, rack
 
 Y = TABLE.l / 2
@@ -247,7 +247,7 @@ def test_a_void_shot_restores_the_table_and_gives_ball_in_hand():
 # -- ball in hand -----------------------------------------------------------------------
 def test_ball_in_hand_places_the_cue_anywhere_even_after_a_scratch():
     s = state_of({"cue": (0.2, 0.2), "1": (0.3, Y), "9": (0.5, 1.6)}, ball_in_hand="anywhere")
-    s = s.with_balls(np.where(np.arange(16)[:, None] == 0, 0.0, s.xy), np.arange(16) == 0)  # cue down
+    s = s.with_balls(np.where(np.arange(16)[:, None] == 0, 0.0, s.xy), s.pocketed | (np.arange(16) == 0))  # cue down
     placed, o = play(s, {"shot": [2.0, 180.0, 0, 0, 0], "cue": (0.7, Y)})
     assert placed.position("cue") == (0.7, Y) and o.placed == (0.7, Y)
     assert o.own_pocketed == ("1",) and o.keeps_turn and o.next_state.ball_in_hand is None
@@ -277,17 +277,29 @@ def test_the_nearest_legal_placement():
     x, y = RULES.nearest_placement(s, (0.3, Y + 0.01))  # pushed straight out from the 1
     assert x == pytest.approx(0.3) and y == pytest.approx(Y + 2 * R, abs=1e-5)
     assert RULES.placement_problem(s, (x, y)) is None
-    x, y = RULES.nearest_placement(s, (-1.0, Y))  # off the table: onto the rail line
-    assert (x, y) == (R, Y)
+    x, y = RULES.nearest_placement(s, (-1.0, Y))  # off the table: next to the rail
+    assert (x, y) == (R + CUSHION_GAP, Y)
     # wedged between two balls and the rail: a vertex of the legal area
     s = state_of({"cue": (0.2, 0.2), "1": (R + 0.01, 1.0), "3": (R + 0.01, 1.0 + 2.2 * R)},
                  ball_in_hand="anywhere")
     q = RULES.nearest_placement(s, (R, 1.0 + 1.1 * R))
+    assert q[0] > R + CUSHION_GAP  # pushed off the rail by the two balls
     assert RULES.placement_problem(s, q) is None
     for _ in range(200):  # no legal point nearer than the one found
         p = np.array(q) + np.random.default_rng(_).normal(0, 0.003, 2)
         if RULES.placement_problem(s, tuple(p)) is None:
             assert np.hypot(*(p - (R, 1.0 + 1.1 * R))) >= np.hypot(*(np.array(q) - (R, 1.0 + 1.1 * R))) - 1e-9
+
+
+def test_a_ball_placed_touching_a_cushion_passes_through_it():
+    # pooltool 0.6: why a placement keeps CUSHION_GAP from the cushions
+    for x, escapes in ((R, True), (R + CUSHION_GAP, False)):
+        s = state_of({"cue": (x, 1.2), "1": (0.5, 1.6)})
+        cue_x = simulate(s, Action(2.0, 180.0)).final.position("cue")[0]
+        assert (cue_x < 0) is escapes
+    with pytest.raises(ValueError, match="from every cushion"):
+        RULES.prepare(state_of({"cue": (0.5, 0.5), "1": (0.5, 1.6)}, ball_in_hand="anywhere"),
+                      {"shot": [2.0, 180.0, 0, 0, 0], "cue": (R, 1.2)}, clip=False)
 
 
 def test_placement_grid_spots_are_all_legal():
