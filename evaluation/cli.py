@@ -33,6 +33,7 @@ from evaluation.match import play_match
 from evaluation.records import read_records, unique_by_game
 from evaluation.report import league_markdown, match_markdown, report_text
 from evaluation.runner import BACKENDS, Runner
+from pool_marl.physics import MAX_EVENTS
 from pool_marl.rules import ShotOutcome
 from pool_marl.settings import DECISION_TIMEOUT, GameSettings
 from pool_marl.text import describe_shot
@@ -86,6 +87,8 @@ def _common(p: argparse.ArgumentParser, games: int, out: str) -> None:
                    help=f"seconds per decision before a player forfeits (default {DECISION_TIMEOUT:g}; 0: none)")
     p.add_argument("--layout", type=_layout, default=None,
                    help='start every game from this layout (JSON {"cue": [x, y], ...} or a file) instead of a rack')
+    p.add_argument("--max-events", type=int, default=MAX_EVENTS,
+                   help=f"pooltool events a shot may take before it is judged where it stands (default {MAX_EVENTS})")
     p.add_argument("--no-progress", action="store_true", help="no progress bar / progress lines")
 
 
@@ -145,7 +148,7 @@ def _run_options(args: argparse.Namespace) -> dict[str, Any]:
     """What ``play_match`` / ``run_league`` take besides the players; every check here
     or in their own :func:`evaluation.config.prepare` runs before anything is written."""
     settings = GameSettings(noise=args.noise, rules=args.rules, layout=args.layout,
-                            decision_timeout=args.decision_timeout)
+                            decision_timeout=args.decision_timeout, max_events=args.max_events)
     runner = Runner(workers=args.workers, backend=args.backend or "process", ray_address=args.ray_address)
     return dict(games=args.games, seed=args.seed, out=args.out, settings=settings, runner=runner,
                 progress=not args.no_progress)

@@ -38,6 +38,7 @@ def _one_line_error(capsys, argv, *needles):
     (["--decision-timeout", "nan"], "decision_timeout: nan"),
     (["--decision-timeout", "-3"], "decision_timeout: -3.0"),
     (["--workers", "0"], "workers: "),
+    (["--max-events", "0"], "max_events: "),
     (["--games", "6"], "multiple of 4"),
     (["--games", "x"], "--games"),
 ])
@@ -54,6 +55,10 @@ def test_the_corrected_command_then_runs(tmp_path, capsys):
     _one_line_error(capsys, [*common, "--noise", "nan", "--layout", LAYOUT], "noise: nan")
     assert main([*common, "--layout", LAYOUT]) == 0
     assert json.loads((out / "match.json").read_text())["settings"]["noise"] is True
+    assert main([*common, "--layout", LAYOUT, "--max-events", "100", "--games", "8"]) == 2  # not this run's
+    assert main(["match", "random", "random", "--games", "4", "--backend", "serial", "--out", str(tmp_path / "e"),
+                 "--layout", LAYOUT, "--max-events", "100", "--no-progress"]) == 0
+    assert {json.loads(line)["meta"]["max_events"] for line in (tmp_path / "e" / "games.jsonl").open()} == {100}
 
 
 def test_an_unknown_player_is_one_line(tmp_path, capsys):
