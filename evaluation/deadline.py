@@ -41,16 +41,6 @@ class DecisionTimeout(BaseException):
     """
 
 
-def player_may_interrupt() -> bool:
-    """Whether a ``KeyboardInterrupt`` here can only come from a player.
-
-    True in a worker (it ignores SIGINT: a terminal's Ctrl-C is the parent's to handle),
-    so the player that raised it forfeits; False in a process that takes Ctrl-C, where
-    the interrupt is the user's and ends the run.
-    """
-    return signal.getsignal(signal.SIGINT) is signal.SIG_IGN
-
-
 @attrs.define
 class Board:
     """A worker's decision board: shared memory the parent reads when the worker dies.
@@ -84,6 +74,16 @@ class _Guard:
 
 
 _guard: _Guard | None = None
+
+
+def player_may_interrupt() -> bool:
+    """Whether a ``KeyboardInterrupt`` here can only come from a player.
+
+    True in a guarded worker, or wherever SIGINT is ignored (a terminal's Ctrl-C is the
+    parent's to handle), so the player that raised it forfeits; False in a process that
+    takes Ctrl-C, where the interrupt is the user's and ends the run.
+    """
+    return _guard is not None or signal.getsignal(signal.SIGINT) is signal.SIG_IGN
 
 
 def guard_worker(board: Board, stall_file: TextIO, grace: float = STALL_GRACE) -> None:

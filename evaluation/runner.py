@@ -158,6 +158,7 @@ def _worker_main(conn: Any, cells: Any, stall_path: str, grace: float) -> None:
             return
         if task is None:
             return
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # again: a player of the last game may have changed it
         try:
             out: tuple[str, Any] = ("record", run_task(task))
         except BaseException:  # noqa: BLE001 - a bug of ours: say it, do not forfeit

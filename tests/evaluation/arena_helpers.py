@@ -206,3 +206,15 @@ class NativeFor(_Counting):
             finally:
                 self.native_seconds = time.perf_counter() - t0
         return super().act(observation)
+
+
+class TakesCtrlC(RandomAgent):
+    """Restores SIGINT's default handler in its worker, then raises KeyboardInterrupt."""
+
+    name = "takes_ctrl_c"
+
+    def act(self, observation):
+        import signal
+
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        raise KeyboardInterrupt

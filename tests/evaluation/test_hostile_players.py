@@ -20,6 +20,7 @@ CASES = {
     # spec: (forfeit kind, text in the reason)
     "arena_helpers:SysExit": ("error", "SystemExit: 0 at "),
     "arena_helpers:RaisesKeyboardInterrupt": ("error", "KeyboardInterrupt"),
+    "arena_helpers:TakesCtrlC": ("error", "KeyboardInterrupt"),
     "arena_helpers:OsExit": ("crash", "during the decision after"),
     "arena_helpers:KillsItself": ("crash", "killed by SIGKILL"),
 }
