@@ -15,7 +15,6 @@ import subprocess
 import sys
 import time
 
-import pytest
 from arena_helpers import GATE, SERIAL, SMALL, gate_seeds, strip_times
 
 import evaluation
@@ -110,21 +109,13 @@ def test_ctrl_c_then_resume(tmp_path):
     out = tmp_path / "m"
     cmd, env, gate, p, workers = _start(tmp_path, out)
     assert len(workers) >= 3  # the fork server and two workers
-    os.killpg(p.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole process group
+    # What a terminal's Ctrl-C does (the whole process group), pressed twice, then the
+    # copies `uv run` forwards to the main process alone 200 ms later: only the first
+    # counts, the others must not disturb the clean-up.
+    os.killpg(p.pid, signal.SIGINT)
+    os.killpg(p.pid, signal.SIGINT)
+    time.sleep(0.2)
+    os.kill(p.pid, signal.SIGINT)
+    os.kill(p.pid, signal.SIGINT)
     kept = _check_interrupted(p, workers, out)
     _resume_and_compare(cmd, env, gate, out, kept)
-
-
-@pytest.mark.parametrize("target,gap", [("group", 0.0), ("process", 0.2)])
-def test_further_ctrl_c_cannot_disturb_the_clean_up(tmp_path, target, gap):
-    # Users press twice; `uv run` forwards a second SIGINT ~200 ms after the first. The
-    # signal may reach the whole group (a terminal) or the main process alone (kill).
-    out = tmp_path / "m"
-    _, _, _, p, workers = _start(tmp_path, out)
-    for _ in range(4):
-        if target == "group":
-            os.killpg(p.pid, signal.SIGINT)
-        else:
-            os.kill(p.pid, signal.SIGINT)
-        time.sleep(gap)
-    _check_interrupted(p, workers, out)
