@@ -8,6 +8,12 @@ judging, observations and bookkeeping. Also reports the event counts per shot (w
 default ``max_events`` cap is measured against).
 
     uv run python benchmarks/env_overhead.py --games 6 --out benchmarks/results/env_overhead.md
+    uv run python benchmarks/env_overhead.py --rules standard --games 6 \
+        --out benchmarks/results/env_overhead_standard.md
+
+Under standard rules the random player also places the cue ball at a uniform point of
+the table whenever it has ball in hand (``env()`` moves it to the nearest legal point,
+a cost counted in the overhead) and calls a uniform pocket.
 """
 
 from __future__ import annotations
@@ -21,6 +27,7 @@ import numpy as np
 
 import pool_marl.physics as physics
 from pool_marl import eight_ball_v0
+from timing import report, timed
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -28,22 +35,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--games", type=int, default=6)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", help="write the markdown result here")
+    p.add_argument("--rules", default="classroom")
     args = p.parse_args(argv)
 
     inside: list[float] = []
     real_simulate = physics.run_pooltool
-
-    def timed(*a, **kw):
-        t0 = time.perf_counter()
-        try:
-            return real_simulate(*a, **kw)
-        finally:
-            inside.append(time.perf_counter() - t0)
-
-    physics.run_pooltool = timed
+    physics.run_pooltool = timed(real_simulate, inside)
     steps, events, capped = [], [], 0
-    env = eight_ball_v0.env()
+    env = eight_ball_v0.env(rules=args.rules)
     space = env.action_space("player_0")
+    dict_space = hasattr(space, "spaces")
     load0 = os.getloadavg()[0]
     for g in range(args.games):
         env.reset(seed=args.seed + g)
@@ -53,7 +54,12 @@ def main(argv: list[str] | None = None) -> int:
             if term or trunc:
                 env.step(None)
                 continue
-            action = rng.uniform(space.low, space.high)
+            if dict_space:
+                action = {"shot": rng.uniform(space["shot"].low, space["shot"].high),
+                          "cue": rng.uniform(space["cue"].low, space["cue"].high),
+                          "pocket": int(rng.integers(space["pocket"].n))}
+            else:
+                action = rng.uniform(space.low, space.high)
             t0 = time.perf_counter()
             env.step(action)
             steps.append(time.perf_counter() - t0)
@@ -67,7 +73,8 @@ def main(argv: list[str] | None = None) -> int:
     lines = [
         "# env.step overhead over pooltool.simulate",
         "",
-        f"Command: `uv run python benchmarks/env_overhead.py --games {args.games} --seed {args.seed}`",
+        f"Command: `uv run python benchmarks/env_overhead.py --rules {args.rules} --games {args.games} "
+        f"--seed {args.seed}` (rules {args.rules})",
         f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
         f"load average {load0:.2f} at start / {os.getloadavg()[0]:.2f} at end; "
         f"Python {platform.python_version()}.",
@@ -84,12 +91,7 @@ def main(argv: list[str] | None = None) -> int:
         f"| events per shot, median / p99 / max | {np.median(ev):.0f} / {np.percentile(ev, 99):.0f} / {ev.max()} |",
         f"| shots that hit the max_events cap ({physics.MAX_EVENTS}) | {capped} |",
     ]
-    text = "\n".join(lines) + "\n"
-    print(text)
-    if args.out:
-        with open(args.out, "w") as f:
-            f.write(text)
-    return 0
+    return report(lines, args.out)
 
 
 if __name__ == "__main__":

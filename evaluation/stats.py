@@ -96,7 +96,8 @@ class AgentStats:
         label: the agent's name in the records.
         overall: all its games.
         as_breaker, as_trailer: split by seat (``player_0`` breaks).
-        as_solids, as_stripes: split by the group it owned.
+        as_solids, as_stripes: split by the group it owned (standard rules: ended
+            the game with; a game left open counts in neither).
         shots: shots it played.
         fouled_shots: its shots with at least one foul.
         fouls: foul kind -> count, over its shots (a shot may commit several).
@@ -141,6 +142,17 @@ def seat_of(record: dict[str, Any], label: str) -> str:
     raise KeyError(f"{label!r} did not play game {record.get('meta', {}).get('game')}")
 
 
+def group_of(record: dict[str, Any], seat: str) -> str | None:
+    """The group ``seat`` owned: fixed at the start (classroom) or, when the shots say
+    (standard rules), the one it had after the last shot (None: the table stayed open)."""
+    for s in reversed(record["shots"]):
+        if "groups" in s:
+            return s["groups"][SEATS.index(seat)]
+    if record.get("rules") == "standard":
+        return None
+    return record["groups"][seat]
+
+
 def agent_stats(records: Iterable[dict[str, Any]], label: str) -> AgentStats:
     """Statistics of the agent named ``label`` over the records it played in."""
     t = {k: Tally() for k in ("overall", "as_breaker", "as_trailer", "as_solids", "as_stripes")}
@@ -155,8 +167,10 @@ def agent_stats(records: Iterable[dict[str, Any]], label: str) -> AgentStats:
         t["overall"] = t["overall"].add(res)
         k = "as_breaker" if seat == SEATS[0] else "as_trailer"
         t[k] = t[k].add(res)
-        k = "as_solids" if r["groups"][seat] == "solid" else "as_stripes"
-        t[k] = t[k].add(res)
+        g = group_of(r, seat)
+        if g is not None:  # a standard game can end on an open table
+            k = "as_solids" if g == "solid" else "as_stripes"
+            t[k] = t[k].add(res)
         for s in r["shots"]:
             if s["agent"] == seat:
                 shots += 1
@@ -174,6 +188,55 @@ def agent_stats(records: Iterable[dict[str, Any]], label: str) -> AgentStats:
 
 
 @attrs.frozen
+class StandardStats:
+    """What only standard 8-ball has, for one agent (from the shots' infos).
+
+    Attributes:
+        label: the agent.
+        breaks: breaks it played; legal_breaks: those that were legal.
+        break_pocketed: object balls its breaks pocketed (the 8 included).
+        break_scratches: its breaks that pocketed the cue ball.
+        groups: group it ended the game with (``solid``, ``stripe``, ``open``) -> games.
+        in_hand_turns: shots it played with ball in hand (breaks not counted);
+            in_hand_converted: of those, the ones that kept the table or won the game.
+    """
+
+    label: str
+    breaks: int = 0
+    legal_breaks: int = 0
+    break_pocketed: int = 0
+    break_scratches: int = 0
+    groups: dict[str, int] = attrs.field(factory=dict)
+    in_hand_turns: int = 0
+    in_hand_converted: int = 0
+
+    def to_dict(self) -> dict[str, Any]:
+        return attrs.asdict(self)
+
+
+def standard_stats(records: Iterable[dict[str, Any]], label: str) -> StandardStats:
+    """:class:`StandardStats` of ``label`` over records of standard games (shots with a
+    ``break`` key); games without shots count as ``open``."""
+    n = Counter()
+    groups: Counter[str] = Counter()
+    for r in records:
+        seat = seat_of(r, label)
+        groups[group_of(r, seat) or "open"] += 1
+        for s in r["shots"]:
+            if s["agent"] != seat or "break" not in s:
+                continue
+            if s["break"]:
+                n["breaks"] += 1
+                n["legal_breaks"] += "illegal_break" not in s["fouls"]
+                n["break_pocketed"] += sum(b != "cue" for b, _ in s["pocketed"])
+                n["break_scratches"] += any(b == "cue" for b, _ in s["pocketed"])
+            elif s.get("placed") is not None:
+                n["in_hand_turns"] += 1
+                n["in_hand_converted"] += bool(s["keeps_turn"] or s["winner"] == s["shooter"])
+    return StandardStats(label, groups=dict(sorted(groups.items())), **n)
+
+
+@attrs.frozen
 class MatchStats:
     """Everything :mod:`evaluation.stats` computes for a match between two agents.
 
@@ -185,6 +248,8 @@ class MatchStats:
         shots_per_game: ``{n, mean, median, min, max}``.
         curve: agent 0's running win rate after each game (in game-index order), as
             ``(games, win_rate, lo, hi)`` rows.
+        standard: each agent's :class:`StandardStats` when the games were played
+            under standard rules, else None.
     """
 
     agents: tuple[AgentStats, AgentStats]
@@ -192,6 +257,7 @@ class MatchStats:
     ends: dict[str, int]
     shots_per_game: dict[str, Any]
     curve: list[tuple[int, float, float, float]]
+    standard: tuple[StandardStats, StandardStats] | None = None
 
     @classmethod
     def from_records(cls, records: Sequence[dict[str, Any]], labels: tuple[str, str]) -> MatchStats:
@@ -206,12 +272,15 @@ class MatchStats:
             ends=dict(sorted(Counter(str(r["end"]) for r in records).items())),
             shots_per_game=_summary([len(r["shots"]) for r in records]),
             curve=curve,
+            standard=tuple(standard_stats(records, lab) for lab in labels)  # type: ignore[arg-type]
+            if any(r.get("rules") == "standard" for r in records) else None,
         )
 
     def to_dict(self) -> dict[str, Any]:
         return {"games": self.games, "agents": [a.to_dict() for a in self.agents],
                 "ends": dict(self.ends), "shots_per_game": dict(self.shots_per_game),
-                "curve": [list(c) for c in self.curve]}
+                "curve": [list(c) for c in self.curve],
+                **({"standard": [s.to_dict() for s in self.standard]} if self.standard else {})}
 
     def to_markdown(self) -> str:
         """The match tables in Markdown."""
@@ -253,6 +322,17 @@ class MatchStats:
             med = "-" if d["median"] is None else f"{d['median']:.3g}"
             mx = "-" if d["max"] is None else f"{d['max']:.3g}"
             lines.append(f"| {s.label} | {d['n']} | {med} | {mx} | {ff} |")
+        if self.standard:
+            lines += ["", "Standard rules: the break, the groups players ended with, ball in hand:", "",
+                      "| player | breaks | legal breaks | balls pocketed a break | scratches on the break "
+                      "| ended with | ball-in-hand turns converted |", "|---|---|---|---|---|---|---|"]
+            for s in self.standard:
+                per = f"{s.break_pocketed / s.breaks:.2f}" if s.breaks else "-"
+                ended = ", ".join(f"{k} {v}" for k, v in s.groups.items())
+                conv = (f"{_pct(s.in_hand_converted / s.in_hand_turns)} ({s.in_hand_converted}/{s.in_hand_turns})"
+                        if s.in_hand_turns else "-")
+                legal = f"{_pct(s.legal_breaks / s.breaks)} ({s.legal_breaks})" if s.breaks else "-"
+                lines.append(f"| {s.label} | {s.breaks} | {legal} | {per} | {s.break_scratches} | {ended} | {conv} |")
         reasons = [(s.label, r) for s in self.agents for r in s.forfeit_reasons]
         if reasons:
             lines += ["", "Forfeit reasons:", ""] + [f"- {lab}: {r}" for lab, r in reasons]
