@@ -3,8 +3,10 @@ adaptive simulation budget and a break searched offline.
 
 A decision, in order (each ingredient a switch, for the ablation):
 
-1. **Break** (``book``): on the untouched rack, play the break shipped in
-   ``agents/data/champion_break.json`` (found by ``benchmarks/champion_break.py``).
+1. **Break** (``book``): on the untouched rack, play the break for the breaker's group
+   shipped in ``agents/data/champion_break.json`` (found by
+   ``benchmarks/champion_break.py``; the head ball is always a solid slot, so the
+   stripes' break reaches a stripe past it).
 2. **Candidates**: for the best shot ideas (:func:`agents.position.shot_ideas`:
    straight pots; with ``rich`` also banks and kicks) speed variants and (``rich``)
    draw / follow / side variants; with ``safety``, soft full / half-ball contacts on
@@ -67,12 +69,16 @@ def base_speed(travel: float) -> float:
     return min(4.5, max(1.8, 1.5 + 0.7 * travel))
 
 
-def load_break(path: Path = BREAK_FILE) -> np.ndarray | None:
-    """The shipped break action, or None if the file is missing."""
+def load_break(path: Path = BREAK_FILE) -> dict[str, np.ndarray]:
+    """The shipped breaks by the breaker's group (``"solid"``, ``"stripe"``); empty if
+    the file is missing."""
     if not path.exists():
-        return None
-    a = json.loads(path.read_text())["action"]
-    return np.array([a[k] for k in ("V0", "phi", "theta", "a", "b")], dtype=np.float64)
+        return {}
+    data = json.loads(path.read_text())
+    return {
+        g: np.array([data[g]["action"][k] for k in ("V0", "phi", "theta", "a", "b")], dtype=np.float64)
+        for g in ("solid", "stripe") if g in data
+    }
 
 
 def is_rack(state: TableState) -> bool:
@@ -154,7 +160,7 @@ class ChampionAgent(BasePolicy):
         self.risk, self.veto, self.adaptive = risk, veto, adaptive
         self.rich, self.safety = rich, safety
         self.leave = LeaveValue(self.rules, q=q, geometric=position)
-        self.break_action = load_break() if book else None
+        self.breaks = load_break() if book else {}
         self.noise = NoiseModel() if noise is None else noise
         self.max_events = max_events
         self.spent = 0.0
@@ -184,8 +190,9 @@ class ChampionAgent(BasePolicy):
     def act(self, observation: np.ndarray) -> np.ndarray:
         state = decode(observation)
         self.spent = 0.0
-        if self.break_action is not None and is_rack(state):
-            return self.break_action.copy()
+        group = state.groups[state.shooter]
+        if group is not None and str(group) in self.breaks and is_rack(state):
+            return self.breaks[str(group)].copy()
         targets = self.rules.legal_targets(state)
         arms = self._candidates(state, targets)
         if not arms:

@@ -5,10 +5,11 @@ import agents
 from agents.champion import ChampionAgent, is_rack, load_break
 from agents.geometry import aim_phi
 from agents.position import LeaveValue, pot_probability, race, shot_ideas
-from pool_marl import TABLE, encode_observation, get_ruleset, rack
+from pool_marl import encode_observation, get_ruleset, rack, simulate_and_judge as outcome_from
+from pool_marl.rules.classroom import groups_for
 from tests.agents.conftest import (
     EARLY_EIGHT, EIGHT_HANGER, MID_GAME, STRAIGHT_IN, assert_repeats_and_leaves_obs, in_bounds, obs_of, outcome,
-    rack_obs, state_of, straight_in_pots,
+    state_of, straight_in_pots,
 )
 
 SMALL = dict(budget=60.0, n_ideas=4, n_keep=6)
@@ -42,10 +43,15 @@ def test_each_ingredient_switches_off(off):
     assert in_bounds(a)
 
 
-def test_the_rack_plays_the_shipped_break():
+def test_the_rack_plays_the_shipped_break_of_its_group():
     book = load_break()
-    assert book is not None, "agents/data/champion_break.json is missing"
-    np.testing.assert_array_equal(ChampionAgent(seed=0).act(rack_obs(1)), book)
+    assert set(book) == {"solid", "stripe"}, "agents/data/champion_break.json is missing a group"
+    for group in ("solid", "stripe"):
+        obs = encode_observation(rack(np.random.default_rng(1), groups=groups_for(group)), 0)
+        a = ChampionAgent(seed=0).act(obs)
+        np.testing.assert_array_equal(a, book[group])
+        s = rack(np.random.default_rng(2), groups=groups_for(group))
+        assert outcome_from(s, a).shot.first_contact in s.remaining(s.groups[0])  # noise-free: legal
     assert is_rack(rack(np.random.default_rng(5)))
     assert not is_rack(state_of(MID_GAME))
 
