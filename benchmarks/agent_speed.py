@@ -156,7 +156,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", default="benchmarks/results/agent_speed.md")
     args = p.parse_args(argv)
     _patch()
-    physics.simulate(rack(np.random.default_rng(0)), (2.0, 90.0, 0, 0, 0))  # load the JIT
+    physics.simulate(rack(np.random.default_rng(0)), physics.Action(2.0, 90.0))  # load the JIT
     load0, t0 = os.getloadavg(), time.perf_counter()
     stats = []
     for name in args.agents:

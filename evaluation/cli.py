@@ -197,7 +197,7 @@ def _play(args: argparse.Namespace) -> int:
 
     r = play_game(policies, args.seed, settings, group=args.group, names=tuple(labels.values()), on_shot=show)
     winner = "draw" if r.winner is None else f"{labels[r.winner]} ({r.winner}) wins"
-    why = f"; {r.forfeit['seat']} forfeited: {r.forfeit['reason']}" if r.forfeit else ""
+    why = f"; {r.forfeit.seat} forfeited: {r.forfeit.reason}" if r.forfeit else ""
     print(f"result: {winner} ({r.end}) after {len(r.shots)} shots, {time.perf_counter() - t0:.1f} s{why}")
     return 0
 

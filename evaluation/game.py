@@ -1,10 +1,5 @@
-"""Play one game between two policies and keep everything that happened.
-
-A :class:`GameRecord` is one JSON line of a match's records: seeds, seats, groups, the
-initial table, and every shot (the action asked for, the noisy action played, the
-judged outcome, the table after it, the decision time). It is enough to replay any game
-deterministically (see ``pool_marl.replay``) or to recompute every statistic.
-"""
+"""Play one game between two policies and keep everything that happened in a
+:class:`~pool_marl.records.GameRecord` (one JSON line of a match's records)."""
 
 from __future__ import annotations
 
@@ -13,17 +8,14 @@ import traceback
 from collections.abc import Callable
 from typing import Any
 
-import attrs
 import numpy as np
 
 from agents.core import Policy
 from evaluation.deadline import DecisionTimeout, decision, player_may_interrupt
-from pool_marl.action import parse_action
-from pool_marl.rules import EndReason, ShotOutcome
+from pool_marl.records import GameRecord
+from pool_marl.rules import ShotOutcome
 from pool_marl.settings import GameSettings
-from pool_marl.table_state import Group
-
-SEATS = ("player_0", "player_1")
+from pool_marl.table_state import SEATS, Group
 
 
 def _error_text(e: BaseException) -> str:
@@ -35,58 +27,6 @@ def _error_text(e: BaseException) -> str:
 def derive_seed(*keys: int) -> int:
     """A 32-bit seed from integer keys (e.g. ``(match_seed, game_index)``)."""
     return int(np.random.SeedSequence([int(k) for k in keys]).generate_state(1)[0])
-
-
-def _layout_json(layout: dict[str, tuple[float, float]]) -> dict[str, list[float]]:
-    return {b: [float(x), float(y)] for b, (x, y) in layout.items()}
-
-
-@attrs.define
-class GameRecord:
-    """One finished game.
-
-    Attributes:
-        seed: the game seed (the environment's reset seed; players' seeds derive from it).
-        players: seat (``player_0`` breaks) -> player label.
-        groups: seat -> ``"solid"`` / ``"stripe"``.
-        rules: ruleset name. noise: whether execution noise was on.
-        initial: ball id -> [x, y] at the start (the rack).
-        shots: one dict a shot: ``to_info()`` of the judged outcome plus ``agent``
-            (the seat), ``requested`` (the action asked for), ``decision_time`` (s),
-            ``after`` (ball id -> [x, y] once the shot is judged, i.e. restored on a
-            foul) and ``rest`` (where the balls physically stopped).
-        winner: the winning seat, or None for a draw.
-        end: the EndReason value (``eight_legal``, ``shot_limit``, ``forfeit`` ...).
-        forfeit: why a player forfeited, else None: ``{"seat", "reason", "kind",
-            "shot"}`` with kind ``error`` (``reset``/``act`` raised, ``SystemExit``
-            included), ``timeout`` (over the decision time limit), ``invalid_action``
-            (the environment refused the action, e.g. NaN) or ``crash`` (the worker
-            process ended during the game: ``os._exit``, a native crash, a kill), and
-            the index of the shot it failed to play.
-        meta: free-form extras. A match's records hold ``game`` (the index in the
-            match), ``match_seed``, ``agents`` (the two labels in match order),
-            ``breaker_agent`` (which of them sits in ``player_0``) and ``timing``
-            (``wall_s``, ``cpu_s``, ``pid`` of the worker; differs between runs).
-    """
-
-    seed: int
-    players: dict[str, str]
-    groups: dict[str, str]
-    rules: str
-    noise: bool
-    initial: dict[str, list[float]]
-    shots: list[dict[str, Any]] = attrs.field(factory=list)
-    winner: str | None = None
-    end: str | None = None
-    forfeit: dict[str, Any] | None = None
-    meta: dict[str, Any] = attrs.field(factory=dict)
-
-    def to_dict(self) -> dict[str, Any]:
-        return attrs.asdict(self)
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> GameRecord:
-        return cls(**{f.name: d[f.name] for f in attrs.fields(cls) if f.name in d})
 
 
 def start_game(
@@ -102,23 +42,16 @@ def start_game(
     env.reset(seed=seed, options=settings.reset_options(group))
     raw = env.unwrapped
     g0 = Group(group)
-    record = GameRecord(
-        seed=int(seed),
-        players=dict(zip(SEATS, names)),
-        groups={SEATS[0]: str(g0), SEATS[1]: str(g0.other)},
-        rules=raw.rules.name,
-        noise=raw.noise is not None,
-        initial=_layout_json(raw.table_state.to_layout()),
-        meta={**(meta or {}), "max_events": raw.max_events},  # what a replay must use
-    )
+    meta = {**(meta or {}), "max_events": raw.max_events}  # the cap a replay must use
+    record = GameRecord.start(seed, names, (str(g0), str(g0.other)), raw.rules.name, raw.noise is not None,
+                              raw.table_state, meta)
     return env, record
 
 
-def forfeit(record: GameRecord, seat: int, kind: str, reason: str) -> None:
-    """End ``record`` as a forfeit by ``seat`` (0/1): the other seat wins."""
-    record.forfeit = {"seat": SEATS[seat], "reason": reason, "kind": kind, "shot": len(record.shots)}
-    record.winner = SEATS[1 - seat]
-    record.end = str(EndReason.FORFEIT)
+def forfeit(record: GameRecord, seat: int, kind: str, reason: str, **where: Any) -> None:
+    """End ``record`` as a forfeit by ``seat`` (0/1): the other seat wins (see
+    :meth:`GameRecord.set_forfeit`)."""
+    record.set_forfeit(seat, kind, reason, **where)
 
 
 def failure_of(e: BaseException, seconds: float, limit: float | None) -> tuple[str, str]:
@@ -191,27 +124,14 @@ def play_game(
             failure = ("timeout", f"decision took {dt:.3g} s, over the {limit:g} s limit")
         if failure is None:
             try:
-                requested = [float(v) for v in parse_action(action)]
                 env.step(action)
             except (ValueError, TypeError) as e:
                 failure = ("invalid_action", _error_text(e))
         if failure is not None:
             forfeit(record, seat, *failure)
             break
-        o = raw.last_outcome
-        shot = o.to_info()
-        shot.update(
-            agent=agent,
-            requested=requested,
-            decision_time=dt,
-            after=_layout_json(o.next_state.to_layout()),
-            rest=_layout_json(o.shot.final.to_layout()),
-        )
-        record.shots.append(shot)
+        record.add_shot(raw.last_outcome, dt)
         if on_shot is not None:
-            on_shot(o, dt)
-        if o.done:
-            record.winner = None if o.winner is None else SEATS[o.winner]
-            record.end = str(o.end)
+            on_shot(raw.last_outcome, dt)
     env.close()
     return record

@@ -143,8 +143,7 @@ def lost_record(task: GameTask, board: dict[str, Any], exitcode: int | None, sta
         kind, reason = "crash", f"the worker process ended outside the players' decisions, in this seat's turn ({how})"
     _, record = start_game(task.seed, task.settings, group=task.group, meta={**task.meta, "game": task.index},
                            names=task.labels)
-    forfeit(record, seat, kind, reason)
-    record.forfeit.update(shot=board["shot"], shots_lost=True)
+    forfeit(record, seat, kind, reason, shot=board["shot"], shots_lost=True)
     return record.to_dict()
 
 

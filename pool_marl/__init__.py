@@ -4,9 +4,13 @@ The public API for environments, agents and evaluation:
 
 - :mod:`pool_marl.eight_ball_v0`: the AEC environment (``env()``, ``raw_env()``).
 - :class:`TableState`, :func:`rack`: the table at rest; :class:`Action`: one strike.
-- :func:`simulate`: one shot from a state -> :class:`ShotEvents`.
+- :func:`simulate`: the physics of one shot from a state -> :class:`ShotEvents`.
 - :func:`get_ruleset` -> a :class:`Ruleset` whose ``judge(state, shot)`` gives the
-  :class:`ShotOutcome`; the one judge of a shot, used by the environment and planners.
+  :class:`ShotOutcome`; the one judge of a shot.
+- :func:`play_shot` (prepare -> simulate -> judge): the one shot path, used by the
+  environment and, as :func:`simulate_and_judge`, by every planner.
+- :class:`GameRecord` / :class:`ShotRecord`: the record of a played game (JSON via
+  ``to_dict`` / ``from_dict``). :data:`SEATS`: the seats' agent names.
 - :func:`decode_observation`: an observation back into a :class:`TableState`.
 - :mod:`pool_marl.rewards`: the agents' per-shot reward tables.
 """
@@ -16,15 +20,16 @@ from pool_marl.noise import NoiseModel
 from pool_marl.observation import decode as decode_observation
 from pool_marl.observation import encode as encode_observation
 from pool_marl.physics import MAX_EVENTS, ShotEvents, simulate
-from pool_marl.planning import simulate_and_judge
+from pool_marl.records import GameRecord, ShotRecord
 from pool_marl.rules import EndReason, Foul, Ruleset, ShotOutcome, get_ruleset
-from pool_marl.table_state import BALL_IDS, POCKETS, R, TABLE, Group, TableState, rack
+from pool_marl.shot import play_shot, simulate_and_judge
+from pool_marl.table_state import BALL_IDS, POCKETS, SEATS, R, TABLE, Group, TableState, rack
 
 __all__ = [
-    "Action", "BALL_IDS", "EndReason", "Foul", "Group", "MAX_EVENTS", "NoiseModel",
-    "POCKETS", "R", "Ruleset", "ShotEvents", "ShotOutcome", "TABLE", "TableState",
-    "decode_observation", "encode_observation", "get_ruleset", "rack", "simulate",
-    "simulate_and_judge",
+    "Action", "BALL_IDS", "EndReason", "Foul", "GameRecord", "Group", "MAX_EVENTS", "NoiseModel",
+    "POCKETS", "R", "Ruleset", "SEATS", "ShotEvents", "ShotOutcome", "ShotRecord", "TABLE",
+    "TableState", "decode_observation", "encode_observation", "get_ruleset", "play_shot", "rack",
+    "simulate", "simulate_and_judge",
 ]
 
 

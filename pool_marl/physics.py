@@ -19,7 +19,7 @@ from pooltool.events import EventType
 from pooltool.objects.ball.datatypes import BallOrientation, BallState
 
 from pool_marl import fast_simulate
-from pool_marl.action import Action, parse_action
+from pool_marl.action import Action
 from pool_marl.noise import NoiseModel
 from pool_marl.table_state import BALL_IDS, BALL_INDEX, BALL_PARAMS, CUE, R, TABLE, TableState
 
@@ -54,6 +54,7 @@ class ShotEvents:
         n_events: pooltool events in the shot (the null markers not counted).
         capped: the shot reached the event cap and its balls were stopped.
         error: the message if pooltool raised; then ``final`` is the state before.
+        requested: the strike asked for, before noise (as the ruleset prepared it).
     """
 
     action: Action
@@ -65,6 +66,7 @@ class ShotEvents:
     capped: bool = False
     error: str | None = None
     first_contact_time: float | None = None
+    requested: Action | None = None
 
     @property
     def pocketed_ids(self) -> tuple[str, ...]:
@@ -97,8 +99,9 @@ def build_system(state: TableState, action: Action | None = None) -> pt.System:
     return pt.System(cue=cue, table=table, balls=balls)
 
 
-def read_events(state: TableState, action: Action, system: pt.System, max_events: int) -> ShotEvents:
-    """Read a simulated ``system`` back into a :class:`ShotEvents`."""
+def read_events(state: TableState, played: Action, system: pt.System, max_events: int, *,
+                requested: Action | None = None) -> ShotEvents:
+    """Read a simulated ``system`` (``played`` from ``state``) into a :class:`ShotEvents`."""
     first, t_first = None, None
     cushions, pocketed = [], []
     for e in system.events:
@@ -124,7 +127,7 @@ def read_events(state: TableState, action: Action, system: pt.System, max_events
     # ends by itself has at most max_events + 1 (the two null markers not counted).
     n = sum(e.event_type != EventType.NONE for e in system.events)
     return ShotEvents(
-        action=action,
+        action=played,
         first_contact=first,
         cushions=tuple(cushions),
         pocketed=tuple(pocketed),
@@ -132,45 +135,70 @@ def read_events(state: TableState, action: Action, system: pt.System, max_events
         n_events=n,
         capped=max_events > 0 and n > max_events + 1,
         first_contact_time=t_first,
+        requested=requested,
     )
 
 
-def simulate(
+def _event_loop(system: pt.System, max_events: int) -> str | None:
+    """Simulate ``system`` in place with :data:`run_pooltool`. Returns None, or the
+    message if it raised (a failing simulation must not kill a game; the ruleset judges
+    it). Only this call is guarded: our own event reading is not."""
+    try:
+        run_pooltool(system, inplace=True, max_events=max_events)
+    except Exception as e:  # noqa: BLE001 - pooltool's failure, reported in ShotEvents.error
+        return f"{type(e).__name__}: {e}"
+    return None
+
+
+def simulate_system(
     state: TableState,
-    action: Action | np.ndarray | tuple,
+    action: Action,
     rng: np.random.Generator | None = None,
     noise: NoiseModel | bool | float | dict | None = None,
     *,
     max_events: int = MAX_EVENTS,
-    return_system: bool = False,
-) -> ShotEvents | tuple[ShotEvents, pt.System]:
+) -> tuple[ShotEvents, pt.System]:
+    """:func:`simulate`, also returning the simulated pooltool ``System`` (the route
+    for rendering a shot's trajectories)."""
+    if not isinstance(action, Action):
+        raise TypeError(f"simulate: expected an Action, got {type(action).__name__} "
+                        "(a ruleset's prepare() turns a player's action into one)")
+    model = NoiseModel.from_spec(noise)
+    played = action
+    if model is not None:
+        if rng is None:
+            raise ValueError("simulate: noise is on but no rng was given")
+        played = action.with_strike(model.apply(action.to_array(), rng))
+    system = build_system(state, played)
+    error = _event_loop(system, max_events)
+    if error is not None:
+        shot = ShotEvents(played, None, (), (), state, error=error, requested=action)
+    else:
+        shot = read_events(state, played, system, max_events, requested=action)
+    return shot, system
+
+
+def simulate(
+    state: TableState,
+    action: Action,
+    rng: np.random.Generator | None = None,
+    noise: NoiseModel | bool | float | dict | None = None,
+    *,
+    max_events: int = MAX_EVENTS,
+) -> ShotEvents:
     """Simulate one shot from ``state``.
 
     Args:
         state: the table before the shot.
-        action: the intended action (any form :func:`~pool_marl.action.parse_action`
-            takes; not range-checked, clip it first if needed).
+        action: the intended strike (not range-checked: a ruleset's ``prepare``
+            validates and clips a player's action).
         rng: the generator the noise is drawn from (required when noise is on).
         noise: a :class:`NoiseModel` or a spec for :meth:`NoiseModel.from_spec`
             (default: no noise).
         max_events: pooltool's deterministic event cap (0 = none).
-        return_system: also return the simulated pooltool ``System`` (for rendering).
 
     Returns:
-        The shot's :class:`ShotEvents` (and the ``System`` if asked). A pooltool
-        exception does not propagate: it is reported in ``ShotEvents.error``.
+        The shot's :class:`ShotEvents`. A pooltool exception does not propagate: it is
+        reported in ``ShotEvents.error`` (the state is unchanged).
     """
-    arr = parse_action(action)
-    model = NoiseModel.from_spec(noise)
-    if model is not None:
-        if rng is None:
-            raise ValueError("simulate: noise is on but no rng was given")
-        arr = model.apply(arr, rng)
-    played = action.with_strike(arr) if isinstance(action, Action) else Action.from_array(arr)
-    system = build_system(state, played)
-    try:
-        run_pooltool(system, inplace=True, max_events=max_events)
-        shot = read_events(state, played, system, max_events)
-    except Exception as e:  # pooltool failing must not kill a game
-        shot = ShotEvents(played, None, (), (), state, error=f"{type(e).__name__}: {e}")
-    return (shot, system) if return_system else shot
+    return simulate_system(state, action, rng, noise, max_events=max_events)[0]

@@ -26,6 +26,8 @@ SOLIDS: tuple[str, ...] = tuple(str(i) for i in range(1, 8))
 STRIPES: tuple[str, ...] = tuple(str(i) for i in range(9, 16))
 EIGHT = "8"
 CUE = "cue"
+SEATS: tuple[str, str] = ("player_0", "player_1")
+"""The two seats' agent names (PettingZoo's ``possible_agents``); seat 0 breaks."""
 
 TABLE: pt.Table = pt.Table.default()
 """pooltool's default 7-ft pocket table, the table of both rulesets."""

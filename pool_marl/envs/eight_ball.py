@@ -112,7 +112,7 @@ with a foul or off the table. Shot limit: 200 shots, then truncation.
 
 ## Infos
 `infos[agent]["shot"]`: the last shot's judged outcome in plain types: shooter, action
-played, first contact, pocketed `[ball, pocket]`, fouls, keeps_turn, end, winner,
+played, action requested (as accepted, i.e. clipped by `env()`, before noise), first contact, pocketed `[ball, pocket]`, fouls, keeps_turn, end, winner,
 shot_count, n_events, capped, error; under standard rules also `placed` (the cue ball
 as placed), `placement_moved`, `called` (the pocket), `break`, `groups` (after the
 shot), `ball_in_hand` (the next shooter's: `"anywhere"`, `"kitchen"` or None) and
@@ -148,9 +148,10 @@ from pettingzoo.utils import wrappers
 
 from pool_marl import observation as obs_codec
 from pool_marl.noise import NoiseModel
-from pool_marl.physics import MAX_EVENTS, simulate
+from pool_marl.physics import MAX_EVENTS
 from pool_marl.rewards import NEW_AGENT
 from pool_marl.rules import Ruleset, ShotOutcome, get_ruleset
+from pool_marl.shot import play_shot
 from pool_marl.table_state import TableState
 
 AGENTS = ["player_0", "player_1"]
@@ -253,12 +254,11 @@ class raw_env(AECEnv, EzPickle):
         if self.terminations[self.agent_selection] or self.truncations[self.agent_selection]:
             self._was_dead_step(action)
             return
-        state, strike = self.rules.prepare(self.table_state, action, clip=self.clip_actions)
-        keep = self.render_mode == "rgb_array"  # the image draws the last shot's paths
-        result = simulate(state, strike, self.np_random, self.noise, max_events=self.max_events,
-                          return_system=keep)
-        shot, self.last_system = result if keep else (result, None)
-        outcome = self.rules.judge(state, shot)
+        outcome, system = play_shot(self.table_state, action, rules=self.rules, rng=self.np_random,
+                                    noise=self.noise, max_events=self.max_events,
+                                    clip=self.clip_actions)
+        # The image draws the last shot's paths; other modes need not keep the System.
+        self.last_system = system if self.render_mode == "rgb_array" else None
         self._apply(outcome)
 
     def _apply(self, outcome: ShotOutcome) -> None:

@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 import pooltool as pt
 
 from pool_marl.action import Action
-from pool_marl.physics import MAX_EVENTS, ShotEvents, simulate
+from pool_marl.physics import MAX_EVENTS, ShotEvents, simulate_system
 from pool_marl.table_state import BALL_IDS, TableState
 
 DT = 1 / 30
@@ -92,11 +92,11 @@ def sample_shot(system: pt.System, dt: float = DT) -> ShotTrajectory:
 
 def simulate_trajectory(
     state: TableState,
-    action: Action | NDArray | tuple | dict,
+    action: Action,
     *,
     dt: float = DT,
     max_events: int = MAX_EVENTS,
 ) -> tuple[ShotEvents, ShotTrajectory]:
     """Simulate ``action`` from ``state`` without noise and sample its trajectory."""
-    shot, system = simulate(state, action, max_events=max_events, return_system=True)
+    shot, system = simulate_system(state, action, max_events=max_events)
     return shot, sample_shot(system, dt)

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from pool_marl.physics import MAX_EVENTS
+from pool_marl.records import GameRecord, Layout, ShotRecord
 from pool_marl.render import DT, simulate_trajectory, table_geometry
 from pool_marl.render.style import palette
 from pool_marl.table_state import BALL_IDS, SOLIDS, STRIPES, R, TableState
@@ -43,12 +44,12 @@ def _left(layout: Mapping[str, Any]) -> dict[str, int]:
     }
 
 
-def _shot_entry(k: int, shot: Mapping[str, Any], before: Mapping[str, Any], players, dt: float,
+def _shot_entry(k: int, shot: ShotRecord, before: Layout, players: Mapping[str, str], dt: float,
                 max_events: int) -> dict[str, Any]:
     state = TableState.from_layout(before, validate=False)
-    events, tr = simulate_trajectory(state, shot["action"], dt=dt, max_events=max_events)
+    events, tr = simulate_trajectory(state, shot.action, dt=dt, max_events=max_events)
     final = {b: list(p) for b, p in events.final.to_layout().items()}
-    err = rest_error(final, shot["rest"]) if "rest" in shot else None
+    err = None if shot.rest is None else rest_error(final, shot.rest)
     tracks, pocketed_frame = {}, {}
     for b in tr.moved():
         path = tr.path(b)
@@ -58,22 +59,22 @@ def _shot_entry(k: int, shot: Mapping[str, Any], before: Mapping[str, Any], play
         else:
             pocketed_frame[b] = tr.pocketed_frame[b]
         tracks[b] = np.rint(path * UNITS).astype(np.int64).ravel().tolist()
-    seat = shot.get("agent", f"player_{shot.get('shooter', 0)}")
+    d = shot.to_dict()
     return {
         "n": k + 1,
-        "agent": seat,
-        "player": players.get(seat, seat),
-        "action": shot["action"],
-        "requested": shot.get("requested"),
-        "first_contact": shot.get("first_contact"),
-        "pocketed": shot.get("pocketed", []),
-        "fouls": shot.get("fouls", []),
-        "keeps_turn": shot.get("keeps_turn"),
-        "end": shot.get("end"),
-        "winner": shot.get("winner"),
-        "error": shot.get("error"),
-        "after": shot["after"],
-        "left": _left(shot["after"]),
+        "agent": shot.agent,
+        "player": players.get(shot.agent, shot.agent),
+        "action": d["action"],
+        "requested": d["requested"],
+        "first_contact": shot.first_contact,
+        "pocketed": d["pocketed"],
+        "fouls": d["fouls"],
+        "keeps_turn": shot.keeps_turn,
+        "end": shot.end,
+        "winner": shot.winner,
+        "error": shot.error,
+        "after": d["after"],
+        "left": _left(shot.after),
         "dt": dt,
         "duration": tr.duration,
         "n_frames": tr.n_frames,
@@ -83,11 +84,12 @@ def _shot_entry(k: int, shot: Mapping[str, Any], before: Mapping[str, Any], play
     }
 
 
-def replay_data(record: Mapping[str, Any], *, dt: float = DT, max_events: int | None = None) -> dict:
+def replay_data(record: GameRecord | Mapping[str, Any], *, dt: float = DT,
+                max_events: int | None = None) -> dict:
     """Everything the replay page needs, as plain JSON-able data.
 
     Args:
-        record: a GameRecord dict (or an object with ``to_dict()``).
+        record: a :class:`GameRecord`, or its dict (read with ``GameRecord.from_dict``).
         dt: the trajectory sampling step (s).
         max_events: the event cap the game was played with (default: the record's
             ``meta["max_events"]``, else the environment's default).
@@ -97,20 +99,18 @@ def replay_data(record: Mapping[str, Any], *, dt: float = DT, max_events: int | 
         its trajectory (``tracks``: ball -> flat ``[x0, y0, x1, y1, ...]`` in 1e-5 m, the
         balls that moved only), its ``after`` table and its ``rest_error``.
     """
-    if hasattr(record, "to_dict"):
-        record = record.to_dict()
-    meta = record.get("meta") or {}
-    cap = int(max_events if max_events is not None else meta.get("max_events", MAX_EVENTS))
-    players = dict(record.get("players") or {})
-    before = record["initial"]
+    record = GameRecord.from_dict(record)
+    d = record.to_dict()
+    cap = int(max_events if max_events is not None else record.meta.get("max_events", MAX_EVENTS))
+    before = record.initial
     shots, notes = [], []
-    for k, shot in enumerate(record.get("shots", [])):
-        entry = _shot_entry(k, shot, before, players, dt, cap)
+    for k, shot in enumerate(record.shots):
+        entry = _shot_entry(k, shot, before, record.players, dt, cap)
         if entry["rest_error"] is not None and not entry["rest_error"] <= REST_TOLERANCE:
             notes.append(f"shot {k + 1}: re-simulated rest differs from the record by "
                          f"{entry['rest_error']:.3g} m")
         shots.append(entry)
-        before = shot["after"]
+        before = shot.after
     for n in notes:
         warnings.warn("replay: " + n, stacklevel=2)
     return {
@@ -118,20 +118,10 @@ def replay_data(record: Mapping[str, Any], *, dt: float = DT, max_events: int | 
         "palette": palette(),
         "balls": list(BALL_IDS),
         "units": UNITS,
-        "game": {
-            "seed": record.get("seed"),
-            "players": players,
-            "groups": record.get("groups") or {},
-            "rules": record.get("rules"),
-            "noise": record.get("noise"),
-            "winner": record.get("winner"),
-            "end": record.get("end"),
-            "forfeit": record.get("forfeit"),
-            "meta": meta,
-        },
-        "initial": record["initial"],
-        "initial_left": _left(record["initial"]),
+        "game": {k: d[k] for k in ("seed", "players", "groups", "rules", "noise", "winner", "end",
+                                   "forfeit", "meta")},
+        "initial": d["initial"],
+        "initial_left": _left(record.initial),
         "shots": shots,
         "warnings": notes,
     }
-

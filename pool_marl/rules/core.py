@@ -119,6 +119,7 @@ class ShotOutcome:
         info = {
             "shooter": self.shooter,
             "action": self.shot.action.to_dict(),
+            "requested": None if self.shot.requested is None else self.shot.requested.to_dict(),
             "first_contact": self.shot.first_contact,
             "pocketed": [[b, p] for b, p, _ in self.shot.pocketed],
             "own_pocketed": list(self.own_pocketed),

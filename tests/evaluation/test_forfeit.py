@@ -33,9 +33,9 @@ def test_stalling_policy_forfeits_on_timeout():
     r = play_game((Sleeper(seconds=30), agents.make("random")), 4, GameSettings(layout=SMALL, decision_timeout=0.5))
     assert time.monotonic() - t0 < 10  # the 30 s stall was cut
     assert r.end == "forfeit" and r.winner == "player_1"
-    assert r.forfeit["seat"] == "player_0" and r.forfeit["kind"] == "timeout"
-    assert "0.5 s limit" in r.forfeit["reason"]
-    assert sum(s["agent"] == "player_0" for s in r.shots) == 1 and r.forfeit["shot"] == len(r.shots)
+    assert r.forfeit.seat == "player_0" and r.forfeit.kind == "timeout"
+    assert "0.5 s limit" in r.forfeit.reason
+    assert sum(s.agent == "player_0" for s in r.shots) == 1 and r.forfeit.shot == len(r.shots)
 
 
 def test_stalling_policy_forfeits_in_worker_processes():
@@ -57,20 +57,20 @@ def test_late_decision_forfeits_even_without_an_alarm():
         (Sleeper(seconds=0.3), agents.make("random")), 4, GameSettings(layout=SMALL, decision_timeout=0.1))))
     th.start()
     th.join(30)
-    assert out["r"].forfeit["kind"] == "timeout"
+    assert out["r"].forfeit.kind == "timeout"
 
 
 @pytest.mark.parametrize("spec,kind", [("arena_helpers:NaNPlayer", "invalid_action")])
 def test_invalid_action_forfeits(spec, kind):
     r = play_game((agents.make(spec), agents.make("random")), 1, SMALL_SETTINGS)
-    assert r.end == "forfeit" and r.forfeit["kind"] == kind and r.shots == [] and r.winner == "player_1"
-    assert "V0" in r.forfeit["reason"]
+    assert r.end == "forfeit" and r.forfeit.kind == kind and r.shots == [] and r.winner == "player_1"
+    assert "V0" in r.forfeit.reason
 
 
 def test_crash_at_a_later_decision_keeps_earlier_shots():
     r = play_game((Crasher(crash_at=2), agents.make("random")), 6, SMALL_SETTINGS)
-    assert r.forfeit["seat"] == "player_0"
-    assert sum(s["agent"] == "player_0" for s in r.shots) == 2 and r.forfeit["shot"] == len(r.shots)
+    assert r.forfeit.seat == "player_0"
+    assert sum(s.agent == "player_0" for s in r.shots) == 2 and r.forfeit.shot == len(r.shots)
 
 
 def test_policy_whose_reset_raises_forfeits():
@@ -81,5 +81,5 @@ def test_policy_whose_reset_raises_forfeits():
             super().reset(seed)
 
     r = play_game((agents.make("random"), BadReset()), 2, SMALL_SETTINGS)
-    assert r.forfeit["seat"] == "player_1" and r.forfeit["reason"].startswith("reset: OSError")
+    assert r.forfeit.seat == "player_1" and r.forfeit.reason.startswith("reset: OSError")
     assert r.winner == "player_0" and r.shots == []

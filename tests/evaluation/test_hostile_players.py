@@ -66,7 +66,7 @@ def test_in_this_process_keyboard_interrupt_is_the_users():
     with pytest.raises(KeyboardInterrupt):
         play_game((agents.make("arena_helpers:RaisesKeyboardInterrupt"), agents.make("random")), 3, SMALL_SETTINGS)
     r = play_game((agents.make("arena_helpers:SysExit"), agents.make("random")), 3, SMALL_SETTINGS)
-    assert r.forfeit["kind"] == "error" and "SystemExit" in r.forfeit["reason"]
+    assert r.forfeit.kind == "error" and "SystemExit" in r.forfeit.reason
 
 
 def test_native_overrun_states_the_real_time():
@@ -76,8 +76,8 @@ def test_native_overrun_states_the_real_time():
     r = play_game((player, agents.make("random")), 5, GameSettings(layout=SMALL, decision_timeout=0.05))
     assert player.native_seconds > 0.05
     f = r.forfeit
-    assert f["kind"] == "timeout" and "over the 0.05 s limit" in f["reason"]
-    took = float(re.search(r"took ([0-9.e+-]+) s", f["reason"]).group(1))
+    assert f.kind == "timeout" and "over the 0.05 s limit" in f.reason
+    took = float(re.search(r"took ([0-9.e+-]+) s", f.reason).group(1))
     assert took >= 0.99 * player.native_seconds
 
 

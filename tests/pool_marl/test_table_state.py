@@ -12,7 +12,7 @@ import pytest
 
 import pooltool as pt
 from pool_marl import Action, TableState, rack, simulate
-from pool_marl.physics import MAX_EVENTS, build_system, read_events
+from pool_marl.physics import MAX_EVENTS, build_system, read_events, simulate_system
 from pool_marl.table_state import BALL_IDS, TABLE
 
 _RACK_SCRIPT = "import json,numpy as np;from pool_marl import rack;print(json.dumps(rack(np.random.default_rng(11)).xy.tolist()))"
@@ -66,7 +66,7 @@ def test_bridge_matches_plain_pooltool(seed):
     rng = np.random.default_rng(seed)
     state = rack(rng)
     action = Action(float(rng.uniform(2, 7)), float(rng.uniform(0, 360)), 0.0, 0.1, -0.1)
-    shot, system = simulate(state, action, return_system=True)
+    shot, system = simulate_system(state, action)
     ref = _raw_pooltool(state, action)
     assert [(e.event_type, e.ids, e.time) for e in system.events] == [(e.event_type, e.ids, e.time) for e in ref.events]
     ref_shot = read_events(state, action, ref, MAX_EVENTS)

@@ -1,0 +1,348 @@
+"""The record of a played game: one typed record, read back with ``from_dict``.
+
+A :class:`GameRecord` is one JSON line of a match's records (``games.jsonl``): seeds,
+seats, groups, the initial table and every shot as a :class:`ShotRecord` (the judged
+outcome, the action asked for and the one played, the table after it, the decision
+time). It is enough to replay any game deterministically (:mod:`pool_marl.replay`) or to
+recompute every statistic. ``to_dict`` writes the JSON form; ``from_dict`` reads it back
+(it also reads records written before this module, which are the same JSON) and raises
+``ValueError`` naming the field of a malformed record.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import attrs
+
+from pool_marl.action import FIELDS, Action
+from pool_marl.rules.core import EndReason, ShotOutcome
+from pool_marl.table_state import SEATS, TableState
+
+Layout = dict[str, tuple[float, float]]
+"""Ball id -> (x, y) in metres, the balls on the table."""
+
+_MISSING = object()
+
+
+def _field(d: Mapping[str, Any], key: str, where: str, conv: Any = None, default: Any = _MISSING) -> Any:
+    """``conv(d[key])`` (``default`` if absent and given; None stays None), or a
+    ``ValueError`` naming ``where.key``."""
+    if key not in d:
+        if default is _MISSING:
+            raise ValueError(f"{where}: missing field {key!r}")
+        return default
+    v = d[key]
+    if conv is None or v is None:
+        return v
+    try:
+        return conv(v)
+    except (TypeError, ValueError, KeyError, IndexError) as e:
+        msg = str(e)
+        raise ValueError(msg if msg.startswith(f"{where}.") else f"{where}.{key}: {msg}") from None
+
+
+def _strs(v: Any) -> tuple[str, ...]:
+    if isinstance(v, (str, bytes)) or not hasattr(v, "__iter__"):
+        raise ValueError(f"expected a list, got {v!r}")
+    return tuple(map(str, v))
+
+
+def _mapping(v: Any) -> dict[str, Any]:
+    if not isinstance(v, Mapping):
+        raise ValueError(f"expected an object, got {type(v).__name__}")
+    return dict(v)
+
+
+def _layout(v: Any) -> Layout:
+    if not isinstance(v, Mapping):
+        raise ValueError(f"expected {{ball: [x, y]}}, got {type(v).__name__}")
+    try:
+        return {str(b): (float(p[0]), float(p[1])) for b, p in v.items()}
+    except (TypeError, ValueError, IndexError, KeyError) as e:
+        raise ValueError(f"expected {{ball: [x, y]}} ({e})") from None
+
+
+def _layout_json(layout: Mapping[str, tuple[float, float]]) -> dict[str, list[float]]:
+    return {b: [float(x), float(y)] for b, (x, y) in layout.items()}
+
+
+def _action(v: Any) -> Action:
+    """An action from its record form: ``{field: value}`` (with ``cue`` / ``pocket``
+    when set) or a list of five."""
+    try:
+        if isinstance(v, Mapping):
+            cue = v.get("cue")
+            return Action(**{f: float(v[f]) for f in FIELDS},
+                          cue=None if cue is None else (float(cue[0]), float(cue[1])),
+                          pocket=None if v.get("pocket") is None else str(v["pocket"]))
+        vals = [float(x) for x in v]
+        if len(vals) != len(FIELDS):
+            raise ValueError(f"{len(vals)} values")
+        return Action(*vals)
+    except (TypeError, ValueError, KeyError, IndexError) as e:
+        raise ValueError(f"expected an action {FIELDS} ({e})") from None
+
+
+@attrs.frozen
+class ShotRecord:
+    """One played shot: ``ShotOutcome.to_info()`` plus what the game adds.
+
+    Attributes:
+        agent: the shooter's seat name (``player_0`` / ``player_1``).
+        shooter: the shooter's seat index.
+        action: the action played (after noise and clipping).
+        requested: the action asked for, as the ruleset accepted it (before noise);
+            None in records that did not keep it. On disk its five numbers (the
+            placement and call are the played action's).
+        first_contact, pocketed, own_pocketed, opponent_pocketed, cushion_balls, fouls,
+            keeps_turn, end, winner, shot_count, n_events, capped, error: the judged
+            outcome (see :meth:`ShotOutcome.to_info`); ``pocketed`` as (ball, pocket).
+        decision_time: seconds the player took to decide (None outside a game).
+        after: the table once the shot is judged (restored on a foul).
+        rest: where the balls physically stopped (a replay checks it).
+        extra: keys a ruleset's ``to_info`` adds beyond these, kept as they are.
+    """
+
+    agent: str
+    shooter: int
+    action: Action
+    requested: Action | None
+    first_contact: str | None
+    pocketed: tuple[tuple[str, str], ...]
+    own_pocketed: tuple[str, ...]
+    opponent_pocketed: tuple[str, ...]
+    cushion_balls: tuple[str, ...]
+    fouls: tuple[str, ...]
+    keeps_turn: bool
+    end: str | None
+    winner: int | None
+    shot_count: int
+    n_events: int
+    capped: bool
+    error: str | None
+    decision_time: float | None
+    after: Layout
+    rest: Layout | None
+    extra: dict[str, Any] = attrs.field(factory=dict)
+
+    @classmethod
+    def from_outcome(cls, outcome: ShotOutcome, decision_time: float | None = None) -> ShotRecord:
+        """The record of a judged shot."""
+        d = outcome.to_info()
+        d.update(agent=SEATS[outcome.shooter], decision_time=decision_time,
+                 after=_layout_json(outcome.next_state.to_layout()),
+                 rest=_layout_json(outcome.shot.final.to_layout()))
+        return cls.from_dict(d)
+
+    @property
+    def before_noise(self) -> Action:
+        """The requested action if recorded, else the played one."""
+        return self.requested if self.requested is not None else self.action
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON form (``requested`` as a list of five, as records always held it)."""
+        return {
+            "shooter": self.shooter,
+            "action": self.action.to_dict(),
+            "first_contact": self.first_contact,
+            "pocketed": [[b, p] for b, p in self.pocketed],
+            "own_pocketed": list(self.own_pocketed),
+            "opponent_pocketed": list(self.opponent_pocketed),
+            "cushion_balls": list(self.cushion_balls),
+            "fouls": list(self.fouls),
+            "keeps_turn": self.keeps_turn,
+            "end": self.end,
+            "winner": self.winner,
+            "shot_count": self.shot_count,
+            "n_events": self.n_events,
+            "capped": self.capped,
+            "error": self.error,
+            **self.extra,
+            "agent": self.agent,
+            "requested": None if self.requested is None else [float(v) for v in self.requested.to_array()],
+            "decision_time": self.decision_time,
+            "after": _layout_json(self.after),
+            "rest": None if self.rest is None else _layout_json(self.rest),
+        }
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any], where: str = "shot") -> ShotRecord:
+        """A shot from its JSON form; ``ValueError`` naming the field if malformed."""
+        d = _mapping_or_raise(d, where)
+        if "shooter" in d:
+            shooter = _field(d, "shooter", where, int)
+        else:
+            shooter = _field(d, "agent", where, SEATS.index)
+        opt = {"default": None}
+        action = _field(d, "action", where, _action)
+        return cls(
+            agent=_field(d, "agent", where, str, SEATS[shooter % 2]),
+            shooter=shooter,
+            action=action,
+            requested=_field(d, "requested", where, lambda v: action.with_strike(_action(v).to_array()), **opt),
+            first_contact=_field(d, "first_contact", where, str, **opt),
+            pocketed=_field(d, "pocketed", where, lambda v: tuple((str(b), str(p)) for b, p in v), ()),
+            own_pocketed=_field(d, "own_pocketed", where, _strs, ()),
+            opponent_pocketed=_field(d, "opponent_pocketed", where, _strs, ()),
+            cushion_balls=_field(d, "cushion_balls", where, _strs, ()),
+            fouls=_field(d, "fouls", where, _strs, ()),
+            keeps_turn=_field(d, "keeps_turn", where, bool, False),
+            end=_field(d, "end", where, str, **opt),
+            winner=_field(d, "winner", where, int, **opt),
+            shot_count=_field(d, "shot_count", where, int, 0),
+            n_events=_field(d, "n_events", where, int, 0),
+            capped=_field(d, "capped", where, bool, False),
+            error=_field(d, "error", where, str, **opt),
+            decision_time=_field(d, "decision_time", where, float, **opt),
+            after=_field(d, "after", where, _layout),
+            rest=_field(d, "rest", where, _layout, **opt),
+            extra={k: v for k, v in d.items() if k not in _SHOT_KEYS},
+        )
+
+
+_SHOT_KEYS = frozenset(f.name for f in attrs.fields(ShotRecord)) - {"extra"}
+
+
+@attrs.frozen
+class Forfeit:
+    """Why a game ended by forfeit.
+
+    Attributes:
+        seat: the seat that forfeited. reason: the error or time-out message.
+        kind: ``error`` (``act``/``reset`` raised), ``timeout`` (over the decision time
+            limit) or ``invalid_action`` (the environment refused the action), or a kind
+            the evaluator adds.
+        shot: the index of the shot the seat failed to play.
+        shots_lost: the game's shots were lost with its worker (``shots`` is empty).
+    """
+
+    seat: str
+    reason: str
+    kind: str
+    shot: int
+    shots_lost: bool = False
+
+    def to_dict(self) -> dict[str, Any]:
+        d = attrs.asdict(self)
+        if not self.shots_lost:
+            del d["shots_lost"]
+        return d
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any], where: str = "forfeit") -> Forfeit:
+        d = _mapping_or_raise(d, where)
+        return cls(_field(d, "seat", where, str), _field(d, "reason", where, str), _field(d, "kind", where, str),
+                   _field(d, "shot", where, int), _field(d, "shots_lost", where, bool, False))
+
+
+@attrs.define
+class GameRecord:
+    """One game, as played.
+
+    Attributes:
+        seed: the game seed (the environment's reset seed; players' seeds derive from it).
+        players: seat (``player_0`` breaks) -> player label.
+        groups: seat -> ``"solid"`` / ``"stripe"``.
+        rules: ruleset name. noise: whether execution noise was on.
+        initial: the table at the start (the rack or layout).
+        shots: every shot played, in order.
+        winner: the winning seat, or None (a draw, or the game is not over).
+        end: the :class:`EndReason` value (``eight_legal``, ``shot_limit``, ``forfeit`` ...).
+        forfeit: who forfeited and why, else None.
+        meta: free-form extras. A match's records hold ``game`` (the index in the
+            match), ``match_seed``, ``agents`` (the two labels in match order),
+            ``breaker_agent`` (which of them sits in ``player_0``), ``max_events`` (the
+            event cap, which a replay must use) and ``timing`` (``wall_s``, ``cpu_s``,
+            ``pid`` of the worker; differs between runs).
+    """
+
+    seed: int
+    players: dict[str, str]
+    groups: dict[str, str]
+    rules: str
+    noise: bool
+    initial: Layout
+    shots: list[ShotRecord] = attrs.field(factory=list)
+    winner: str | None = None
+    end: str | None = None
+    forfeit: Forfeit | None = None
+    meta: dict[str, Any] = attrs.field(factory=dict)
+
+    @classmethod
+    def start(cls, seed: int, players: tuple[str, str], groups: tuple[str, str], rules: str,
+              noise: bool, state: TableState, meta: Mapping[str, Any] | None = None) -> GameRecord:
+        """The record of a game about to start from ``state``."""
+        return cls(seed=int(seed), players=dict(zip(SEATS, players)), groups=dict(zip(SEATS, groups)),
+                   rules=rules, noise=bool(noise), initial=dict(state.to_layout()), meta=dict(meta or {}))
+
+    def add_shot(self, outcome: ShotOutcome, decision_time: float | None = None) -> ShotRecord:
+        """Append a judged shot (and the result, if it ended the game)."""
+        shot = ShotRecord.from_outcome(outcome, decision_time)
+        self.shots.append(shot)
+        if outcome.done:
+            self.winner = None if outcome.winner is None else SEATS[outcome.winner]
+            self.end = str(outcome.end)
+        return shot
+
+    def set_forfeit(self, seat: int, kind: str, reason: str, *, shot: int | None = None,
+                    shots_lost: bool = False) -> None:
+        """End the game as a forfeit by ``seat`` (0/1) at ``shot`` (default: the next
+        shot): the other seat wins."""
+        self.forfeit = Forfeit(SEATS[seat], reason, kind, len(self.shots) if shot is None else int(shot),
+                               shots_lost)
+        self.winner = SEATS[1 - seat]
+        self.end = str(EndReason.FORFEIT)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "seed": self.seed,
+            "players": dict(self.players),
+            "groups": dict(self.groups),
+            "rules": self.rules,
+            "noise": self.noise,
+            "initial": _layout_json(self.initial),
+            "shots": [s.to_dict() for s in self.shots],
+            "winner": self.winner,
+            "end": self.end,
+            "forfeit": None if self.forfeit is None else self.forfeit.to_dict(),
+            "meta": dict(self.meta),
+        }
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> GameRecord:
+        """A record from its JSON form; ``ValueError`` naming the field if malformed."""
+        if isinstance(d, GameRecord):
+            return d
+        where = "record"
+        d = _mapping_or_raise(d, where)
+
+        def shots(v: Any) -> list[ShotRecord]:
+            if not isinstance(v, list):
+                raise ValueError(f"expected a list, got {type(v).__name__}")
+            return [ShotRecord.from_dict(s, f"{where}.shots[{k}]") for k, s in enumerate(v)]
+
+        def names(v: Any) -> dict[str, str]:
+            return {str(k): str(x) for k, x in _mapping(v).items()}
+
+        return cls(
+            seed=_field(d, "seed", where, int),
+            players=_field(d, "players", where, names),
+            groups=_field(d, "groups", where, names),
+            rules=_field(d, "rules", where, str),
+            noise=_field(d, "noise", where, bool),
+            initial=_field(d, "initial", where, _layout),
+            shots=_field(d, "shots", where, shots, []),
+            winner=_field(d, "winner", where, str, None),
+            end=_field(d, "end", where, str, None),
+            forfeit=_field(d, "forfeit", where, lambda v: Forfeit.from_dict(v, f"{where}.forfeit"), None),
+            meta=_field(d, "meta", where, _mapping, {}) or {},
+        )
+
+
+def _mapping_or_raise(d: Any, where: str) -> Mapping[str, Any]:
+    try:
+        return _mapping(d)
+    except ValueError as e:
+        raise ValueError(f"{where}: {e}") from None

@@ -1,0 +1,54 @@
+"""The one shot path: prepare -> simulate -> judge.
+
+The environment's ``step`` and every planner's look-ahead (:func:`simulate_and_judge`)
+play a shot through :func:`play_shot`, so a shot means the same everywhere.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pooltool as pt
+
+from pool_marl.noise import NoiseModel
+from pool_marl.physics import MAX_EVENTS, simulate_system
+from pool_marl.rules import Ruleset, ShotOutcome, get_ruleset
+from pool_marl.table_state import TableState
+
+
+def play_shot(
+    state: TableState,
+    action: Any,
+    *,
+    rules: str | Ruleset = "classroom",
+    rng: np.random.Generator | None = None,
+    noise: NoiseModel | bool | float | dict | None = None,
+    max_events: int = MAX_EVENTS,
+    clip: bool = True,
+) -> tuple[ShotOutcome, pt.System]:
+    """Play ``action`` from ``state``: the ruleset validates it (``prepare``; out-of-range
+    values raise ``ValueError`` unless ``clip``), physics simulates it with noise drawn
+    from ``rng``, the ruleset judges it. Never mutates ``state``.
+
+    Returns:
+        The judged outcome and the simulated pooltool ``System`` (for rendering).
+    """
+    ruleset = get_ruleset(rules)
+    state, strike = ruleset.prepare(state, action, clip=clip)
+    shot, system = simulate_system(state, strike, rng, noise, max_events=max_events)
+    return ruleset.judge(state, shot), system
+
+
+def simulate_and_judge(
+    state: TableState,
+    action: Any,
+    *,
+    rules: str | Ruleset = "classroom",
+    rng: np.random.Generator | None = None,
+    noise: NoiseModel | bool | float | dict | None = None,
+    max_events: int = MAX_EVENTS,
+) -> ShotOutcome:
+    """Simulate ``action`` from ``state`` (optionally with noise) and judge it: the
+    planners' call, :func:`play_shot` with the action clipped as ``env()`` does."""
+    return play_shot(state, action, rules=rules, rng=rng, noise=noise, max_events=max_events)[0]
