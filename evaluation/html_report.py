@@ -18,11 +18,11 @@ from urllib.parse import quote
 
 from evaluation import records as rec_io
 from evaluation.config import folder_kind
-from evaluation.game import SEATS
 from evaluation.report import noise_text
 from evaluation.results import load_league, load_match
 from evaluation.stats import Tally
 from pool_marl.replay import write_replay_html
+from pool_marl.table_state import SEATS
 
 REPLAYS = "replays"
 

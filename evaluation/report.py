@@ -8,6 +8,7 @@ from typing import Any
 
 from evaluation import records as rec_io
 from evaluation.config import LEAGUE_CONFIG, MATCH_CONFIG, folder_kind
+from evaluation.markdown import md_code, md_text
 from evaluation.plot import plot_curve
 from evaluation.results import LeagueResult, MatchResult, load_league, load_match
 
@@ -30,14 +31,14 @@ def match_markdown(result: MatchResult, *, title: bool = True, plot: str | None 
     s = c.settings
     lines = []
     if title:
-        lines += [f"# Match: {c.labels[0]} vs {c.labels[1]}", ""]
+        lines += [f"# Match: {md_text(c.labels[0])} vs {md_text(c.labels[1])}", ""]
     timeout = "none" if not s.decision_timeout else f"{s.decision_timeout:g} s"
     specs = " ".join(p.spec for p in c.players)
     lines += [
         f"Seed {c.seed}; {len(result.records)} of {c.games} games recorded; {noise_text(s.noise)}; "
-        f"rules {s.rules}; decision time limit {timeout}.",
+        f"rules {md_text(s.rules)}; decision time limit {timeout}.",
         "",
-        f"Resume or reproduce: `pool-arena match {specs} --games {c.games} --seed {c.seed} --out DIR`",
+        "Resume or reproduce: " + md_code(f"pool-arena match {specs} --games {c.games} --seed {c.seed} --out DIR"),
         "",
         result.stats.to_markdown(),
     ]
@@ -59,7 +60,7 @@ def league_markdown(result: LeagueResult) -> str:
     """Ratings, head-to-head matrix and per-pair results in Markdown."""
     c = result.config
     n = sum(len(m.records) for m in result.matches.values())
-    lines = [f"# League: {', '.join(c.labels)}", "",
+    lines = [f"# League: {', '.join(map(md_text, c.labels))}", "",
              f"Seed {c.seed}; {c.games} games per pair, {n} of {c.games * len(c.pairs())} recorded.", "",
              "Bradley-Terry ratings (Elo scale, mean 0, 95% interval):", "",
              "| rank | player | rating | 95% interval | games | wins | draws | losses | win rate |",
@@ -67,15 +68,16 @@ def league_markdown(result: LeagueResult) -> str:
     for rank, r in enumerate(result.ratings, 1):
         t = r.tally
         wr = "-" if not t.games else f"{100 * t.win_rate:.1f}%"
-        lines.append(f"| {rank} | {r.label} | {r.rating:+.0f} | {r.lo:+.0f} .. {r.hi:+.0f} | {t.games} | "
+        lines.append(f"| {rank} | {md_text(r.label)} | {r.rating:+.0f} | {r.lo:+.0f} .. {r.hi:+.0f} | {t.games} | "
                      f"{t.wins} | {t.draws} | {t.losses} | {wr} |")
     lines += ["", "Head to head (row's win rate against column):", "",
-              "| | " + " | ".join(c.labels) + " |", "|---|" + "---|" * len(c.labels)]
+              "| | " + " | ".join(map(md_text, c.labels)) + " |", "|---|" + "---|" * len(c.labels)]
     for i, lab in enumerate(c.labels):
         cells = ["-" if v is None else f"{100 * v:.1f}%" for v in result.head_to_head[i]]
-        lines.append(f"| {lab} | " + " | ".join(cells) + " |")
+        lines.append(f"| {md_text(lab)} | " + " | ".join(cells) + " |")
     for (i, j), m in result.matches.items():
-        lines += ["", f"## {c.labels[i]} vs {c.labels[j]} (`{c.pair_dir(i, j)}/`)", "", m.stats.to_markdown()]
+        pair = f"## {md_text(c.labels[i])} vs {md_text(c.labels[j])} ({md_code(c.pair_dir(i, j) + '/')})"
+        lines += ["", pair, "", m.stats.to_markdown()]
     return "\n".join(lines)
 
 

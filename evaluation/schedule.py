@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import attrs
 
-from evaluation.game import SEATS, derive_seed
+from evaluation.game import derive_seed
+from pool_marl.table_state import SEATS
 
 
 @attrs.frozen

@@ -16,7 +16,8 @@ from typing import Any
 import attrs
 import numpy as np
 
-from evaluation.game import SEATS
+from evaluation.markdown import md_text
+from pool_marl.table_state import SEATS
 
 Z95 = 1.959963984540054
 
@@ -286,7 +287,7 @@ class MatchStats:
         """The match tables in Markdown."""
         a, b = self.agents
         lines = [
-            f"**{a.label} vs {b.label}**: {self.games} games.",
+            f"**{md_text(a.label)} vs {md_text(b.label)}**: {self.games} games.",
             "",
             "| player | games | wins | draws | losses | score | win rate | 95% interval |",
             "|---|---|---|---|---|---|---|---|",
@@ -294,48 +295,48 @@ class MatchStats:
         for s in self.agents:
             o = s.overall
             lo, hi = o.interval
-            lines.append(f"| {s.label} | {o.games} | {o.wins} | {o.draws} | {o.losses} | {o.score:g} | "
+            lines.append(f"| {md_text(s.label)} | {o.games} | {o.wins} | {o.draws} | {o.losses} | {o.score:g} | "
                          f"{_pct(o.win_rate)} | {_pct(lo)} - {_pct(hi)} |")
         lines += ["", "Per seat and group, win rate (wins-draws-losses):", "",
                   "| player | as breaker | as trailer | as solids | as stripes |", "|---|---|---|---|---|"]
         for s in self.agents:
-            lines.append(f"| {s.label} | {s.as_breaker.cell()} | {s.as_trailer.cell()} | "
+            lines.append(f"| {md_text(s.label)} | {s.as_breaker.cell()} | {s.as_trailer.cell()} | "
                          f"{s.as_solids.cell()} | {s.as_stripes.cell()} |")
         sp = self.shots_per_game
         lines += ["", "How games ended:", "", "| end | games |", "|---|---|"]
-        lines += [f"| {k} | {v} |" for k, v in self.ends.items()]
+        lines += [f"| {md_text(k)} | {v} |" for k, v in self.ends.items()]
         if sp["n"]:
             lines += ["", f"Shots per game: mean {sp['mean']:.1f}, median {sp['median']:g}, "
                           f"min {sp['min']:g}, max {sp['max']:g}."]
         kinds = sorted(set(a.fouls) | set(b.fouls))
-        lines += ["", "Fouls by kind (a shot may commit several):", "", "| player | shots | " + " | ".join(kinds + ["shots with a foul"]) + " |",
+        lines += ["", "Fouls by kind (a shot may commit several):", "", "| player | shots | " + " | ".join([*map(md_text, kinds), "shots with a foul"]) + " |",
                   "|---|---|" + "---|" * (len(kinds) + 1)]
         for s in self.agents:
             rate = f"{100 * s.fouled_shots / s.shots:.0f}%" if s.shots else "-"
-            lines.append(f"| {s.label} | {s.shots} | " + " | ".join(str(s.fouls.get(k, 0)) for k in kinds)
+            lines.append(f"| {md_text(s.label)} | {s.shots} | " + " | ".join(str(s.fouls.get(k, 0)) for k in kinds)
                          + f" | {rate} |")
         lines += ["", "| player | decisions | median decision (s) | max decision (s) | forfeits |",
                   "|---|---|---|---|---|"]
         for s in self.agents:
             d = s.decision_time
-            ff = ", ".join(f"{k} {v}" for k, v in s.forfeits.items()) or "0"
+            ff = ", ".join(f"{md_text(k)} {v}" for k, v in s.forfeits.items()) or "0"
             med = "-" if d["median"] is None else f"{d['median']:.3g}"
             mx = "-" if d["max"] is None else f"{d['max']:.3g}"
-            lines.append(f"| {s.label} | {d['n']} | {med} | {mx} | {ff} |")
+            lines.append(f"| {md_text(s.label)} | {d['n']} | {med} | {mx} | {ff} |")
         if self.standard:
             lines += ["", "Standard rules: the break, the groups players ended with, ball in hand:", "",
                       "| player | breaks | legal breaks | balls pocketed a break | scratches on the break "
                       "| ended with | ball-in-hand turns converted |", "|---|---|---|---|---|---|---|"]
             for s in self.standard:
                 per = f"{s.break_pocketed / s.breaks:.2f}" if s.breaks else "-"
-                ended = ", ".join(f"{k} {v}" for k, v in s.groups.items())
+                ended = ", ".join(f"{md_text(k)} {v}" for k, v in s.groups.items())
                 conv = (f"{_pct(s.in_hand_converted / s.in_hand_turns)} ({s.in_hand_converted}/{s.in_hand_turns})"
                         if s.in_hand_turns else "-")
                 legal = f"{_pct(s.legal_breaks / s.breaks)} ({s.legal_breaks})" if s.breaks else "-"
-                lines.append(f"| {s.label} | {s.breaks} | {legal} | {per} | {s.break_scratches} | {ended} | {conv} |")
+                lines.append(f"| {md_text(s.label)} | {s.breaks} | {legal} | {per} | {s.break_scratches} | {ended} | {conv} |")
         reasons = [(s.label, r) for s in self.agents for r in s.forfeit_reasons]
         if reasons:
-            lines += ["", "Forfeit reasons:", ""] + [f"- {lab}: {r}" for lab, r in reasons]
+            lines += ["", "Forfeit reasons:", ""] + [f"- {md_text(lab)}: {md_text(r)}" for lab, r in reasons]
         return "\n".join(lines) + "\n"
 
 

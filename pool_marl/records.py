@@ -211,9 +211,10 @@ class Forfeit:
 
     Attributes:
         seat: the seat that forfeited. reason: the error or time-out message.
-        kind: ``error`` (``act``/``reset`` raised), ``timeout`` (over the decision time
-            limit) or ``invalid_action`` (the environment refused the action), or a kind
-            the evaluator adds.
+        kind: ``error`` (``reset``/``act`` raised, ``SystemExit`` included),
+            ``timeout`` (over the decision time limit), ``invalid_action`` (the
+            environment refused the action, e.g. NaN) or ``crash`` (the worker process
+            ended during the game: ``os._exit``, a native crash, a kill).
         shot: the index of the shot the seat failed to play.
         shots_lost: the game's shots were lost with its worker (``shots`` is empty).
     """

@@ -121,6 +121,16 @@ class TableState:
         """Return ``self``: the state is immutable."""
         return self
 
+    def __copy__(self) -> TableState:
+        return self
+
+    def __deepcopy__(self, memo: dict) -> TableState:
+        return self
+
+    def __reduce__(self):
+        # Rebuilt through the constructor, so an unpickled state is read-only too.
+        return (_rebuild, ({f.name: getattr(self, f.name) for f in attrs.fields(TableState)},))
+
     # -- queries ---------------------------------------------------------------------
     def on_table(self, ball_id: str) -> bool:
         return not self.pocketed[BALL_INDEX[ball_id]]
@@ -208,6 +218,10 @@ class TableState:
     def to_layout(self) -> dict[str, tuple[float, float]]:
         """The inverse of :meth:`from_layout` (ball positions only)."""
         return {b: self.position(b) for b in self.balls_on_table()}
+
+
+def _rebuild(fields: dict[str, Any]) -> TableState:
+    return TableState(**fields)
 
 
 def rack(

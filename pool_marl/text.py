@@ -3,10 +3,10 @@ the ``play`` example, logs)."""
 
 from __future__ import annotations
 
-from pool_marl.rules.core import ShotOutcome
-from pool_marl.table_state import EIGHT, TableState
+import attrs
 
-SEATS = ("player_0", "player_1")
+from pool_marl.rules import Ruleset, ShotOutcome, get_ruleset
+from pool_marl.table_state import SEATS, TableState
 
 
 def describe_shot(o: ShotOutcome) -> str:
@@ -29,14 +29,17 @@ def describe_shot(o: ShotOutcome) -> str:
     return "  ".join(parts)
 
 
-def describe_table(state: TableState, last: ShotOutcome | None = None) -> str:
-    """A one-screen summary of the table and the last shot."""
+def describe_table(state: TableState, last: ShotOutcome | None = None,
+                   rules: str | Ruleset = "classroom") -> str:
+    """A one-screen summary of the table (each seat's legal targets as ``rules`` says)
+    and the last shot."""
+    ruleset = get_ruleset(rules)
     lines = [f"shot {state.shot_count}, {SEATS[state.shooter]} to shoot"]
     for seat in (0, 1):
         g = state.groups[seat]
-        left = state.remaining(g)
-        target = EIGHT if state.is_cleared(seat) else ",".join(left) or "-"
-        lines.append(f"  {SEATS[seat]} ({g or 'open'}): {len(left)} left, targets {target}")
+        targets = ruleset.legal_targets(attrs.evolve(state, shooter=seat))
+        left = f"{len(state.remaining(g))} left, " if g is not None else ""
+        lines.append(f"  {SEATS[seat]} ({g or 'open'}): {left}targets {','.join(targets) or '-'}")
     on = [b for b in state.balls_on_table()]
     lines.append("  on table: " + " ".join(f"{b}({x:.3f},{y:.3f})" for b, (x, y) in
                                            ((b, state.position(b)) for b in on)))

@@ -142,7 +142,7 @@ import warnings
 from typing import Any
 
 import numpy as np
-from gymnasium.utils import EzPickle, seeding
+from gymnasium.utils import seeding
 from pettingzoo import AECEnv
 from pettingzoo.utils import wrappers
 
@@ -152,20 +152,51 @@ from pool_marl.physics import MAX_EVENTS
 from pool_marl.rewards import NEW_AGENT
 from pool_marl.rules import Ruleset, ShotOutcome, get_ruleset
 from pool_marl.shot import play_shot
-from pool_marl.table_state import TableState
-
-AGENTS = ["player_0", "player_1"]
-_KNOWN_OPTIONS = {"group", "target_ball", "layout"}
-
+from pool_marl.table_state import SEATS, TableState
 
 def env(**kwargs: Any) -> AECEnv:
     """The environment with PettingZoo's order enforcing, clipping out-of-range actions."""
     kwargs.setdefault("clip_actions", True)
-    return wrappers.OrderEnforcingWrapper(raw_env(**kwargs))
+    return OrderEnforcing(raw_env(**kwargs))
 
 
-class raw_env(AECEnv, EzPickle):
-    """Two-player 8-ball (see the module docstring). Out-of-range actions raise."""
+def _before_reset(what: str) -> RuntimeError:
+    return RuntimeError(f"{what} before reset(): call reset() first")
+
+
+def _game_over(what: str) -> RuntimeError:
+    return RuntimeError(f"{what}: the game is over and every agent is done; call reset() to play again")
+
+
+class OrderEnforcing(wrappers.OrderEnforcingWrapper):
+    """PettingZoo's order enforcing, raising the same ``RuntimeError`` as
+    :class:`raw_env` for ``step``, ``observe`` and ``last`` before ``reset`` (PettingZoo
+    asserts) and for a ``step`` once every agent is done (PettingZoo warns and ignores it)."""
+
+    def step(self, action: Any) -> None:
+        if not self._has_reset:
+            raise _before_reset("step()")
+        if not self.agents:
+            raise _game_over("step()")
+        super().step(action)
+
+    def observe(self, agent: str) -> np.ndarray:
+        if not self._has_reset:
+            raise _before_reset("observe()")
+        return super().observe(agent)
+
+    def last(self, observe: bool = True):
+        if not self._has_reset:
+            raise _before_reset("last()")
+        return self.env.last(observe)
+
+
+class raw_env(AECEnv):
+    """Two-player 8-ball (see the module docstring). Out-of-range actions raise.
+
+    ``copy.deepcopy`` and pickle carry the whole game (table, turn, generator state,
+    rewards, infos): a copy continues exactly as the original under the same actions.
+    """
 
     metadata = {
         "render_modes": ["ansi", "rgb_array"],
@@ -185,9 +216,6 @@ class raw_env(AECEnv, EzPickle):
         max_events: int = MAX_EVENTS,
         clip_actions: bool = False,
     ):
-        EzPickle.__init__(self, render_mode, noise=noise, rules=rules, reward=reward,
-                          shaped_scale=shaped_scale, max_events=max_events,
-                          clip_actions=clip_actions)
         super().__init__()
         if render_mode == "human":
             # No window: pooltool's viewer needs a display and our users run headless.
@@ -207,7 +235,7 @@ class raw_env(AECEnv, EzPickle):
         self.max_events = int(max_events)
         self.clip_actions = bool(clip_actions)
 
-        self.possible_agents = list(AGENTS)
+        self.possible_agents = list(SEATS)
         self.agents = []
         self.action_spaces = {a: self.rules.action_space() for a in self.possible_agents}
         self._extended = bool(getattr(self.rules, "extended_observation", False))
@@ -228,11 +256,25 @@ class raw_env(AECEnv, EzPickle):
     def table_state(self) -> TableState:
         """The table as it stands (with whose turn it is)."""
         if self.state_ is None:
-            raise RuntimeError("call reset() first")
+            raise _before_reset("the table state is read")
         return self.state_
 
+    def _check_live(self, what: str) -> None:
+        if self.state_ is None:
+            raise _before_reset(what)
+        if not self.agents:
+            raise _game_over(what)
+
     def observe(self, agent: str) -> np.ndarray:
-        return obs_codec.encode(self.table_state, AGENTS.index(agent), self._extended)
+        if self.state_ is None:
+            raise _before_reset("observe()")
+        if agent not in SEATS:
+            raise ValueError(f"observe(): unknown agent {agent!r}; agents are {list(SEATS)}")
+        return obs_codec.encode(self.state_, SEATS.index(agent), self._extended)
+
+    def last(self, observe: bool = True):
+        self._check_live("last()")
+        return super().last(observe)
 
     def reset(self, seed: int | None = None, options: dict | None = None) -> None:
         if seed is not None or self.state_ is None:
@@ -248,9 +290,10 @@ class raw_env(AECEnv, EzPickle):
         self.terminations = {a: False for a in self.agents}
         self.truncations = {a: False for a in self.agents}
         self.infos = {a: {} for a in self.agents}
-        self.agent_selection = AGENTS[self.state_.shooter]
+        self.agent_selection = SEATS[self.state_.shooter]
 
     def step(self, action: Any) -> None:
+        self._check_live("step()")
         if self.terminations[self.agent_selection] or self.truncations[self.agent_selection]:
             self._was_dead_step(action)
             return
@@ -264,7 +307,7 @@ class raw_env(AECEnv, EzPickle):
     def _apply(self, outcome: ShotOutcome) -> None:
         self.last_outcome = outcome
         self.state_ = outcome.next_state
-        shooter = AGENTS[outcome.shooter]
+        shooter = SEATS[outcome.shooter]
         self.rewards = {a: 0.0 for a in self.agents}
         if self.reward_mode == "shaped":
             self.rewards[shooter] += self.shaped_scale * NEW_AGENT.score(outcome)
@@ -272,13 +315,13 @@ class raw_env(AECEnv, EzPickle):
         self.infos = {a: dict(info) for a in self.agents}
         if outcome.done:
             ended = self.truncations if outcome.truncated else self.terminations
-            for i, a in enumerate(AGENTS):
+            for i, a in enumerate(SEATS):
                 if outcome.winner is not None:
                     self.rewards[a] += 1.0 if i == outcome.winner else -1.0
                 ended[a] = True
         self._cumulative_rewards[shooter] = 0.0
         self._accumulate_rewards()
-        self.agent_selection = AGENTS[self.state_.shooter]
+        self.agent_selection = SEATS[self.state_.shooter]
 
     def render(self) -> str | np.ndarray | None:
         if self.render_mode is None:
@@ -289,7 +332,7 @@ class raw_env(AECEnv, EzPickle):
             return env_frame(self.table_state, self.last_outcome, self.last_system)
         from pool_marl.text import describe_table
 
-        return describe_table(self.table_state, self.last_outcome)
+        return describe_table(self.table_state, self.last_outcome, self.rules)
 
     def close(self) -> None:
         pass

@@ -10,8 +10,8 @@ import pooltool as pt
 from pool_marl.render.table_image import header_lines, table_image
 from pool_marl.render.trajectories import DT, sample_shot
 from pool_marl.rules.core import ShotOutcome
-from pool_marl.table_state import TableState
-from pool_marl.text import SEATS, describe_shot
+from pool_marl.table_state import SEATS, TableState
+from pool_marl.text import describe_shot
 
 
 def shot_paths(system: pt.System | None, dt: float = DT) -> dict[str, NDArray[np.float64]]:

@@ -20,9 +20,8 @@ from PIL import Image, ImageDraw, ImageFont
 
 from pool_marl.render import style
 from pool_marl.render.geometry import TableGeometry, table_geometry
-from pool_marl.table_state import BALL_IDS, CUE, EIGHT, R, TableState
+from pool_marl.table_state import BALL_IDS, CUE, EIGHT, SEATS, R, TableState
 
-SEATS = ("player_0", "player_1")
 SUPERSAMPLE = 3
 """The picture is drawn this many times larger, then downsampled (antialiasing)."""
 

@@ -84,3 +84,15 @@ def test_replay_reads_records_through_from_dict():
     d["shots"][0].pop("after")
     with pytest.raises(ValueError, match=r"record.shots\[0\]: missing field 'after'"):
         replay_data(d)
+
+
+def test_standard_rules_shots_round_trip_with_placement_and_extra_keys():
+    env = eight_ball_v0.env(rules="standard", noise=True)
+    env.reset(seed=0)
+    raw = env.unwrapped
+    record = GameRecord.start(0, ("a", "b"), ("solid", "stripe"), "standard", True, raw.table_state)
+    env.step({"shot": [8.0, 90.0, 0.0, 0.0, 0.0], "cue": (0.5, 0.3)})  # the break, from the kitchen
+    shot = record.add_shot(raw.last_outcome)
+    assert shot.action.cue == shot.requested.cue == (0.5, 0.3) and "break" in shot.extra
+    d = json.loads(json.dumps(record.to_dict()))
+    assert GameRecord.from_dict(d) == record
