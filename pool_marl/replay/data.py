@@ -1,8 +1,8 @@
 """A recorded game turned into what the replay page animates.
 
 Every shot is re-simulated from the recorded table before it (the ``initial`` layout for
-the first shot, then the previous shot's ``after``) with the recorded *played* action
-and no noise: pooltool is deterministic, so this is the shot that was played. Its
+the first shot, then the previous shot's ``after``; under ball in hand with the cue ball
+where it was ``placed``) with the recorded *played* action and no noise: pooltool is deterministic, so this is the shot that was played. Its
 trajectory is sampled every ``dt`` seconds (:func:`pool_marl.render.sample_shot`), and
 the re-simulated resting positions are checked against the recorded ``rest``.
 """
@@ -46,6 +46,9 @@ def _left(layout: Mapping[str, Any]) -> dict[str, int]:
 
 def _shot_entry(k: int, shot: ShotRecord, before: Layout, players: Mapping[str, str], dt: float,
                 max_events: int) -> dict[str, Any]:
+    placed = shot.extra.get("placed")
+    if placed is not None:  # ball in hand (standard rules): the cue ball where it was placed
+        before = {**before, "cue": placed}
     state = TableState.from_layout(before, validate=False)
     events, tr = simulate_trajectory(state, shot.action, dt=dt, max_events=max_events)
     final = {b: list(p) for b, p in events.final.to_layout().items()}
@@ -66,6 +69,8 @@ def _shot_entry(k: int, shot: ShotRecord, before: Layout, players: Mapping[str, 
         "player": players.get(shot.agent, shot.agent),
         "action": d["action"],
         "requested": d["requested"],
+        "placed": placed,
+        "called": shot.extra.get("called"),
         "first_contact": shot.first_contact,
         "pocketed": d["pocketed"],
         "fouls": d["fouls"],

@@ -48,7 +48,8 @@
 
   function balls() {
     if (!anim) return tables[p];
-    const s = shots[anim.i], before = tables[anim.i], f = anim.t / s.dt, out = {};
+    const s = shots[anim.i], f = anim.t / s.dt, out = {};
+    const before = s.placed ? Object.assign({}, tables[anim.i], { cue: s.placed }) : tables[anim.i];
     for (const b of Object.keys(before)) {
       if (b in s.tracks) {
         const q = trackAt(s, b, f);
@@ -67,6 +68,17 @@
     ctx.closePath();
     ctx.fillStyle = fill;
     ctx.fill();
+  }
+  function ring(x, y, r, stroke, dashed) { // the called pocket; where the cue ball will be placed
+    const [c, rr] = px(x, y);
+    ctx.save();
+    ctx.beginPath();
+    ctx.arc(c, rr, r * S, 0, 2 * Math.PI);
+    ctx.strokeStyle = stroke;
+    ctx.lineWidth = 2;
+    if (dashed) ctx.setLineDash([4, 3]);
+    ctx.stroke();
+    ctx.restore();
   }
   function rect(x0, y0, x1, y1, fill) { poly([[x0, y0], [x0, y1], [x1, y1], [x1, y0]], fill); }
   function disc(x, y, r, fill) {
@@ -152,6 +164,9 @@
       const s = shots[p - 1];
       Object.keys(s.tracks).forEach((b) => drawPath(s, b, Infinity, 0.55));
     }
+    const next = anim ? shots[anim.i] : shots[p];
+    if (next && next.called) ring(...T.pockets[next.called].slice(0, 2), T.pockets[next.called][2] + 0.01, "#ffd24a");
+    if (next && next.placed && !anim) ring(next.placed[0], next.placed[1], R, COL.white, true);
     const bs = balls();
     D.balls.filter((b) => b in bs && b !== "8").concat("8" in bs ? ["8"] : [])
       .forEach((b) => drawBall(b, bs[b][0], bs[b][1]));
@@ -199,7 +214,9 @@
     const cells = [
       [String(s.n), "num"],
       [`P${s.agent.slice(-1)} ${s.player}`, "num"],
-      [`${fmt(a.V0, 2)} ${fmt(a.phi, 2)} ${fmt(a.theta, 2)} ${fmt(a.a, 3)} ${fmt(a.b, 3)}`, "num"],
+      [`${fmt(a.V0, 2)} ${fmt(a.phi, 2)} ${fmt(a.theta, 2)} ${fmt(a.a, 3)} ${fmt(a.b, 3)}` +
+        (s.placed ? ` · cue placed (${fmt(s.placed[0], 3)}, ${fmt(s.placed[1], 3)})` : "") +
+        (s.called ? ` · 8 called ${s.called}` : ""), "num"],
       [s.pocketed.length ? s.pocketed.map(([b, q]) => `${b}@${q}`).join(", ") : "–", ""],
       [s.fouls.join(", ") + (s.error ? " (sim error)" : ""), "foul"],
       [`${s.left.solid} / ${s.left.stripe}` + (s.end ? ` · ${s.winner === null ? "draw" : "P" + s.winner + " wins"} (${s.end})` : ""), ""],

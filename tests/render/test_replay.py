@@ -9,7 +9,10 @@ import re
 import numpy as np
 import pytest
 
+import agents
+from evaluation.game import play_game
 from pool_marl.replay import REST_TOLERANCE, replay_data, replay_html, write_replay_html
+from pool_marl.settings import GameSettings
 from pool_marl.table_state import POCKETS, R
 
 
@@ -66,3 +69,15 @@ def test_page_is_one_self_contained_file(random_record, tmp_path):
     data = json.loads(blob.group(1))
     assert len(data["shots"]) == len(random_record["shots"])
     assert data["shots"][-1]["after"] == random_record["shots"][-1]["after"]
+
+
+def test_a_standard_game_replays_with_its_placements_and_calls():
+    rec = play_game((agents.make("random", rules="standard"), agents.make("random", rules="standard")), 5,
+                    GameSettings(rules="standard")).to_dict()
+    data = replay_data(rec)
+    assert data["warnings"] == [] and all(s["rest_error"] <= REST_TOLERANCE for s in data["shots"])
+    placed = [s for s in data["shots"] if s["placed"] is not None]
+    assert placed and placed[0]["n"] == 1  # the break, from the kitchen
+    for s in placed:  # the cue ball starts where it was placed
+        assert np.abs(_track(s, "cue")[0] - s["placed"]).max() <= 1e-5
+    assert all("called" in s for s in data["shots"])
