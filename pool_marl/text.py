@@ -17,12 +17,16 @@ def describe_shot(o: ShotOutcome) -> str:
         f"V0={a.V0:4.2f} phi={a.phi:6.2f} theta={a.theta:5.2f} a={a.a:+.3f} b={a.b:+.3f}",
         f"first={o.shot.first_contact or '-':>3}",
     ]
+    if o.placed is not None:
+        parts.append(f"cue placed ({o.placed[0]:.3f},{o.placed[1]:.3f})")
+    if o.shot.action.pocket is not None:
+        parts.append(f"8 called {o.shot.action.pocket}")
     if o.shot.pocketed:
         parts.append("pocketed " + ",".join(f"{b}@{p}" for b, p, _ in o.shot.pocketed))
     if o.fouls:
         parts.append("FOUL " + ",".join(o.fouls))
     if o.end is not None:
-        who = "draw" if o.winner is None else f"{SEATS[o.winner]} wins"
+        who = "no result" if o.truncated else "draw" if o.winner is None else f"{SEATS[o.winner]} wins"
         parts.append(f"GAME OVER ({o.end}): {who}")
     elif o.keeps_turn:
         parts.append("shoots again")
@@ -34,7 +38,8 @@ def describe_table(state: TableState, last: ShotOutcome | None = None,
     """A one-screen summary of the table (each seat's legal targets as ``rules`` says)
     and the last shot."""
     ruleset = get_ruleset(rules)
-    lines = [f"shot {state.shot_count}, {SEATS[state.shooter]} to shoot"]
+    hand = "" if state.ball_in_hand is None else f", cue ball in hand ({state.ball_in_hand})"
+    lines = [f"shot {state.shot_count}, {SEATS[state.shooter]} to {'break' if state.break_shot else 'shoot'}{hand}"]
     for seat in (0, 1):
         g = state.groups[seat]
         targets = ruleset.legal_targets(attrs.evolve(state, shooter=seat))

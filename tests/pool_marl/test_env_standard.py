@@ -127,3 +127,11 @@ def test_a_placement_touching_a_ball_is_moved_clear_of_it():
     env.step({"shot": [1.0, 0.0, 0, 0, 0], "cue": (0.5, 1.6)})
     x, y = env.infos["player_0"]["shot"]["placed"]
     assert np.hypot(x - 0.5, y - 1.6) == pytest.approx(2 * R, abs=1e-5)
+
+
+def test_ansi_render_says_break_ball_in_hand_and_placement():
+    env = eight_ball_v0.env(rules="standard", noise=False, render_mode="ansi")
+    env.reset(seed=4)
+    assert env.render().startswith("shot 0, player_0 to break, cue ball in hand (kitchen)")
+    env.step({"shot": [8.0, 90.0, 0, 0, 0], "cue": (0.5, 0.3)})
+    assert "cue placed (0.500,0.300)" in env.render()
