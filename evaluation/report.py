@@ -34,6 +34,13 @@ def match_markdown(result: MatchResult, *, title: bool = True, plot: str | None 
         lines += [f"# Match: {md_text(c.labels[0])} vs {md_text(c.labels[1])}", ""]
     timeout = "none" if not s.decision_timeout else f"{s.decision_timeout:g} s"
     specs = " ".join(p.spec for p in c.players)
+    defaults = type(s)()
+    if s.rules != defaults.rules:
+        specs += f" --rules {s.rules}"
+    if s.noise != defaults.noise:
+        specs += f" --noise {'off' if s.noise in (False, 0) else s.noise}"
+    if s.decision_timeout != defaults.decision_timeout:
+        specs += f" --decision-timeout {s.decision_timeout or 0:g}"
     lines += [
         f"Seed {c.seed}; {len(result.records)} of {c.games} games recorded; {noise_text(s.noise)}; "
         f"rules {md_text(s.rules)}; decision time limit {timeout}.",
