@@ -186,18 +186,18 @@ class KillsItself(_Misbehaving):
 
 class NativeFor(_Counting):
     """Spends ``iterations`` of a key derivation (native code, the alarm waits for it)
-    in its second decision, and notes how long that took."""
+    in its first decision, and notes how long that took."""
 
     name = "native_for"
 
-    def __init__(self, seed=None, iterations: int = 2_000_000):
+    def __init__(self, seed=None, iterations: int = 4_000_000):
         self.iterations = iterations
         self.native_seconds = None
         super().__init__(seed)
 
     def act(self, observation):
         self.decisions += 1
-        if self.decisions == 2:
+        if self.decisions == 1:
             import hashlib
 
             t0 = time.perf_counter()

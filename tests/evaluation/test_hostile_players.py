@@ -72,11 +72,11 @@ def test_in_this_process_keyboard_interrupt_is_the_users():
 def test_native_overrun_states_the_real_time():
     # The alarm reaches a native call only when it returns: the forfeit says how long
     # the decision really took, not the limit.
-    player = NativeFor(iterations=2_000_000)
-    r = play_game((player, agents.make("random")), 5, GameSettings(layout=SMALL, decision_timeout=0.05))
-    assert player.native_seconds > 0.05
+    player = NativeFor(iterations=4_000_000)
+    r = play_game((player, agents.make("random")), 5, GameSettings(layout=SMALL, decision_timeout=0.25))
+    assert player.native_seconds > 0.25
     f = r.forfeit
-    assert f.kind == "timeout" and "over the 0.05 s limit" in f.reason
+    assert f.kind == "timeout" and "over the 0.25 s limit" in f.reason and f.shot == 0
     took = float(re.search(r"took ([0-9.e+-]+) s", f.reason).group(1))
     assert took >= 0.99 * player.native_seconds
 
