@@ -50,6 +50,20 @@ def first_only(exiting: bool = False) -> Iterator[None]:
         signal.signal(signal.SIGINT, signal.SIG_IGN if exiting and _seen else previous)
 
 
+@contextlib.contextmanager
+def deferred() -> Iterator[None]:
+    """Hold SIGINT back while the block runs (e.g. writing a record and counting it), so
+    an interrupt lands before or after it, never between its steps."""
+    if not hasattr(signal, "pthread_sigmask") or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
 class Interrupted(KeyboardInterrupt):
     """A run stopped by Ctrl-C; what it kept.
 

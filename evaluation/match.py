@@ -16,7 +16,7 @@ from typing import Any
 
 from evaluation import records as rec_io
 from evaluation.config import MATCH_CONFIG, GameTask, MatchConfig, PlayerSpec, prepare
-from evaluation.interrupt import Interrupted, first_only
+from evaluation.interrupt import Interrupted, deferred, first_only
 from evaluation.progress import Progress
 from evaluation.report import write_match_summary
 from evaluation.results import MatchResult, match_result
@@ -61,10 +61,11 @@ class MatchSession:
         i = int(record["meta"]["game"])
         if i in self.records:
             return
-        if self._writer is not None:
-            self._writer.write(record)
-        self.records[i] = record
-        self._count(record)
+        with deferred():  # on disk and counted, or neither
+            if self._writer is not None:
+                self._writer.write(record)
+            self.records[i] = record
+            self._count(record)
 
     def running_status(self) -> str:
         t = self._tally
