@@ -27,8 +27,12 @@ from pool_marl.physics import MAX_EVENTS
 from pool_marl.rules import RULESETS
 from pool_marl.table_state import TableState
 
-DECISION_TIMEOUT = 60.0
-"""Default per-decision time limit (s): a player over it forfeits the game."""
+DECISION_TIMEOUT = 120.0
+"""Default per-decision time limit (s): a player over it forfeits the game. Twice the
+course's one-minute habit, because the shipped players' slowest decision, NewAgent's
+break, took up to 38.5 s on a shared 2-core machine (load 8;
+``benchmarks/results/break_decision.md``): the default must not forfeit a shipped
+player through no fault of its own."""
 
 Layout = dict[str, tuple[float, float]]
 

@@ -143,4 +143,4 @@ def test_old_flat_match_json_still_loads(tmp_path):
     old = {"kind": "match", "players": [{"spec": "random", "params": {}, "label": "a"},
                                         {"spec": "random", "params": {}, "label": "b"}],
            "games": 4, "seed": 2, "noise": False, "rules": "classroom", "decision_timeout": 60.0, "layout": None}
-    assert MatchConfig.from_dict(old).settings == GameSettings(noise=False)
+    assert MatchConfig.from_dict(old).settings == GameSettings(noise=False, decision_timeout=60.0)
