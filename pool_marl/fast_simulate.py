@@ -7,20 +7,24 @@ the per-pair event times held in arrays and one numba call per event that
 
 1. updates the caches for the balls of the last event (the same entries pooltool
    invalidates, recomputed at the same time from the same states),
-2. picks the next event exactly as pooltool does (earliest time; within a kind of event
-   the entry pooltool's dict would meet first; across kinds pooltool's own priority
-   function, evaluated in Python on the rare exact ties),
+2. picks the next event as pooltool does: the earliest time; within a kind of event
+   the entry pooltool's dict would meet first (entries are numbered as they are
+   inserted, so the least number wins a tie),
 3. evolves every ball to that time (pooltool's ``evolve_ball_motion``, interval by
    interval as pooltool chains it).
 
 Collision times come from pooltool's numba kernels (``solve.ball_*_collision_time``) and
-every event is resolved by the engine's own resolver on the ``System``'s balls, so the
-events (types, times, ids, agent states), the ball histories and the final states are
-bit-identical to stock ``pooltool.simulate``;
-``tests/pool_marl/test_fast_simulate.py`` checks this event by event. Anything outside
-the path this project takes (balls moving at the start, ``t_final``, a custom
-``include``, a NaN time, an exception) reruns the shot with stock pooltool from the
-untouched input, so the outcome is stock's by construction.
+every event is resolved by the engine's own resolver on the ``System``'s balls (the
+default Stronge cushion model by the same calls without its debug logging, see
+:func:`_resolve_cushion`), so the events (types, times, ids, agent states), the ball
+histories and the final states are bit-identical to stock ``pooltool.simulate``;
+``tests/pool_marl/test_fast_simulate.py`` checks this event by event. Whatever lies
+outside that path reruns the shot with stock pooltool from the untouched input, so its
+outcome is stock's by construction: balls moving at the start, ``t_final`` or a custom
+``include``, two kinds of event at exactly the same time (pooltool then ranks them by
+energy; none occurred in the 2,000+ shots of the tests), a NaN or a time running
+backwards, and any exception (pooltool's own assertions fail on a few shots; stock
+then raises the same error).
 """
 
 from __future__ import annotations
@@ -379,15 +383,12 @@ def _run(shot, engine, balls, start, max_events):
             stick_t = 0.0 if cue.V0 > 0 and not _has_energy(balls, rvw) else np.inf
         status, code, a, b, t_ev = advance(rvw, s, bt, P, G, cnt, T, Q, seq, cand_i, cand_t, H, Hs, a, b, k,
                                            with_stick, shot_t, np.inf if stick_t is None else stick_t)
-        if status == ANOMALY:
-            raise _Fallback
+        if status != OK and status != DONE:  # a tie across kinds, or an anomaly: stock decides
+            raise _Fallback(status)
         if status == DONE:  # nothing left: pooltool closes with a null event
             events.append(null_event(time=shot_t))
             _finish(shot, balls, start, H, Hs, times, events)
             return
-        if status == TIE:
-            code, a, b = _break_tie(shot, balls, objects, rvw, s, cand_i, cand_t, t_ev, with_stick)
-            evolve_all(rvw, s, bt, P, shot_t, t_ev)
         if code == STICK:
             a = cue_i
         event = _event(code, a, b, t_ev, cue, balls, objects, n)
@@ -483,23 +484,6 @@ def _event(code, a, b, t, cue, balls, objects, n):
     if code == CIRCULAR:
         return ball_circular_cushion_collision(balls[a], obj, t)
     return ball_pocket_collision(balls[a], obj, t)
-
-
-def _break_tie(shot, balls, objects, rvw, s, cand_i, cand_t, t_min, with_stick):
-    """pooltool's choice among simultaneous candidates: its own priority function (tier,
-    then the energy of the states before the event), the first best in candidate order."""
-    for i, ball in enumerate(balls):
-        ball.state = BallState(rvw[i].copy(), s[i], ball.state.t)
-    cue_i = [ball.id for ball in balls].index(shot.cue.cue_ball_id)
-    best, best_key = None, None
-    for c in range(0 if with_stick else 1, 6):
-        if cand_t[c] != t_min:
-            continue
-        a, b = (cue_i, -1) if c == STICK else (int(cand_i[c, 0]), int(cand_i[c, 1]))
-        tier, energy = _stock.get_event_priority(_event(c, a, b, t_min, shot.cue, balls, objects, len(balls)), shot)
-        if best is None or (tier, -energy) < best_key:
-            best, best_key = (c, a, b), (tier, -energy)
-    return best
 
 
 def _finish(shot, balls, start, H, Hs, times, events):

@@ -239,6 +239,26 @@ def test_stock_handles_what_the_loop_does_not_reproduce():
     assert signature(fast) == signature(pt.simulate(system.copy(), max_events=500))
 
 
+def test_handing_over_midway_gives_stock_results(monkeypatch):
+    """A tie across kinds (or an anomaly) found late in a shot, after balls were pocketed,
+    hands the shot to stock: the partly simulated System is restored first."""
+    state, action, _ = next((s, a, m) for s, a, m in breaks(20, 51)
+                            if any(p.contains for p in run(s, a, 5000, fast=False).table.pockets.values()))
+    calls = {"n": 0}
+    real = fast_simulate.advance
+
+    def tie_at_the_end(*args):
+        calls["n"] += 1
+        out = real(*args)
+        return (fast_simulate.TIE, *out[1:]) if out[0] == fast_simulate.DONE else out
+
+    monkeypatch.setattr(fast_simulate, "advance", tie_at_the_end)
+    n_stock = fast_simulate.STATS["stock"]
+    fast = signature(run(state, action, 5000, fast=True))
+    assert fast_simulate.STATS["stock"] == n_stock + 1 and calls["n"] > 50
+    assert fast == signature(run(state, action, 5000, fast=False))
+
+
 def test_a_shot_pooltool_fails_fails_the_same():
     """pooltool's cushion model asserts on this jaw shot; ours hands it to stock, so the
     same AssertionError comes out (physics.simulate reports it as the shot's error)."""
