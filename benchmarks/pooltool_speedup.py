@@ -61,6 +61,43 @@ def interleaved(shots) -> tuple[dict, dict, int]:
     return wall, cpu, n_events
 
 
+def profile(shots) -> dict[str, float]:
+    """Where our loop's CPU time goes over ``shots`` (shares): the compiled step (pooltool's
+    collision-time kernels and evolution, called from numba), pooltool's resolvers (Python
+    and scipy: its cushion model's 1-D solve, make_kiss, the ball-ball and stick models,
+    transitions) and the rest (our Python per event, building the histories)."""
+    import pooltool.evolution.event_based.simulate as stock_loop
+
+    spent = {"compiled step": 0.0, "pooltool resolvers": 0.0}
+    resolver = type(stock_loop.DEFAULT_ENGINE.resolver)
+    originals = {"advance": fast_simulate.advance, "_resolve_cushion": fast_simulate._resolve_cushion,
+                 "resolve": resolver.resolve}
+
+    def timed(fn, key):
+        def wrapper(*args, **kwargs):
+            c0 = time.thread_time()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                spent[key] += time.thread_time() - c0
+        return wrapper
+
+    fast_simulate.advance = timed(originals["advance"], "compiled step")
+    fast_simulate._resolve_cushion = timed(originals["_resolve_cushion"], "pooltool resolvers")
+    resolver.resolve = timed(originals["resolve"], "pooltool resolvers")
+    try:
+        systems = [build_system(state, action) for state, action, _ in shots]
+        c0 = time.thread_time()
+        for system, (_, _, max_events) in zip(systems, shots):
+            fast_simulate.simulate(system, inplace=True, max_events=max_events)
+        total = time.thread_time() - c0
+    finally:
+        fast_simulate.advance = originals["advance"]
+        fast_simulate._resolve_cushion = originals["_resolve_cushion"]
+        resolver.resolve = originals["resolve"]
+    return {**{k: v / total for k, v in spent.items()}, "rest": 1 - sum(spent.values()) / total}
+
+
 def _using(fast: bool) -> None:
     physics.run_pooltool = fast_simulate.simulate if fast else pt.simulate
 
@@ -84,34 +121,46 @@ def env_steps(shots, seed: int) -> tuple[list[float], list[float]]:
     return times[False], times[True]
 
 
-def new_agent_decisions(n_games: int, max_decisions: int, seed: int) -> tuple[list[float], list[float]]:
-    """Seconds of NewAgent's decisions in self-play games (Table I noise), each decision
-    made twice from the same observation by two same-seeded players, one on stock
-    pooltool and one on ours, alternating which goes first; their actions must agree."""
-    times = {False: [], True: []}
+def twin_games(seats: tuple[str, str], n_games: int, max_decisions: int | None, seed: int):
+    """Self-play (or match) games with Table I noise where every decision is made twice
+    from the same observation by two same-seeded players, one on stock pooltool and one
+    on ours (alternating which goes first; their actions must agree), and every shot is
+    simulated by both paths in two environments kept in lockstep. Returns per path the
+    decision times seat by seat, the decisions' CPU times, and the game times (decisions
+    plus env steps)."""
+    decisions = {False: {0: [], 1: []}, True: {0: [], 1: []}}
+    cpu = {False: [], True: []}
+    games = {False: [], True: []}
     for g in range(n_games):
-        env = eight_ball_v0.env(noise=True)
-        env.reset(seed=seed + g)
-        twins = {a: {f: agents.make("new", seed=(seed + g) * 10 + i) for f in (False, True)}
-                 for i, a in enumerate(env.possible_agents)}
+        envs = {f: eight_ball_v0.env(noise=True) for f in (False, True)}
+        for env in envs.values():
+            env.reset(seed=seed + g)
+        agents_ = envs[True].possible_agents
+        twins = {a: {f: agents.make(seats[i], seed=(seed + g) * 10 + i) for f in (False, True)}
+                 for i, a in enumerate(agents_)}
+        clock = {False: 0.0, True: 0.0}
         n = 0
-        for agent in env.agent_iter():
-            obs, _, term, trunc, _ = env.last()
-            if term or trunc or n >= max_decisions:
+        for agent in envs[True].agent_iter():
+            obs, _, term, trunc, _ = envs[True].last()
+            if term or trunc or (max_decisions is not None and n >= max_decisions):
                 break
-            acts = {}
             for fast in ((True, False) if n % 2 else (False, True)):
                 _using(fast)
-                t0 = time.perf_counter()
-                acts[fast] = np.asarray(twins[agent][fast].act(obs))
-                times[fast].append(time.perf_counter() - t0)
-            assert np.array_equal(acts[False], acts[True]), (acts[False], acts[True])
-            _using(True)
-            env.step(acts[True])
+                t0, c0 = time.perf_counter(), time.thread_time()
+                act = np.asarray(twins[agent][fast].act(envs[fast].last()[0]))
+                decided = time.perf_counter()
+                cpu[fast].append(time.thread_time() - c0)
+                envs[fast].step(act)
+                stepped = time.perf_counter()
+                decisions[fast][agents_.index(agent)].append(decided - t0)
+                clock[fast] += stepped - t0
+            assert envs[False].unwrapped.table_state == envs[True].unwrapped.table_state
             n += 1
-        env.close()
+        for f in (False, True):
+            games[f].append(clock[f])
+            envs[f].close()
     _using(True)
-    return times[False], times[True]
+    return decisions, cpu, games
 
 
 def first_shot(fn: str) -> tuple[float, float]:
@@ -134,8 +183,10 @@ def main(argv=None) -> int:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--compile-time", action="store_true")
     p.add_argument("--steps", type=int, default=0, help="env.step timings per table kind (0: skip)")
-    p.add_argument("--decisions", type=int, default=0, help="NewAgent decisions per game (0: skip)")
+    p.add_argument("--decisions", type=int, default=0, help="NewAgent self-play decisions per game (0: skip)")
     p.add_argument("--agent-games", type=int, default=2)
+    p.add_argument("--match-games", type=int, default=0, help="whole NewAgent vs BasicAgentPro games (0: skip)")
+    p.add_argument("--profile", action="store_true", help="where our loop's time goes, per kind of table")
     p.add_argument("--out")
     a = p.parse_args(argv)
     warm = breaks(1, a.seed + 99)
@@ -149,10 +200,13 @@ def main(argv=None) -> int:
     load0 = os.getloadavg()[0]
     rows = []
     for name, shots in families.items():
+        if not shots:
+            continue
         wall, cpu, n_events = interleaved(shots)
         rows.append(f"| {name} | {len(shots)} | {n_events / len(shots):.0f} | {cpu[False]:.2f} s | {cpu[True]:.2f} s "
                     f"| **{cpu[False] / cpu[True]:.2f}x** | {wall[False]:.2f} s | {wall[True]:.2f} s "
                     f"| {wall[False] / wall[True]:.2f}x |")
+    profiles = {name: profile(shots) for name, shots in families.items() if shots} if a.profile else {}
     consequences = []
     if a.steps:
         for name, shots in (("full rack (the break)", breaks(a.steps, a.seed + 3000)),
@@ -161,14 +215,27 @@ def main(argv=None) -> int:
             consequences.append(f"| env steps per second, {name} | {len(stock)} | {1 / np.mean(stock):.1f} "
                                 f"| {1 / np.mean(fast):.1f} | {np.mean(stock) / np.mean(fast):.2f}x |")
     if a.decisions:
-        stock, fast = new_agent_decisions(a.agent_games, a.decisions, a.seed + 5000)
-        consequences.append(f"| NewAgent median decision (s) | {len(stock)} | {np.median(stock):.2f} "
+        dec, cpu, _ = twin_games(("new", "new"), a.agent_games, a.decisions, a.seed + 5000)
+        stock, fast = dec[False][0] + dec[False][1], dec[True][0] + dec[True][1]
+        consequences.append(f"| NewAgent median decision (s), self-play | {len(stock)} | {np.median(stock):.2f} "
                             f"| {np.median(fast):.2f} | {np.median(stock) / np.median(fast):.2f}x |")
+        consequences.append(f"| NewAgent median decision, CPU s, self-play | {len(stock)} | {np.median(cpu[False]):.2f} "
+                            f"| {np.median(cpu[True]):.2f} | {np.median(cpu[False]) / np.median(cpu[True]):.2f}x |")
+    if a.match_games:
+        dec, _, games = twin_games(("new", "basic_pro"), a.match_games, None, a.seed + 6000)
+        for seat, name in enumerate(("NewAgent", "BasicAgentPro")):
+            st, fa = dec[False][seat], dec[True][seat]
+            consequences.append(f"| {name} median decision (s), NewAgent vs BasicAgentPro | {len(st)} "
+                                f"| {np.median(st):.2f} | {np.median(fa):.2f} | {np.median(st) / np.median(fa):.2f}x |")
+        st, fa = 3600 / np.mean(games[False]), 3600 / np.mean(games[True])
+        consequences.append(f"| games per hour, NewAgent vs BasicAgentPro (one process) | {len(games[False])} "
+                            f"| {st:.1f} | {fa:.1f} | {fa / st:.2f}x |")
     load1 = os.getloadavg()[0]
     cmd = (f"uv run python benchmarks/pooltool_speedup.py --breaks {a.breaks} --games {a.games} "
            f"--three-ball {a.three_ball} --seed {a.seed}" + (" --compile-time" if a.compile_time else "")
            + (f" --steps {a.steps}" if a.steps else "")
-           + (f" --decisions {a.decisions} --agent-games {a.agent_games}" if a.decisions else ""))
+           + (f" --decisions {a.decisions} --agent-games {a.agent_games}" if a.decisions else "")
+           + (f" --match-games {a.match_games}" if a.match_games else "") + (" --profile" if a.profile else ""))
     text = [
         "# pooltool 0.6.0 vs pool_marl's compiled event loop (`pool_marl/fast_simulate.py`)", "",
         f"Command: `{cmd}`. Every shot is simulated by both from fresh Systems, alternating "
@@ -180,6 +247,19 @@ def main(argv=None) -> int:
         "| shots | n | events/shot | stock CPU | ours CPU | speed-up (CPU) | stock wall | ours wall "
         "| speed-up (wall) |",
         "|---|---|---|---|---|---|---|---|---|", *rows, ""]
+    if profiles:
+        keys = list(next(iter(profiles.values())))
+        text += [
+            "Where our loop's CPU time goes (same shots, ours only; `--profile`). The compiled step "
+            "is pooltool's collision-time kernels and `evolve_ball_motion`, recomputing what "
+            "pooltool's caches drop (the same entries, for bit-identical times); the resolvers "
+            "are pooltool's Python per event (its cushion model's 1-D Stronge solve with scipy's "
+            "root finder and our call of it, `make_kiss`, the ball-ball and stick models, "
+            "transitions); the rest is "
+            "our Python per event and building the ball histories:", "",
+            "| shots | " + " | ".join(keys) + " |", "|---|" + "---|" * len(keys),
+            *[f"| {name} | " + " | ".join(f"{100 * v:.0f} %" for v in shares.values()) + " |"
+              for name, shares in profiles.items()], ""]
     if consequences:
         text += [
             "What it changes for the project, measured in the same run, interleaved the same way "

@@ -39,7 +39,6 @@ import pooltool as pt
 import pooltool.constants as const
 import pooltool.evolution.event_based.simulate as _stock
 from pooltool.events import (
-    EventType,
     ball_ball_collision,
     ball_circular_cushion_collision,
     ball_linear_cushion_collision,
