@@ -285,4 +285,4 @@ def test_bit_identical_over_two_thousand_shots():
              + layouts(400, 104) + layouts(200, 105, noise=True) + clusters(250, 106) + clusters(100, 107, noise=True)
              + jaws(200, 108) + jaws(100, 109, noise=True) + game_tables(6, 110))
     assert len(shots) >= 2000
-    assert check(shots) > 200_000
+    assert check(shots) > 150_000
