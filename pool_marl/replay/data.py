@@ -19,7 +19,7 @@ from pool_marl.physics import MAX_EVENTS
 from pool_marl.records import GameRecord, Layout, ShotRecord
 from pool_marl.render import DT, simulate_trajectory, table_geometry
 from pool_marl.render.style import palette
-from pool_marl.table_state import BALL_IDS, SOLIDS, STRIPES, R, TableState
+from pool_marl.table_state import BALL_IDS, SEATS, SOLIDS, STRIPES, R, TableState
 
 REST_TOLERANCE = 1e-9
 """Largest difference (m) allowed between a re-simulated and a recorded resting position."""
@@ -118,13 +118,16 @@ def replay_data(record: GameRecord | Mapping[str, Any], *, dt: float = DT,
         before = shot.after
     for n in notes:
         warnings.warn("replay: " + n, stacklevel=2)
+    game = {k: d[k] for k in ("seed", "players", "groups", "rules", "noise", "winner", "end", "forfeit", "meta")}
+    decided = [s.extra["groups"] for s in record.shots if "groups" in s.extra]
+    if decided or record.rules == "standard":  # groups decided at the table: the ones played to the end
+        game["groups"] = {seat: g for seat, g in zip(SEATS, decided[-1] if decided else (None, None))}
     return {
         "table": table_geometry().to_dict() | {"R": float(R)},
         "palette": palette(),
         "balls": list(BALL_IDS),
         "units": UNITS,
-        "game": {k: d[k] for k in ("seed", "players", "groups", "rules", "noise", "winner", "end",
-                                   "forfeit", "meta")},
+        "game": game,
         "initial": d["initial"],
         "initial_left": _left(record.initial),
         "shots": shots,

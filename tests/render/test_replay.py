@@ -81,3 +81,5 @@ def test_a_standard_game_replays_with_its_placements_and_calls():
     for s in placed:  # the cue ball starts where it was placed
         assert np.abs(_track(s, "cue")[0] - s["placed"]).max() <= 1e-5
     assert all("called" in s for s in data["shots"])
+    last = rec["shots"][-1]["groups"]  # the groups decided at the table, not the rotation's
+    assert data["game"]["groups"] == {"player_0": last[0], "player_1": last[1]}
