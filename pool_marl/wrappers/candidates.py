@@ -1,0 +1,77 @@
+"""A fixed set of K candidate shots per table, with a legality mask (discrete mode).
+
+Slot layout: 8 targets (the shooter's group in ball-id order, then the 8) x 6 pockets
+(``lb lc lt rb rc rt``) x ``speeds`` x ``spins``; index
+``((target * 6 + pocket) * len(speeds) + speed) * len(spins) + spin``. Each candidate
+is a ghost-ball aim at the target for that pocket, with cue speed ``factor x (1.5 + 1.5
+d)`` (d the cue-to-ghost distance, base clipped to [1, 6] m/s as BasicAgentPro does) and
+the spin as the vertical tip offset ``b``. A slot is legal when its target is on the
+table, is one of the ruleset's ``legal_targets`` and the cut is at most ``max_cut``
+degrees (if no slot passes the cut test, every legal target's slots are). Every slot
+holds a playable action, so an unmasked choice is never an error.
+"""
+
+from __future__ import annotations
+
+import attrs
+import numpy as np
+from numpy.typing import NDArray
+
+from pool_marl.geometry import aim_phi, cut_angle, distance, ghost_ball
+from pool_marl.rules import Ruleset
+from pool_marl.table_state import BALL_INDEX, CUE, EIGHT, POCKETS, TableState
+from pool_marl.wrappers.canonical import groups_seen
+
+N_TARGETS = 8
+_POCKETS = np.array(list(POCKETS.values()))
+
+
+@attrs.frozen
+class CandidateShots:
+    """The discrete action set (see the module docstring).
+
+    Attributes:
+        speeds: cue-speed factors of the distance-based base speed.
+        spins: vertical tip offsets ``b`` (fractions of R; + follow, - draw).
+        max_cut: the widest cut angle (degrees) a legal slot may need.
+    """
+
+    speeds: tuple[float, ...] = (0.7, 1.0, 1.5)
+    spins: tuple[float, ...] = (0.0,)
+    max_cut: float = 75.0
+
+    @property
+    def n(self) -> int:
+        return N_TARGETS * len(_POCKETS) * len(self.speeds) * len(self.spins)
+
+    def targets(self, state: TableState) -> tuple[str, ...]:
+        """The 8 target slots for the shooter: its group in id order, then the 8."""
+        mine, _ = groups_seen(state, state.shooter)
+        return (*mine.balls, EIGHT)
+
+    def shots(self, state: TableState, rules: Ruleset) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        """``(actions (K, 5), mask (K,))`` for the shooter of ``state``."""
+        cue = state.xy[BALL_INDEX[CUE]]
+        legal = set(rules.legal_targets(state))
+        ns, nb = len(self.speeds), len(self.spins)
+        actions = np.zeros((N_TARGETS, len(_POCKETS), ns, nb, 5))
+        ok = np.zeros((N_TARGETS, len(_POCKETS)), dtype=bool)
+        is_legal = np.zeros(N_TARGETS, dtype=bool)
+        for t, ball in enumerate(self.targets(state)):
+            on = state.on_table(ball)
+            is_legal[t] = on and ball in legal
+            tp = state.xy[BALL_INDEX[ball]] if on else np.array([0.5 * _POCKETS[:, 0].max(), 0.5 * _POCKETS[:, 1].max()])
+            for p, pocket in enumerate(_POCKETS):
+                ghost = ghost_ball(tp, pocket)
+                phi = aim_phi(cue, ghost)
+                base = float(np.clip(1.5 + 1.5 * distance(cue, ghost), 1.0, 6.0))
+                ok[t, p] = is_legal[t] and cut_angle(cue, ghost, tp, pocket) <= self.max_cut
+                for s, f in enumerate(self.speeds):
+                    for k, b in enumerate(self.spins):
+                        actions[t, p, s, k] = (float(np.clip(f * base, 0.5, 8.0)), phi, 0.0, 0.0, b)
+        if not ok.any():
+            ok[is_legal] = True
+        if not ok.any():  # no legal target at all (not under the classroom rules): allow all
+            ok[:] = True
+        mask = np.broadcast_to(ok[:, :, None, None], (N_TARGETS, len(_POCKETS), ns, nb))
+        return actions.reshape(-1, 5), mask.reshape(-1).copy()

@@ -1,0 +1,137 @@
+"""
+# Pot task (Gymnasium): one shot at a random table
+
+Each episode is one shot by the learner (seat 0) on a fresh `RandomLayout` table:
+reward 1 for a legal pot of an own ball (or the legal 8), else 0; with `position=w`,
+`+w` more when, after a legal pot, the next shot has an easy candidate (a slot of
+`CandidateShots` with a cut of at most 30 degrees and a clear path to the ball). The
+same judge as the game (`pool_marl.simulate_and_judge`).
+
+```python
+import gymnasium, pool_marl
+from pool_marl.curriculum import LinearSchedule
+env = gymnasium.make("pool_marl/PotTask-v0", n=3, noise=LinearSchedule(5000))  # 0 -> Table I
+```
+
+## Arguments
+`n` (own balls, a count or `(lo, hi)`), `opponent_n` (default: 0, none of the other
+group), `eight=True`, `noise` (a scale of Table I, or a callable `episode -> scale`
+such as `LinearSchedule`), `position=0.0`, `observation="canonical"`, `actions="unit"`,
+`candidates`, `rules="classroom"`, `max_events=5000`.
+
+## Infos
+`potted` (bool), `foul` (str or ""), `own_pocketed` (int), `noise_scale` (float),
+`episode` (int, counted from the last seeded reset; it drives the schedule);
+`action_mask` (int8, (K,)) in the discrete mode.
+
+## Episode End
+Termination after the one shot; no truncation.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import attrs
+import gymnasium as gym
+import numpy as np
+
+from pool_marl.curriculum import Count, RandomLayout
+from pool_marl.geometry import is_clear
+from pool_marl.noise import NoiseModel
+from pool_marl.physics import MAX_EVENTS
+from pool_marl.planning import simulate_and_judge
+from pool_marl.rules import Ruleset, ShotOutcome
+from pool_marl.table_state import BALL_INDEX, CUE, R, Group, TableState
+from pool_marl.wrappers.candidates import CandidateShots
+from pool_marl.wrappers.view import LearnerView
+
+EASY_CUT = 30.0
+
+
+def has_easy_shot(state: TableState, rules: Ruleset) -> bool:
+    """True when a legal candidate slot needs a cut of at most 30 degrees and the cue
+    ball's path to the target is clear of the other balls."""
+    easy = CandidateShots(speeds=(1.0,), max_cut=EASY_CUT)
+    _, mask = easy.shots(state, rules)
+    targets = easy.targets(state)
+    legal = set(rules.legal_targets(state))
+    cue = state.xy[BALL_INDEX[CUE]]
+    others = [i for i in np.flatnonzero(~state.pocketed) if i != BALL_INDEX[CUE]]
+    for t, ball in enumerate(targets):
+        if ball not in legal or not state.on_table(ball) or not mask[t * 6:(t + 1) * 6].any():
+            continue
+        rest = state.xy[[i for i in others if i != BALL_INDEX[ball]]]
+        if is_clear(cue, state.xy[BALL_INDEX[ball]], rest, 2 * R):
+            return True
+    return False
+
+
+class PotTaskEnv(gym.Env):
+    """One shot at a random table (see the module docstring)."""
+
+    metadata = {"render_modes": [], "render_fps": 1}
+
+    def __init__(
+        self,
+        *,
+        n: Count = 3,
+        opponent_n: Count = 0,
+        eight: bool = True,
+        noise: float | Callable[[int], float] = 0.0,
+        position: float = 0.0,
+        observation: str = "canonical",
+        actions: str = "unit",
+        candidates: CandidateShots | None = None,
+        rules: str | Ruleset = "classroom",
+        max_events: int = MAX_EVENTS,
+    ):
+        self.layouts = RandomLayout(n=n, opponent_n=opponent_n, eight=eight)
+        if not callable(noise):
+            NoiseModel.from_spec(float(noise))  # validates
+        self.noise = noise
+        self.position = float(position)
+        self.max_events = int(max_events)
+        self.view = LearnerView(observation, actions, candidates or CandidateShots(), rules)
+        self.observation_space = self.view.observation_space()
+        self.action_space = self.view.action_space()
+        self.episode = 0
+        self.state: TableState | None = None
+
+    @property
+    def noise_scale(self) -> float:
+        """The noise scale of the current episode (0 none, 1 Table I)."""
+        return float(self.noise(self.episode) if callable(self.noise) else self.noise)
+
+    def _extra(self, state: TableState) -> dict[str, Any]:
+        return {"action_mask": self.view.mask(state).astype(np.int8)} if self.view.actions == "discrete" else {}
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        if seed is not None:  # a seeded reset restarts the schedule (same seed, same episodes)
+            self.episode = 0
+        g = Group(str(self.np_random.choice(["solid", "stripe"])))
+        groups = (g, g.other)
+        self.state = TableState.from_layout(self.layouts(self.np_random, groups), groups=groups)
+        info = {"potted": False, "foul": "", "own_pocketed": 0, "noise_scale": self.noise_scale,
+                "episode": self.episode, **self._extra(self.state)}
+        return self.view.observe(self.state, 0), info
+
+    def step(self, action: Any):
+        if self.state is None:
+            raise RuntimeError("step() before reset(): call reset() first")
+        scale = self.noise_scale
+        outcome: ShotOutcome = simulate_and_judge(
+            self.state, self.view.to_action(action, self.state), rules=self.view.rules, rng=self.np_random,
+            noise=scale if scale > 0 else None, max_events=self.max_events)
+        potted = not outcome.fouls and (bool(outcome.own_pocketed) or outcome.winner == 0)
+        reward = float(potted)
+        if potted and self.position and not outcome.done and has_easy_shot(outcome.next_state, self.view.rules):
+            reward += self.position
+        final = attrs.evolve(outcome.next_state, shooter=0)
+        info = {"potted": potted, "foul": str(outcome.foul or ""), "own_pocketed": len(outcome.own_pocketed),
+                "noise_scale": scale, "episode": self.episode, **self._extra(final)}
+        self.episode += 1
+        self.state = None
+        return self.view.observe(final, 0), reward, True, False, info

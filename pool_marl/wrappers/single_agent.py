@@ -1,0 +1,251 @@
+"""
+# Eight Ball against an opponent (Gymnasium)
+
+`SingleAgentEnv` turns the two-player AEC game into a Gymnasium environment for one
+learner: each `step` plays the learner's shot, then every opponent shot until it is the
+learner's turn again or the game is over.
+
+```python
+import gymnasium, pool_marl
+env = gymnasium.make("pool_marl/EightBall-v0", opponent="basic_pro", observation="canonical")
+obs, info = env.reset(seed=7)
+obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+```
+
+## Description
+The opponent is any player object (`act(observation)`, optional `reset(seed)`) or a
+plain callable `observation -> action`; it sees the environment's raw observation from
+its seat and is reset with a seed drawn from the adapter's generator before each game.
+The learner's seat is `seat`: `"alternate"` (0, 1, 0, ... from the last seeded reset),
+`0` (it breaks) or `1`. Its group is `group`: `"random"` (drawn each game), `"solid"`
+or `"stripe"`. A game the opponent ends before the learner has acted (an 8 on the
+break) is dealt again; `info["redeals"]` counts those of the episode.
+
+## Action Space
+`actions="box"`: the ruleset's box (`V0, phi, theta, a, b`, float64, clipped as
+`eight_ball_v0.env()` clips); `"unit"`: `Box(-1, 1, (5,), float32)` mapped linearly
+onto the box; `"discrete"`: `Discrete(K)` candidate shots
+(`pool_marl.wrappers.CandidateShots`, K = 144 by default) with a mask.
+
+## Observation Space
+`observation="raw"`: the environment's 52 float64 (`pool_marl.observation`);
+`"canonical"`: 52 float32 in [-1, 1] from the learner's seat, own group first
+(`pool_marl.wrappers.canonical`). In the discrete mode the observation is
+`{"observation": ..., "action_mask": Box(0, 1, (K,), int8)}`; `env.action_masks()`
+gives the same mask as bools (sb3-contrib's convention).
+
+## Rewards
+The learner's rewards from its own shot and from every opponent shot played inside the
+step, summed: +1 / -1 at the end (0 for a draw), plus the learner's shaped points with
+`reward="shaped"`.
+
+## Starting State
+A rack (or `layouts(rng, groups)`, e.g. `pool_marl.curriculum.RandomLayout(n=3)`, a new
+table each game), with the opponent's shots played first when the learner trails.
+
+## Episode End
+1. Termination: the game ends (8 pocketed, cue and 8, the shot limit).
+2. Truncation: none (the shot limit decides the game).
+
+## Infos
+Same keys and types at every reset and step (safe for `gymnasium.vector`): `seat`
+(int), `redeals` (int), `opponent_shots` (int, played inside this step or reset),
+`own_pocketed` (int, by the learner's shot), `foul` (str, the learner's decisive foul
+or ""), `shot_count` (int), `end` (str, "" while the game goes on), `winner` (int seat,
+-1 none or draw), `result` (float: 1 win, 0.5 draw, 0 loss, -1 while going); in the
+discrete mode also `action_mask` (int8, (K,)).
+
+## Arguments
+`opponent`, `seat="alternate"`, `group="random"`, `observation="raw"`, `actions="box"`,
+`candidates=CandidateShots()`, `layouts=None`, `rules="classroom"`, `reward="terminal"`,
+`noise=True`, `shaped_scale=0.01`, `max_events=5000`, `max_redeals=100`,
+`render_mode=None | "ansi" | "rgb_array"`.
+
+## Version History
+* v0: initial release.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from pool_marl.curriculum import RandomLayout
+from pool_marl.envs.eight_ball import AGENTS, raw_env
+from pool_marl.physics import MAX_EVENTS
+from pool_marl.rules import Ruleset, ShotOutcome
+from pool_marl.table_state import Group
+from pool_marl.wrappers.candidates import CandidateShots
+from pool_marl.wrappers.view import LearnerView
+
+Opponent = Any
+"""A player object with ``act(observation)`` (and optionally ``reset(seed)``), or a
+callable ``observation -> action``."""
+
+
+def opponent_act(opponent: Opponent) -> Callable[[np.ndarray], Any]:
+    """The opponent's decision function (its ``act``, or the callable itself)."""
+    act = getattr(opponent, "act", None)
+    if callable(act):
+        return act
+    if callable(opponent):
+        return opponent
+    raise TypeError(f"opponent must have act(observation) or be callable, got {type(opponent).__name__}")
+
+
+def _seat_choice(seat: str | int) -> str | int:
+    if seat not in ("alternate", 0, 1):
+        raise ValueError(f"seat must be 'alternate', 0 or 1, got {seat!r}")
+    return seat
+
+
+def _group_choice(group: str) -> str:
+    if group not in ("random", "solid", "stripe"):
+        raise ValueError(f"group must be 'random', 'solid' or 'stripe', got {group!r}")
+    return group
+
+
+def step_info(outcome: ShotOutcome | None, seat: int) -> dict[str, Any]:
+    """The outcome fields of the info dict, from the learner's ``seat``."""
+    if outcome is None:
+        return {"own_pocketed": 0, "foul": "", "shot_count": 0, "end": "", "winner": -1, "result": -1.0}
+    mine = outcome.shooter == seat
+    result = -1.0
+    if outcome.done:
+        result = 0.5 if outcome.winner is None else float(outcome.winner == seat)
+    return {
+        "own_pocketed": len(outcome.own_pocketed) if mine else 0,
+        "foul": str(outcome.foul or "") if mine else "",
+        "shot_count": int(outcome.next_state.shot_count),
+        "end": "" if outcome.end is None else str(outcome.end),
+        "winner": -1 if outcome.winner is None else int(outcome.winner),
+        "result": result,
+    }
+
+
+class SingleAgentEnv(gym.Env):
+    """Eight ball for one learner against an opponent (see the module docstring)."""
+
+    metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 1}
+
+    def __init__(
+        self,
+        opponent: Opponent,
+        *,
+        seat: str | int = "alternate",
+        group: str = "random",
+        observation: str = "raw",
+        actions: str = "box",
+        candidates: CandidateShots | None = None,
+        layouts: RandomLayout | Callable | None = None,
+        rules: str | Ruleset = "classroom",
+        reward: str = "terminal",
+        noise: bool | float | dict = True,
+        shaped_scale: float = 0.01,
+        max_events: int = MAX_EVENTS,
+        max_redeals: int = 100,
+        render_mode: str | None = None,
+    ):
+        self.opponent = opponent
+        self._opponent_act = opponent_act(opponent)
+        self.seat_mode = _seat_choice(seat)
+        self.group_mode = _group_choice(group)
+        self.layouts = layouts
+        self.max_redeals = int(max_redeals)
+        self.game = raw_env(render_mode, noise=noise, rules=rules, reward=reward, shaped_scale=shaped_scale,
+                            max_events=max_events, clip_actions=True)
+        self.render_mode = self.game.render_mode
+        self.view = LearnerView(observation, actions, candidates or CandidateShots(), self.game.rules)
+        self.observation_space = self.view.observation_space()
+        self.action_space = self.view.action_space()
+        self.seat = 0
+        self.total_redeals = 0
+        self._games = 0
+        self._done = True
+
+    # -- the opponent's turns ----------------------------------------------------------
+    def _learner_reward(self) -> float:
+        return float(self.game.rewards[AGENTS[self.seat]])
+
+    def _over(self) -> bool:
+        return any(self.game.terminations.values()) or any(self.game.truncations.values())
+
+    def _play_opponent(self) -> tuple[float, int]:
+        """Play the opponent's shots until the learner's turn or the end."""
+        reward, shots = 0.0, 0
+        while not self._over() and self.game.agent_selection != AGENTS[self.seat]:
+            agent = self.game.agent_selection
+            self.game.step(self._opponent_act(self.game.observe(agent)))
+            reward += self._learner_reward()
+            shots += 1
+        return reward, shots
+
+    def _observe(self) -> Any:
+        return self.view.observe(self.game.table_state, self.seat)
+
+    def _info(self, outcome: ShotOutcome | None, redeals: int, opponent_shots: int) -> dict[str, Any]:
+        info = {"seat": self.seat, "redeals": redeals, "opponent_shots": opponent_shots,
+                **step_info(outcome, self.seat)}
+        if self.view.actions == "discrete":
+            info["action_mask"] = self.view.mask(self.game.table_state).astype(np.int8)
+        return info
+
+    # -- Gymnasium API -------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        if seed is not None:
+            self._games = 0
+        self.seat = (self._games % 2) if self.seat_mode == "alternate" else int(self.seat_mode)
+        self._games += 1
+        redeals = 0
+        while True:
+            opts = dict(options or {})
+            learner_group = (str(self.np_random.choice(["solid", "stripe"])) if self.group_mode == "random"
+                             else self.group_mode)
+            g = Group(learner_group)
+            groups = (g, g.other) if self.seat == 0 else (g.other, g)
+            opts.setdefault("group", str(groups[0]))
+            if self.layouts is not None and "layout" not in opts:
+                opts["layout"] = self.layouts(self.np_random, groups)
+            self.game.reset(seed=int(self.np_random.integers(2**31)), options=opts)
+            if hasattr(self.opponent, "reset"):
+                self.opponent.reset(seed=int(self.np_random.integers(2**31)))
+            _, shots = self._play_opponent()
+            if not self._over():
+                break
+            redeals += 1
+            self.total_redeals += 1
+            if redeals > self.max_redeals:
+                raise RuntimeError(f"the opponent ended {redeals} games in a row before the learner could act")
+        self._done = False
+        return self._observe(), self._info(self.game.last_outcome if shots else None, redeals, shots)
+
+    def step(self, action: Any):
+        if self._done:
+            raise RuntimeError("step() after the episode ended (or before reset()): call reset() first")
+        state = self.game.table_state
+        self.game.step(self.view.to_action(action, state))
+        mine = self.game.last_outcome
+        reward = self._learner_reward()
+        more, shots = self._play_opponent()
+        reward += more
+        terminated = self._over()
+        self._done = terminated
+        info = self._info(mine, 0, shots)
+        if terminated:  # the game's end, whoever shot last
+            info.update({k: v for k, v in step_info(self.game.last_outcome, self.seat).items()
+                         if k in ("end", "winner", "result", "shot_count")})
+        return self._observe(), reward, terminated, False, info
+
+    def action_masks(self) -> np.ndarray:
+        """The discrete mode's legal-slot mask, as bools (sb3-contrib's convention)."""
+        return self.view.mask(self.game.table_state)
+
+    def render(self):
+        return self.game.render()
+
+    def close(self) -> None:
+        self.game.close()
