@@ -1,10 +1,13 @@
-"""Make a player by name or by ``module:Class`` path."""
+"""Make a player by name, by ``module:Class`` path, or from a player directory."""
 
 from __future__ import annotations
 
+import functools
 import importlib
 import inspect
+import json
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from agents.core import Policy
@@ -17,6 +20,10 @@ REGISTRY: dict[str, str] = {
     "champion": "agents.champion:ChampionAgent",
 }
 """Short names to ``module:Class`` paths (imported lazily)."""
+PLAYER_FILE = "player.json"
+"""A player directory (e.g. a training checkpoint) holds this file:
+``{"player": "module:Class", "params": {...}}``; the class is built with ``path=<the
+directory>`` and those params."""
 
 
 def register(name: str, target: str | Callable[..., Policy]) -> None:
@@ -25,8 +32,10 @@ def register(name: str, target: str | Callable[..., Policy]) -> None:
 
 
 def resolve(spec: str) -> Callable[..., Policy]:
-    """The class or factory a name / ``module:Class`` path stands for."""
+    """The class or factory a name, ``module:Class`` path or player directory stands for."""
     target = REGISTRY.get(spec, spec)
+    if isinstance(target, str) and (Path(target) / PLAYER_FILE).is_file():
+        return _directory_player(Path(target))
     if callable(target):
         return target
     if ":" not in target:
@@ -39,9 +48,19 @@ def resolve(spec: str) -> Callable[..., Policy]:
     return obj
 
 
+def _directory_player(path: Path) -> Callable[..., Policy]:
+    try:
+        meta = json.loads((path / PLAYER_FILE).read_text())
+        cls = resolve(str(meta["player"]))
+        params = dict(meta.get("params") or {})
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        raise ValueError(f"cannot load player directory {str(path)!r}: {PLAYER_FILE}: {e}") from e
+    return functools.partial(cls, path=str(path), **params)
+
+
 def make(spec: str, *, rules: Any = None, **params) -> Policy:
     """``make("random")``, ``make("new", seed=1, rules="standard")``,
-    ``make("my.module:MyPlayer")``.
+    ``make("my.module:MyPlayer")``, ``make("path/to/checkpoint")`` (a player directory).
 
     ``rules`` (a ruleset name or object, None: the player's default) is passed to
     players whose constructor takes a ``rules`` argument (or ``**kwargs``); a player

@@ -24,6 +24,7 @@ from pool_marl.wrappers.canonical import groups_seen
 
 N_TARGETS = 8
 _POCKETS = np.array(list(POCKETS.values()))
+_last: tuple | None = None  # (state, candidate set, rules, (actions, mask)) of the last call
 
 
 @attrs.frozen
@@ -50,7 +51,16 @@ class CandidateShots:
         return (*mine.balls, EIGHT)
 
     def shots(self, state: TableState, rules: Ruleset) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-        """``(actions (K, 5), mask (K,))`` for the shooter of ``state``."""
+        """``(actions (K, 5), mask (K,))`` for the shooter of ``state`` (the last table's
+        answer is kept: an adapter asks for the mask and then the action of one table)."""
+        global _last
+        if _last is not None and _last[0] is state and _last[1] == self and _last[2] is rules:
+            return _last[3][0].copy(), _last[3][1].copy()
+        out = self._shots(state, rules)
+        _last = (state, self, rules, out)
+        return out[0].copy(), out[1].copy()
+
+    def _shots(self, state: TableState, rules: Ruleset) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
         cue = state.xy[BALL_INDEX[CUE]]
         legal = set(rules.legal_targets(state))
         ns, nb = len(self.speeds), len(self.spins)

@@ -1,0 +1,260 @@
+"""PPO from skrl (JAX) on the discrete, masked candidate-shot mode (the RL extra).
+
+``python -m training.ppo --steps 20000 --seed 0 --out training/checkpoints/ppo_pot``
+trains a policy on the one-shot potting task (``PotTaskEnv``: 1-7 own balls, 0-7 of the
+other group and the 8, execution noise from 0 to Table I over the first half of the
+run), with a progress bar; it writes the checkpoint (a player directory that
+``agents.make`` and ``pool-arena`` load), ``curve.csv`` and ``curve.png`` (potting rate
+over training). The masked policy is skrl's ``CategoricalMixin`` whose logits are set to
+-1e9 where the observation's ``action_mask`` is 0 (the mask rides in the flattened
+observation; see :func:`split_mask`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from pool_marl.curriculum import LinearSchedule
+from pool_marl.wrappers import PotTaskEnv
+from training.learned import save_checkpoint
+
+HIDDEN = (256, 256)
+
+
+def require_extra() -> None:
+    try:
+        import flax  # noqa: F401
+        import jax  # noqa: F401
+        import skrl  # noqa: F401
+    except ImportError as e:
+        raise SystemExit(f"training.ppo needs the RL extra ({e.name} missing): uv sync --extra rl") from e
+
+
+def split_mask(space: gym.spaces.Dict) -> tuple[int, int]:
+    """``(mask size, observation size)``: skrl flattens the Dict observation in the
+    space's key order, ``action_mask`` then ``observation``."""
+    keys = list(space.spaces)
+    if keys != ["action_mask", "observation"]:
+        raise ValueError(f"expected Dict keys ['action_mask', 'observation'], got {keys}")
+    return int(space["action_mask"].shape[0]), int(space["observation"].shape[0])
+
+
+def build_models(obs_space: gym.spaces.Dict, act_space: gym.spaces.Discrete, hidden: Sequence[int]) -> dict:
+    """skrl's masked categorical policy and a value network (flax)."""
+    import flax.linen as nn
+    import jax.numpy as jnp
+    from skrl.models.jax import CategoricalMixin, DeterministicMixin, Model
+
+    k, _ = split_mask(obs_space)
+    sizes = tuple(hidden)
+
+    def trunk(x):
+        for i, n in enumerate(sizes):
+            x = nn.relu(nn.Dense(n, name=f"l{i}")(x))
+        return x
+
+    class Policy(CategoricalMixin, Model):
+        def __init__(self, observation_space, action_space, device=None, **kwargs):
+            Model.__init__(self, observation_space=observation_space, action_space=action_space, device=device,
+                           **kwargs)
+            CategoricalMixin.__init__(self, unnormalized_log_prob=True)
+
+        @nn.compact
+        def __call__(self, inputs, role):
+            x = inputs["observations"]
+            mask, obs = x[:, :k], x[:, k:]
+            logits = nn.Dense(k, name=f"l{len(sizes)}")(trunk(obs))
+            return jnp.where(mask > 0.5, logits, -1e9), {}
+
+    class Value(DeterministicMixin, Model):
+        def __init__(self, observation_space, action_space, device=None, **kwargs):
+            Model.__init__(self, observation_space=observation_space, action_space=action_space, device=device,
+                           **kwargs)
+            DeterministicMixin.__init__(self)
+
+        @nn.compact
+        def __call__(self, inputs, role):
+            return nn.Dense(1, name=f"l{len(sizes)}")(trunk(inputs["observations"][:, k:])), {}
+
+    return {"policy": Policy(obs_space, act_space), "value": Value(obs_space, act_space)}
+
+
+class EpisodeLog(gym.Wrapper):
+    """Keeps ``(step, return, success, noise_scale)`` for every finished episode (success:
+    ``info["potted"]``, or a won game), and calls ``on_end(info)`` at each episode end."""
+
+    def __init__(self, env: gym.Env, on_end: Callable[[dict], None] | None = None):
+        super().__init__(env)
+        self.rows: list[tuple[int, float, float, float]] = []
+        self.steps = 0
+        self.on_end = on_end
+        self._ret = 0.0
+
+    def step(self, action):
+        obs, r, term, trunc, info = self.env.step(action)
+        self.steps += 1
+        self._ret += float(r)
+        if term or trunc:
+            success = info["potted"] if "potted" in info else info.get("result", 0.0) == 1.0
+            self.rows.append((self.steps, self._ret, float(success), float(info.get("noise_scale", 1.0))))
+            self._ret = 0.0
+            if self.on_end is not None:
+                self.on_end(info)
+        return obs, r, term, trunc, info
+
+
+class PPOLearner:
+    """skrl's PPO agent (JAX) learning in one discrete masked adapter, step by step.
+
+    ``learn(steps)`` continues where the last call stopped (the same agent, memory and
+    episode), so the self-play loop can snapshot it between generations.
+
+    Args:
+        env: a discrete-mode adapter (``actions="discrete"``), ideally wrapped in
+            :class:`EpisodeLog`.
+        seed: skrl's seed (network initialisation, action sampling).
+        hidden: hidden layer sizes. rollouts: steps per PPO update.
+    """
+
+    def __init__(self, env: gym.Env, *, seed: int = 0, hidden: Sequence[int] = HIDDEN, rollouts: int = 64,
+                 learning_rate: float = 1e-3):
+        require_extra()
+        from skrl import config
+        from skrl.agents.jax.ppo import PPO, PPO_CFG
+        from skrl.envs.wrappers.jax import wrap_env
+        from skrl.memories.jax import RandomMemory
+        from skrl.utils import set_seed
+
+        config.jax.backend = "numpy"
+        set_seed(seed)
+        self.env, self.hidden, self.seed = env, tuple(hidden), seed
+        self.wrapped = wrap_env(env, wrapper="gymnasium", verbose=False)
+        models = build_models(env.observation_space, env.action_space, hidden)
+        for role, m in models.items():
+            m.init_state_dict(role=role)
+        self.policy = models["policy"]
+        memory = RandomMemory(memory_size=rollouts, num_envs=1, device=self.wrapped.device)
+        cfg = PPO_CFG(rollouts=rollouts, learning_epochs=4, mini_batches=2, discount_factor=0.99, gae_lambda=0.95,
+                      learning_rate=learning_rate, grad_norm_clip=0.5, ratio_clip=0.2, value_clip=0.2,
+                      entropy_loss_scale=0.0, value_loss_scale=0.5,
+                      experiment={"write_interval": 0, "checkpoint_interval": 0})
+        self.agent = PPO(models=models, memory=memory, observation_space=env.observation_space,
+                         action_space=env.action_space, device=self.wrapped.device, cfg=cfg)
+        self.agent.init()
+        self.agent.enable_training_mode(True)
+        self.timestep = 0
+        self._obs = None
+
+    @classmethod
+    def for_selfplay(cls, pool: Any, *, balls: int | None, seed: int, noise: bool | float = True,
+                     **kwargs: Any) -> PPOLearner:
+        """A learner playing full games (``balls`` per group on random tables) against
+        ``pool`` (a :class:`training.selfplay.OpponentPool`), shaped reward."""
+        from pool_marl.curriculum import RandomLayout
+        from pool_marl.wrappers import SingleAgentEnv
+
+        env = SingleAgentEnv(pool, observation="canonical", actions="discrete", reward="shaped", noise=noise,
+                             layouts=None if balls is None else RandomLayout(n=balls))
+        env = EpisodeLog(env, on_end=lambda info: pool.record(info["result"]))
+        return cls(env, seed=seed, **kwargs)
+
+    def learn(self, steps: int, *, progress: bool = True, total: int | None = None) -> None:
+        """``steps`` more environment steps, PPO updating every ``rollouts`` steps."""
+        import tqdm
+
+        total = total or self.timestep + steps
+        if self._obs is None:  # the first game: seed the environment
+            self.env.reset(seed=self.seed)
+            self._obs, _ = self.wrapped.reset()
+        for _ in tqdm.trange(steps, disable=not progress, file=sys.stderr, desc="PPO steps"):
+            t = self.timestep
+            self.agent.pre_interaction(timestep=t, timesteps=total)
+            actions, _ = self.agent.act(self._obs, None, timestep=t, timesteps=total)
+            nxt, rewards, terminated, truncated, infos = self.wrapped.step(actions)
+            self.agent.record_transition(observations=self._obs, states=None, actions=actions, rewards=rewards,
+                                         next_observations=nxt, next_states=None, terminated=terminated,
+                                         truncated=truncated, infos=infos, timestep=t, timesteps=total)
+            self.agent.post_interaction(timestep=t, timesteps=total)
+            self.timestep += 1
+            if np.any(terminated) or np.any(truncated):
+                nxt, _ = self.wrapped.reset()
+            self._obs = nxt
+
+    def layers(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The policy network's dense layers as numpy (what :class:`LearnedPlayer` runs)."""
+        params = self.policy.state_dict.params
+        params = params.get("params", params)
+        return [(np.asarray(params[f"l{i}"]["kernel"]), np.asarray(params[f"l{i}"]["bias"]))
+                for i in range(len(self.hidden) + 1)]
+
+    def save(self, path: Path, settings: dict[str, Any]) -> Path:
+        """The current policy as a checkpoint (player directory)."""
+        meta = {"library": "skrl (JAX) PPO", "seed": self.seed, "hidden": list(self.hidden),
+                "steps_trained": self.timestep, "name": Path(path).name, **settings}
+        return save_checkpoint(path, self.layers(), self.env.unwrapped.view, meta)
+
+
+def plot_curve(rows: Sequence[tuple[int, float, float, float]], path: Path, window: int = 200) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    steps = np.array([r[0] for r in rows])
+    potted = np.array([r[2] for r in rows])
+    noise = np.array([r[3] for r in rows])
+    w = max(1, min(window, len(rows)))
+    smooth = np.convolve(potted, np.ones(w) / w, mode="valid")
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot(steps[w - 1:], 100 * smooth, label=f"potting rate, last {w} shots (%)")
+    ax.plot(steps, 100 * noise, "--", color="grey", label="noise scale (% of Table I)")
+    ax.set_xlabel("training steps (shots)")
+    ax.set_ylim(0, 100)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper left")
+    ax.set_title("PPO (skrl, JAX) on the one-shot potting task")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m training.ppo", description=__doc__.split("\n\n")[0])
+    p.add_argument("--steps", type=int, default=20000, help="training steps (one shot each)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--noise-ramp", type=float, default=0.5, help="fraction of the run over which noise goes 0 -> Table I")
+    p.add_argument("--out", default="training/checkpoints/ppo_pot")
+    p.add_argument("--no-progress", action="store_true")
+    a = p.parse_args(argv)
+    require_extra()
+    out = Path(a.out)
+    env = EpisodeLog(PotTaskEnv(n=(1, 7), opponent_n=(0, 7), observation="canonical", actions="discrete",
+                                noise=LinearSchedule(int(a.noise_ramp * a.steps))))
+    t0 = time.perf_counter()
+    learner = PPOLearner(env, seed=a.seed)
+    learner.learn(a.steps, progress=not a.no_progress)
+    seconds = time.perf_counter() - t0
+    args = sys.argv[1:] if argv is None else list(argv)
+    learner.save(out, {"task": "PotTaskEnv(n=(1, 7), opponent_n=(0, 7), actions='discrete')",
+                       "noise_ramp": a.noise_ramp, "train_seconds": round(seconds, 1),
+                       "command": "python -m training.ppo " + " ".join(args)})
+    with open(out / "curve.csv", "w") as f:
+        f.write("step,return,potted,noise_scale\n")
+        f.writelines(f"{s},{r},{int(pt)},{n}\n" for s, r, pt, n in env.rows)
+    plot_curve(env.rows, out / "curve.png")
+    last = env.rows[-min(1000, len(env.rows)):]
+    print(f"{len(env.rows)} shots in {seconds:.0f} s; potting rate over the last {len(last)}: "
+          f"{100 * np.mean([r[2] for r in last]):.1f}%  -> {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,303 @@
+"""The self-play loop: a population of snapshots, opponent sampling, and a league that
+grows by one generation at a time (old pairs are never replayed), with Bradley-Terry
+ratings and intervals over generations.
+
+Each generation: the learner trains for ``steps`` against opponents drawn from the
+population (``latest``, ``uniform`` over the past, or ``pfsp``: prioritised fictitious
+self-play, weight ``loss_rate ** 2`` per snapshot, the learner's loss rate against it
+counted as it trains); it is saved as a checkpoint (a player directory:
+``agents.make(OUT/gen_003)``, ``pool-arena match OUT/gen_003 random``), which plays
+``games`` games against every earlier generation and every anchor, and the ratings are
+refitted and printed. ``OUT/ratings.json`` holds the history, ``OUT/ratings.png`` the
+plot; ``OUT/league.jsonl`` every league game.
+
+``python -m training.selfplay --generations 4 --steps 2000 --out runs/selfplay`` (needs
+the RL extra: the learner is :class:`training.ppo.PPOLearner`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any, Protocol
+
+import attrs
+import numpy as np
+
+import agents
+from evaluation.game import derive_seed, play_game
+from evaluation.league import bradley_terry
+from evaluation.schedule import rotation
+from evaluation.stats import Z95
+from pool_marl.curriculum import RandomLayout
+from pool_marl.table_state import Group
+
+SAMPLING = ("latest", "uniform", "pfsp")
+
+
+class Learner(Protocol):
+    """What the loop trains: ``learn`` plays ``steps`` learner steps in ``env``;
+    ``save`` writes the current policy as a player directory."""
+
+    def learn(self, steps: int) -> None: ...
+
+    def save(self, path: Path, settings: dict[str, Any]) -> Path: ...
+
+
+class OpponentPool:
+    """The population of snapshots as one opponent: at each game (``reset``) it draws a
+    snapshot, then plays its shots. ``record(result)`` counts the learner's result
+    against the snapshot that played.
+
+    Args:
+        sampling: ``latest``, ``uniform`` or ``pfsp``.
+        seed: seed of the draws.
+    """
+
+    name = "pool"
+
+    def __init__(self, sampling: str = "pfsp", seed: int | None = None):
+        if sampling not in SAMPLING:
+            raise ValueError(f"sampling must be one of {SAMPLING}, got {sampling!r}")
+        self.sampling = sampling
+        self.rng = np.random.default_rng(seed)
+        self.players: list[Any] = []
+        self.labels: list[str] = []
+        self.losses: list[float] = []
+        self.games: list[float] = []
+        self.current = -1
+
+    def add(self, label: str, player: Any) -> None:
+        self.labels.append(label)
+        self.players.append(player)
+        self.losses.append(1.0)  # a prior of one loss in two games: an untried snapshot is a 50 % threat
+        self.games.append(2.0)
+
+    def loss_rates(self) -> np.ndarray:
+        return np.array(self.losses) / np.array(self.games)
+
+    def probabilities(self) -> np.ndarray:
+        n = len(self.players)
+        if n == 0:
+            raise RuntimeError("the opponent pool is empty: add a player first")
+        if self.sampling == "latest":
+            p = np.zeros(n)
+            p[-1] = 1.0
+        elif self.sampling == "uniform":
+            p = np.full(n, 1.0 / n)
+        else:
+            w = self.loss_rates() ** 2 + 1e-6
+            p = w / w.sum()
+        return p
+
+    def reset(self, seed: int | None = None) -> None:
+        self.current = int(self.rng.choice(len(self.players), p=self.probabilities()))
+        player = self.players[self.current]
+        if hasattr(player, "reset"):
+            player.reset(seed)
+
+    def act(self, observation: np.ndarray) -> Any:
+        return self.players[self.current].act(observation)
+
+    def record(self, result: float) -> None:
+        """The learner's result (1 win, 0.5 draw, 0 loss) against the current snapshot."""
+        if self.current >= 0:
+            self.losses[self.current] += 1.0 - float(result)
+            self.games[self.current] += 1.0
+
+
+@attrs.frozen
+class LeagueRow:
+    """One player's rating after a generation was added.
+
+    Attributes:
+        generation: the generation just added (0 = the anchors alone).
+        label: the player. rating, lo, hi: Bradley-Terry rating (Elo scale, mean 0)
+        and its 95 % interval. games: league games the player has played.
+    """
+
+    generation: int
+    label: str
+    rating: float
+    lo: float
+    hi: float
+    games: int
+
+
+class GrowingLeague:
+    """A league to which players are added one at a time: the newcomer plays ``games``
+    games (the course rotation) against every player already in; no earlier pair is
+    played again. Games are played here, with the player objects themselves.
+
+    Args:
+        games: games per new pair (a multiple of 4).
+        seed: pair (i, j) plays a match seeded ``derive_seed(seed, i, j)``.
+        layouts: a ``RandomLayout`` for every game's table (None: the rack).
+        noise: execution noise, as for the environment.
+        records: a JSON-lines file every game is appended to.
+    """
+
+    def __init__(self, *, games: int = 8, seed: int = 0, layouts: RandomLayout | None = None,
+                 noise: bool | float = True, records: Path | None = None):
+        rotation(seed, games)  # validates games
+        self.games_per_pair, self.seed, self.layouts, self.noise = games, seed, layouts, noise
+        self.records = records
+        self.labels: list[str] = []
+        self.players: list[Any] = []
+        self.score = np.zeros((0, 0))
+        self.games = np.zeros((0, 0))
+        self.history: list[LeagueRow] = []
+
+    def _grow(self) -> None:
+        k = len(self.labels)
+        for name in ("score", "games"):
+            m = np.zeros((k, k))
+            old = getattr(self, name)
+            m[: old.shape[0], : old.shape[1]] = old
+            setattr(self, name, m)
+
+    def _play_pair(self, i: int, j: int) -> None:
+        for s in rotation(derive_seed(self.seed, i, j), self.games_per_pair):
+            a, b = (i, j) if s.breaker == 0 else (j, i)
+            layout = None
+            if self.layouts is not None:
+                g = Group(s.group)
+                layout = self.layouts(np.random.default_rng(s.seed), (g, g.other))
+            rec = play_game((self.players[a], self.players[b]), s.seed, group=s.group, noise=self.noise,
+                            layout=layout, names=(self.labels[a], self.labels[b]), decision_timeout=None,
+                            meta={"pair": [self.labels[i], self.labels[j]], "game": s.index})
+            r_a = 0.5 if rec.winner is None else float(rec.winner == "player_0")
+            self.score[a, b] += r_a
+            self.score[b, a] += 1 - r_a
+            self.games[a, b] += 1
+            self.games[b, a] += 1
+            if self.records is not None:
+                with open(self.records, "a", encoding="utf-8") as f:
+                    f.write(json.dumps(rec.to_dict(), default=str) + "\n")
+
+    def add(self, label: str, player: Any, generation: int) -> list[LeagueRow]:
+        """Add a player, play its pairs, refit; the ratings, best first."""
+        if label in self.labels:
+            raise ValueError(f"league: a player labelled {label!r} is already in")
+        self.labels.append(label)
+        self.players.append(player)
+        self._grow()
+        new = len(self.labels) - 1
+        for i in range(new):
+            self._play_pair(i, new)
+        return self.ratings(generation)
+
+    def ratings(self, generation: int) -> list[LeagueRow]:
+        if len(self.labels) < 2:
+            return []
+        fit = bradley_terry(self.labels, self.score, self.games)
+        rows = [LeagueRow(generation, lab, r, r - Z95 * se, r + Z95 * se, int(self.games[k].sum()))
+                for k, (lab, (r, se)) in enumerate(zip(self.labels, fit))]
+        rows.sort(key=lambda r: -r.rating)
+        self.history.extend(rows)
+        return rows
+
+
+def ratings_table(rows: Sequence[LeagueRow]) -> str:
+    lines = ["| player | rating | 95% interval | games |", "|---|---|---|---|"]
+    lines += [f"| {r.label} | {r.rating:+.0f} | {r.lo:+.0f} .. {r.hi:+.0f} | {r.games} |" for r in rows]
+    return "\n".join(lines)
+
+
+def plot_ratings(history: Sequence[LeagueRow], path: Path) -> None:
+    """Each player's rating (with its interval) after every generation was added."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for label in dict.fromkeys(r.label for r in history):
+        rows = [r for r in history if r.label == label]
+        x = [r.generation for r in rows]
+        ax.plot(x, [r.rating for r in rows], marker="o", label=label)
+        ax.fill_between(x, [r.lo for r in rows], [r.hi for r in rows], alpha=0.15)
+    ax.set_xlabel("generation added")
+    ax.set_ylabel("Bradley-Terry rating (Elo scale)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+@attrs.frozen
+class SelfPlaySettings:
+    """A self-play run (saved as ``OUT/selfplay.json`` and in every checkpoint).
+
+    Attributes:
+        generations: generations to train. steps: learner steps per generation.
+        sampling: opponent sampling. games: league games per new pair.
+        balls: ``RandomLayout(n=balls)`` tables for training and league games (None: racks).
+        anchors: fixed players in the pool and the league from the start.
+        seed: the run's seed. noise: execution noise.
+    """
+
+    generations: int = 4
+    steps: int = 2000
+    sampling: str = "pfsp"
+    games: int = 8
+    balls: int | None = 3
+    anchors: tuple[str, ...] = ("random",)
+    seed: int = 0
+    noise: bool | float = True
+
+
+def run(settings: SelfPlaySettings, learner: Learner, pool: OpponentPool, out: str | Path,
+        echo: Callable[[str], None] = print) -> GrowingLeague:
+    """Train ``settings.generations`` generations, growing the pool and the league."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    meta = attrs.asdict(settings)
+    (out / "selfplay.json").write_text(json.dumps(meta, indent=1))
+    layouts = None if settings.balls is None else RandomLayout(n=settings.balls)
+    league = GrowingLeague(games=settings.games, seed=settings.seed, layouts=layouts, noise=settings.noise,
+                           records=out / "league.jsonl")
+    for k, name in enumerate(settings.anchors):
+        player = agents.make(name, seed=derive_seed(settings.seed, 1000 + k))
+        pool.add(name, player)
+        league.add(name, player, 0)
+    for gen in range(1, settings.generations + 1):
+        learner.learn(settings.steps)
+        path = learner.save(out / f"gen_{gen:03d}", {"selfplay": meta, "generation": gen})
+        player = agents.make(str(path), seed=derive_seed(settings.seed, gen))
+        rows = league.add(path.name, player, gen)
+        pool.add(path.name, agents.make(str(path), seed=derive_seed(settings.seed, 2000 + gen)))
+        history = [attrs.asdict(r) for r in league.history]
+        (out / "ratings.json").write_text(json.dumps(history, indent=1))
+        (path / "ratings.json").write_text(json.dumps([h for h in history if h["label"] == path.name], indent=1))
+        plot_ratings(league.history, out / "ratings.png")
+        rates = ", ".join(f"{lab} {100 * r:.0f}%" for lab, r in zip(pool.labels, pool.loss_rates()))
+        echo(f"generation {gen}: learner loss rate vs pool: {rates}\n{ratings_table(rows)}\n")
+    return league
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m training.selfplay", description=__doc__.split("\n\n")[0])
+    p.add_argument("--generations", type=int, default=4)
+    p.add_argument("--steps", type=int, default=2000, help="learner steps per generation")
+    p.add_argument("--sampling", choices=SAMPLING, default="pfsp")
+    p.add_argument("--games", type=int, default=8, help="league games per new pair (a multiple of 4)")
+    p.add_argument("--balls", type=int, default=3, help="balls per group on random tables (0: full racks)")
+    p.add_argument("--anchors", nargs="*", default=["random"])
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", default="runs/selfplay")
+    a = p.parse_args(argv)
+    from training.ppo import PPOLearner
+
+    settings = SelfPlaySettings(a.generations, a.steps, a.sampling, a.games, a.balls or None, tuple(a.anchors), a.seed)
+    pool = OpponentPool(settings.sampling, seed=derive_seed(settings.seed, 7))
+    learner = PPOLearner.for_selfplay(pool, balls=settings.balls, seed=settings.seed, noise=settings.noise)
+    run(settings, learner, pool, a.out)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
