@@ -20,7 +20,7 @@ def eight_ball_env(opponent: Any = "random", *, opponent_seed: int | None = None
     or ``module:Class`` path (built with ``opponent_seed``), a player object or a
     callable. ``balls=n`` starts every game from a ``RandomLayout(n=n)`` table."""
     if isinstance(opponent, str):
-        opponent = make(opponent, seed=opponent_seed)
+        opponent = make(opponent, seed=opponent_seed, rules=kwargs.get("rules"))
     if balls is not None:
         kwargs.setdefault("layouts", RandomLayout(n=balls))
     return SingleAgentEnv(opponent, **kwargs)

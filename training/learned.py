@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 
 from agents.core import BasePolicy
 from agents.registry import PLAYER_FILE
+from pool_marl.rules import get_ruleset
 from pool_marl.wrappers import CandidateShots, LearnerView
 
 WEIGHTS = "weights.npz"
@@ -84,18 +85,22 @@ class LearnedPlayer(BasePolicy):
         path: the checkpoint directory.
         seed: seed of the sampling generator.
         greedy: take the most likely action.
+        rules: the game's ruleset; it must be the one the network was trained under.
     """
 
     name = "learned"
 
-    def __init__(self, path: str | Path, seed: int | None = None, *, greedy: bool = True):
+    def __init__(self, path: str | Path, seed: int | None = None, *, greedy: bool = True, rules: Any = None):
         self.path = Path(path)
         meta = json.loads((self.path / SETTINGS).read_text())
         self.view = view_from_dict(meta["view"])
+        if rules is not None and get_ruleset(rules).name != self.view.rules.name:
+            raise ValueError(f"rules: {self.path} was trained under {self.view.rules.name!r}, "
+                             f"not {get_ruleset(rules).name!r}")
         self.layers = load_layers(self.path)
         self.greedy = bool(greedy)
         self.name = str(meta.get("name") or self.path.name)
-        super().__init__(seed)
+        super().__init__(seed, rules=self.view.rules)
 
     def act(self, observation: np.ndarray) -> np.ndarray:
         from pool_marl import decode_observation
