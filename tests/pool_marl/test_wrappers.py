@@ -204,3 +204,16 @@ def test_turn_based_parallel_plays_repeated_turns():
         steps += 1
     assert not par.agents and steps < 200  # the game ended
     assert any(a == b for a, b in zip(shooters, shooters[1:])) or len(shooters) < 3
+
+
+def test_supersuit_vector_route_when_installed():
+    ss = pytest.importorskip("supersuit")
+    from pettingzoo.utils.conversions import turn_based_aec_to_parallel
+
+    vec = ss.concat_vec_envs_v1(ss.pettingzoo_env_to_vec_env_v1(turn_based_aec_to_parallel(eight_ball_v0.env())),
+                                2, num_cpus=0, base_class="gymnasium")
+    obs, _ = vec.reset(seed=0)
+    assert obs.shape == (4, 52)  # 2 envs x 2 agents
+    for _ in range(20):
+        obs, rew, term, trunc, info = vec.step(np.stack([vec.action_space.sample() for _ in range(4)]))
+    assert rew.shape == (4,)
