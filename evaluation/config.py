@@ -9,6 +9,7 @@ already holds) before anything is written.
 
 from __future__ import annotations
 
+import copy
 import json
 import os
 import re
@@ -29,37 +30,69 @@ MATCH_CONFIG = "match.json"
 LEAGUE_CONFIG = "league.json"
 
 
+class _CallablePlayer:
+    """A plain ``observation -> action`` callable as a player."""
+
+    def __init__(self, fn: Any, name: str):
+        self.fn, self.name = fn, name
+
+    def act(self, observation: Any) -> Any:
+        return self.fn(observation)
+
+    def reset(self, seed: int | None = None) -> None:
+        pass
+
+
 @attrs.frozen
 class PlayerSpec:
-    """A player as something any process can build: ``agents.make(spec, **params)``.
+    """A player as something any process can build: ``agents.make(spec, **params)``,
+    or an in-memory player object.
 
     Attributes:
-        spec: a registry name (``"random"``, ``"new"``) or a ``module:Class`` path.
+        spec: a registry name (``"random"``, ``"new"``), a ``module:Class`` path or a
+            player directory; ``"object"`` for an in-memory player.
         params: keyword arguments for the player's constructor.
-        label: the name in records and tables (default: ``spec``).
+        label: the name in records and tables (default: ``spec``; an object's ``name``).
+        obj: the in-memory player (an object with ``act``, or a callable
+            ``observation -> action``); every game plays a fresh copy of it, and a
+            process pool needs it picklable. Not stored in a run's config.
     """
 
     spec: str
     params: dict[str, Any] = attrs.field(factory=dict)
     label: str = attrs.field()
+    obj: Any = attrs.field(default=None, eq=False, repr=False)
 
     @label.default
     def _label(self) -> str:
         return self.spec
 
     @classmethod
-    def of(cls, player: str | PlayerSpec) -> PlayerSpec:
-        return player if isinstance(player, PlayerSpec) else cls(player)
+    def of(cls, player: Any) -> PlayerSpec:
+        """A spec from a name / path, a spec, or an in-memory player object or callable."""
+        if isinstance(player, (str, PlayerSpec)):
+            return player if isinstance(player, PlayerSpec) else cls(player)
+        if callable(getattr(player, "act", None)) or callable(player):
+            name = str(getattr(player, "name", None) or getattr(player, "__name__", None) or type(player).__name__)
+            return cls("object", label=name, obj=player)
+        raise TypeError(f"players: expected a name, a 'module:Class' path, a PlayerSpec or an object with "
+                        f"act(observation), got {type(player).__name__}")
 
     def target(self) -> str:
         """The ``module:Class`` path, so worker processes need no runtime registration."""
+        if self.obj is not None:
+            raise ValueError(f"players: {self.label!r} is an in-memory object, it has no path")
         t = agents.REGISTRY.get(self.spec, self.spec)
         if callable(t):
             return f"{t.__module__}:{t.__qualname__}"
         return t
 
     def build(self, rules: str | None = None) -> agents.Policy:
-        """The player, handed the game's ruleset (``rules``)."""
+        """The player, handed the game's ruleset (``rules``); a fresh copy of an object."""
+        if self.obj is not None:
+            if callable(getattr(self.obj, "act", None)):
+                return copy.deepcopy(self.obj)
+            return _CallablePlayer(self.obj, self.label)
         return agents.make(self.target(), rules=rules, **self.params)
 
     def to_dict(self) -> dict[str, Any]:
@@ -241,12 +274,18 @@ def _recorded_past(folder: Path, games: int) -> int:
     return sum(1 for i in rec_io.unique_by_game(rec_io.read_records(folder / rec_io.RECORDS)) if i >= games)
 
 
+def _extends(old: list, new: list) -> bool:
+    """``new`` is ``old`` with players appended (pair i, j keeps its seed and folder)."""
+    return len(new) > len(old) and new[: len(old)] == old
+
+
 def prepare(kind: str, players: Sequence[str | PlayerSpec], games: int, seed: int | None,
             settings: GameSettings, out: str | Path | None) -> MatchConfig | LeagueConfig:
     """The config of a new run, or of the run stored in ``out`` when resuming; writes nothing.
 
     A resumed run must have the same players, seed and settings (``seed=None`` takes the
-    stored seed; a new run without a seed draws one). ``games`` may grow (to extend a
+    stored seed; a new run without a seed draws one); a league may also grow by players
+    appended to its list (only the new pairs are played). ``games`` may grow (to extend a
     run) or shrink down to the games already recorded, never below: a smaller ``games``
     than a folder holds is refused (its games would silently drop out of the summary).
 
@@ -262,7 +301,8 @@ def prepare(kind: str, players: Sequence[str | PlayerSpec], games: int, seed: in
     check_games(games)
     specs = unique_labels([PlayerSpec.of(p) for p in players])
     for p in specs:
-        agents.resolve(p.target())  # an unknown player fails here, before any game starts
+        if p.obj is None:
+            agents.resolve(p.target())  # an unknown player fails here, before any game starts
     _, cls = KINDS[kind]
     folder = None if out is None else Path(out)
     stored = None
@@ -276,6 +316,8 @@ def prepare(kind: str, players: Sequence[str | PlayerSpec], games: int, seed: in
     if stored is not None:
         a, b = stored.to_dict(), config.to_dict()
         diff = [k for k in a if k != "games" and a[k] != b[k]]
+        if kind == "league" and "players" in diff and _extends(a["players"], b["players"]):
+            diff.remove("players")  # a league grows by players; the recorded pairs stay as they are
         if diff:
             raise ValueError(
                 f"out: {folder} holds a different run "

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from evaluation import records as rec_io
 from evaluation.config import LEAGUE_CONFIG, LeagueConfig, PlayerSpec, prepare
@@ -21,7 +22,7 @@ from pool_marl.settings import GameSettings
 
 
 def run_league(
-    players: Sequence[str | PlayerSpec],
+    players: Sequence[str | PlayerSpec | Any],
     *,
     games: int = 40,
     seed: int | None = None,
@@ -32,7 +33,9 @@ def run_league(
 ) -> LeagueResult:
     """Play (or resume) a round robin: every pair of ``players`` plays ``games`` games.
 
-    Arguments are as for :func:`evaluation.play_match` (``games`` is per pair).
+    Arguments are as for :func:`evaluation.play_match` (``games`` is per pair). Called
+    again on the same ``out`` with players appended to the list, the league grows:
+    only the pairs with a new player are played.
     """
     config: LeagueConfig = prepare("league", players, games, seed, settings or GameSettings(), out)
     out = None if out is None else Path(out)

@@ -112,8 +112,8 @@ def drive(sessions: Sequence[MatchSession], runner: Runner, *, title: str, out: 
 
 
 def play_match(
-    agent_a: str | PlayerSpec,
-    agent_b: str | PlayerSpec,
+    agent_a: str | PlayerSpec | Any,
+    agent_b: str | PlayerSpec | Any,
     *,
     games: int = 120,
     seed: int | None = None,
@@ -126,7 +126,9 @@ def play_match(
     """Play (or resume) a match of ``games`` games between two players.
 
     Args:
-        agent_a, agent_b: registry names / ``module:Class`` paths or :class:`PlayerSpec`.
+        agent_a, agent_b: registry names, ``module:Class`` paths, player directories,
+            :class:`PlayerSpec` or in-memory players (an object with ``act``, or a
+            callable; each game plays a fresh copy; picklable for a process pool).
         games: a positive multiple of 4 (the rotation).
         seed: the match seed (None: the stored one when resuming, else a fresh one).
         out: folder for ``games.jsonl``, ``match.json`` and the summaries; None keeps

@@ -28,6 +28,7 @@ import contextlib
 import multiprocessing
 import multiprocessing.connection
 import os
+import pickle
 import signal
 import sys
 import tempfile
@@ -84,11 +85,26 @@ class Runner:
             for t in tasks:
                 on_record(t, run_task(t))
             return
-        runs = (_run_guarded(iter(tasks), self.workers) if self.backend == "process"
-                else _run_ray(iter(tasks), self.workers, self.ray_address))
+        runs = (_run_guarded(_sendable(tasks), self.workers) if self.backend == "process"
+                else _run_ray(_sendable(tasks), self.workers, self.ray_address))
         with contextlib.closing(runs):  # an error in on_record stops the workers too
             for t, rec in runs:
                 on_record(t, rec)
+
+
+def _sendable(tasks: Iterable[GameTask]) -> Iterator[GameTask]:
+    """The tasks, checking that in-memory players can be sent to worker processes."""
+    checked: set[int] = set()
+    for t in tasks:
+        for p in t.players:
+            if p.obj is not None and id(p.obj) not in checked:
+                try:
+                    pickle.dumps(p.obj)
+                except Exception as e:  # noqa: BLE001 - any pickling failure
+                    raise ValueError(f"players: {p.label!r} is an in-memory object that cannot be sent to worker "
+                                     f"processes ({type(e).__name__}: {e}); use Runner(backend='serial')") from None
+                checked.add(id(p.obj))
+        yield t
 
 
 def run_task(task: GameTask) -> dict[str, Any]:

@@ -3,8 +3,10 @@
 - :mod:`training.learned`: a trained network as a plug-in player (numpy only), and its
   checkpoint directory (``agents.make("path/to/checkpoint")``).
 - :mod:`training.selfplay`: the self-play loop: a population of snapshots, opponent
-  sampling (latest, uniform, prioritised fictitious self-play), a league that grows by
-  one generation at a time, Bradley-Terry ratings over generations.
+  sampling (latest, uniform, prioritised fictitious self-play), an ``evaluation`` league
+  grown by one generation at a time, Bradley-Terry ratings over generations.
 - :mod:`training.ppo` (``uv sync --extra rl``): PPO from skrl (JAX) on the adapters;
-  ``python -m training.ppo`` trains the shipped potting player.
+  ``python -m training.ppo`` trains the shipped potting player, ``python -m
+  training.measure`` measures it.
+- :mod:`training.collector`: an asynchronous collector (workers step at their own pace).
 """

@@ -74,8 +74,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         report["potting"][name] = r = potting_rate(player, a.shots, a.seed)
         print(f"potting, {a.shots} shots at Table I noise: {name}: {pct(r)}", flush=True)
     for opp in a.opponents:
-        m = evaluation.play_match(a.player, opp, games=a.games, seed=derive_seed(a.seed, len(opp)), workers=1,
-                                  out=out / f"vs-{opp}", progress=True)
+        m = evaluation.play_match(a.player, opp, games=a.games, seed=derive_seed(a.seed, len(opp)),
+                                  out=out / f"vs-{opp}", runner=evaluation.Runner(workers=1), progress=True)
         t = m.stats.agents[0].overall
         report["games"][opp] = {"games": t.games, "wins": t.wins, "draws": t.draws, "losses": t.losses,
                                 "rate": t.win_rate, "ci95": list(t.interval)}

@@ -8,8 +8,9 @@ self-play, weight ``loss_rate ** 2`` per snapshot, the learner's loss rate again
 counted as it trains); it is saved as a checkpoint (a player directory:
 ``agents.make(OUT/gen_003)``, ``pool-arena match OUT/gen_003 random``), which plays
 ``games`` games against every earlier generation and every anchor, and the ratings are
-refitted and printed. ``OUT/ratings.json`` holds the history, ``OUT/ratings.png`` the
-plot; ``OUT/league.jsonl`` every league game.
+refitted and printed. The league is an ``evaluation`` league folder (``OUT/league``)
+grown by one player a generation: only the new pairs are played. ``OUT/ratings.json``
+holds the rating history, ``OUT/ratings.png`` the plot.
 
 ``python -m training.selfplay --generations 4 --steps 2000 --out runs/selfplay`` (needs
 the RL extra: the learner is :class:`training.ppo.PPOLearner`).
@@ -27,12 +28,10 @@ import attrs
 import numpy as np
 
 import agents
-from evaluation.game import derive_seed, play_game
-from evaluation.league import bradley_terry
-from evaluation.schedule import rotation
-from evaluation.stats import Z95
-from pool_marl.curriculum import RandomLayout
-from pool_marl.table_state import Group
+import evaluation
+from evaluation import PlayerSpec, Runner
+from evaluation.game import derive_seed
+from pool_marl.settings import GameSettings
 
 SAMPLING = ("latest", "uniform", "pfsp")
 
@@ -113,7 +112,7 @@ class LeagueRow:
     """One player's rating after a generation was added.
 
     Attributes:
-        generation: the generation just added (0 = the anchors alone).
+        generation: the generation just added.
         label: the player. rating, lo, hi: Bradley-Terry rating (Elo scale, mean 0)
         and its 95 % interval. games: league games the player has played.
     """
@@ -124,80 +123,6 @@ class LeagueRow:
     lo: float
     hi: float
     games: int
-
-
-class GrowingLeague:
-    """A league to which players are added one at a time: the newcomer plays ``games``
-    games (the course rotation) against every player already in; no earlier pair is
-    played again. Games are played here, with the player objects themselves.
-
-    Args:
-        games: games per new pair (a multiple of 4).
-        seed: pair (i, j) plays a match seeded ``derive_seed(seed, i, j)``.
-        layouts: a ``RandomLayout`` for every game's table (None: the rack).
-        noise: execution noise, as for the environment.
-        records: a JSON-lines file every game is appended to.
-    """
-
-    def __init__(self, *, games: int = 8, seed: int = 0, layouts: RandomLayout | None = None,
-                 noise: bool | float = True, records: Path | None = None):
-        rotation(seed, games)  # validates games
-        self.games_per_pair, self.seed, self.layouts, self.noise = games, seed, layouts, noise
-        self.records = records
-        self.labels: list[str] = []
-        self.players: list[Any] = []
-        self.score = np.zeros((0, 0))
-        self.games = np.zeros((0, 0))
-        self.history: list[LeagueRow] = []
-
-    def _grow(self) -> None:
-        k = len(self.labels)
-        for name in ("score", "games"):
-            m = np.zeros((k, k))
-            old = getattr(self, name)
-            m[: old.shape[0], : old.shape[1]] = old
-            setattr(self, name, m)
-
-    def _play_pair(self, i: int, j: int) -> None:
-        for s in rotation(derive_seed(self.seed, i, j), self.games_per_pair):
-            a, b = (i, j) if s.breaker == 0 else (j, i)
-            layout = None
-            if self.layouts is not None:
-                g = Group(s.group)
-                layout = self.layouts(np.random.default_rng(s.seed), (g, g.other))
-            rec = play_game((self.players[a], self.players[b]), s.seed, group=s.group, noise=self.noise,
-                            layout=layout, names=(self.labels[a], self.labels[b]), decision_timeout=None,
-                            meta={"pair": [self.labels[i], self.labels[j]], "game": s.index})
-            r_a = 0.5 if rec.winner is None else float(rec.winner == "player_0")
-            self.score[a, b] += r_a
-            self.score[b, a] += 1 - r_a
-            self.games[a, b] += 1
-            self.games[b, a] += 1
-            if self.records is not None:
-                with open(self.records, "a", encoding="utf-8") as f:
-                    f.write(json.dumps(rec.to_dict(), default=str) + "\n")
-
-    def add(self, label: str, player: Any, generation: int) -> list[LeagueRow]:
-        """Add a player, play its pairs, refit; the ratings, best first."""
-        if label in self.labels:
-            raise ValueError(f"league: a player labelled {label!r} is already in")
-        self.labels.append(label)
-        self.players.append(player)
-        self._grow()
-        new = len(self.labels) - 1
-        for i in range(new):
-            self._play_pair(i, new)
-        return self.ratings(generation)
-
-    def ratings(self, generation: int) -> list[LeagueRow]:
-        if len(self.labels) < 2:
-            return []
-        fit = bradley_terry(self.labels, self.score, self.games)
-        rows = [LeagueRow(generation, lab, r, r - Z95 * se, r + Z95 * se, int(self.games[k].sum()))
-                for k, (lab, (r, se)) in enumerate(zip(self.labels, fit))]
-        rows.sort(key=lambda r: -r.rating)
-        self.history.extend(rows)
-        return rows
 
 
 def ratings_table(rows: Sequence[LeagueRow]) -> str:
@@ -234,10 +159,11 @@ class SelfPlaySettings:
 
     Attributes:
         generations: generations to train. steps: learner steps per generation.
-        sampling: opponent sampling. games: league games per new pair.
-        balls: ``RandomLayout(n=balls)`` tables for training and league games (None: racks).
+        sampling: opponent sampling. games: league games per new pair (a multiple of 4).
+        balls: the learner trains on ``RandomLayout(n=balls)`` tables (None: racks).
         anchors: fixed players in the pool and the league from the start.
-        seed: the run's seed. noise: execution noise.
+        seed: the run's seed. noise: execution noise (training and league games).
+        league_layout: the table every league game starts from (None: a rack).
     """
 
     generations: int = 4
@@ -248,35 +174,41 @@ class SelfPlaySettings:
     anchors: tuple[str, ...] = ("random",)
     seed: int = 0
     noise: bool | float = True
+    league_layout: dict | None = None
 
 
-def run(settings: SelfPlaySettings, learner: Learner, pool: OpponentPool, out: str | Path,
-        echo: Callable[[str], None] = print) -> GrowingLeague:
-    """Train ``settings.generations`` generations, growing the pool and the league."""
+def run(settings: SelfPlaySettings, learner: Learner, pool: OpponentPool, out: str | Path, *,
+        runner: Runner | None = None, echo: Callable[[str], None] = print) -> list[LeagueRow]:
+    """Train ``settings.generations`` generations, growing the pool and the league
+    (``OUT/league``, an ``evaluation`` league folder that ``pool-arena report`` reads);
+    the rating history."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     meta = attrs.asdict(settings)
     (out / "selfplay.json").write_text(json.dumps(meta, indent=1))
-    layouts = None if settings.balls is None else RandomLayout(n=settings.balls)
-    league = GrowingLeague(games=settings.games, seed=settings.seed, layouts=layouts, noise=settings.noise,
-                           records=out / "league.jsonl")
+    league_settings = GameSettings(noise=settings.noise, layout=settings.league_layout, decision_timeout=None)
+    players: list[PlayerSpec] = [PlayerSpec(name) for name in settings.anchors]
     for k, name in enumerate(settings.anchors):
-        player = agents.make(name, seed=derive_seed(settings.seed, 1000 + k))
-        pool.add(name, player)
-        league.add(name, player, 0)
+        pool.add(name, agents.make(name, seed=derive_seed(settings.seed, 1000 + k)))
+    history: list[LeagueRow] = []
     for gen in range(1, settings.generations + 1):
         learner.learn(settings.steps)
         path = learner.save(out / f"gen_{gen:03d}", {"selfplay": meta, "generation": gen})
-        player = agents.make(str(path), seed=derive_seed(settings.seed, gen))
-        rows = league.add(path.name, player, gen)
+        players.append(PlayerSpec(str(path), label=path.name))
         pool.add(path.name, agents.make(str(path), seed=derive_seed(settings.seed, 2000 + gen)))
-        history = [attrs.asdict(r) for r in league.history]
-        (out / "ratings.json").write_text(json.dumps(history, indent=1))
-        (path / "ratings.json").write_text(json.dumps([h for h in history if h["label"] == path.name], indent=1))
-        plot_ratings(league.history, out / "ratings.png")
+        if len(players) < 2:
+            continue
+        result = evaluation.run_league(players, games=settings.games, seed=settings.seed, out=out / "league",
+                                       settings=league_settings, runner=runner or Runner(workers=1))
+        rows = [LeagueRow(gen, r.label, r.rating, r.lo, r.hi, r.tally.games) for r in result.ratings]
+        history.extend(rows)
+        dumped = [attrs.asdict(r) for r in history]
+        (out / "ratings.json").write_text(json.dumps(dumped, indent=1))
+        (path / "ratings.json").write_text(json.dumps([h for h in dumped if h["label"] == path.name], indent=1))
+        plot_ratings(history, out / "ratings.png")
         rates = ", ".join(f"{lab} {100 * r:.0f}%" for lab, r in zip(pool.labels, pool.loss_rates()))
         echo(f"generation {gen}: learner loss rate vs pool: {rates}\n{ratings_table(rows)}\n")
-    return league
+    return history
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -285,7 +217,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--steps", type=int, default=2000, help="learner steps per generation")
     p.add_argument("--sampling", choices=SAMPLING, default="pfsp")
     p.add_argument("--games", type=int, default=8, help="league games per new pair (a multiple of 4)")
-    p.add_argument("--balls", type=int, default=3, help="balls per group on random tables (0: full racks)")
+    p.add_argument("--balls", type=int, default=3, help="balls per group on the training tables (0: full racks)")
     p.add_argument("--anchors", nargs="*", default=["random"])
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", default="runs/selfplay")

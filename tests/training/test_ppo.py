@@ -39,9 +39,10 @@ def test_split_mask_rejects_other_layouts():
 
 
 def test_selfplay_with_ppo_for_one_generation(tmp_path):
-    settings = SelfPlaySettings(generations=1, steps=16, games=4, balls=1, seed=2)
+    layout = {"cue": [0.5, 0.5], "1": [0.5, 1.2], "9": [0.3, 1.6], "8": [0.7, 1.6]}
+    settings = SelfPlaySettings(generations=1, steps=16, games=4, balls=1, seed=2, league_layout=layout)
     pool = OpponentPool(settings.sampling, seed=0)
     learner = ppo.PPOLearner.for_selfplay(pool, balls=1, seed=2, hidden=(16,), rollouts=8)
-    league = run(settings, learner, pool, tmp_path, echo=lambda s: None)
-    assert league.labels == ["random", "gen_001"]
+    history = run(settings, learner, pool, tmp_path, echo=lambda s: None)
+    assert {h.label for h in history} == {"random", "gen_001"}
     assert sum(pool.games) > 2  # the learner's games were counted against the pool

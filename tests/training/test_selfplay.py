@@ -11,7 +11,7 @@ import evaluation
 from pool_marl.curriculum import RandomLayout
 from pool_marl.wrappers import LearnerView, SingleAgentEnv
 from training.learned import LearnedPlayer, save_checkpoint
-from training.selfplay import GrowingLeague, OpponentPool, SelfPlaySettings, run
+from training.selfplay import OpponentPool, SelfPlaySettings, run
 
 VIEW = LearnerView("canonical", "discrete")
 
@@ -78,36 +78,29 @@ def test_checkpoint_loads_as_a_player_and_plays_legal_candidates(tmp_path):
         agents.make(str(tmp_path / "bad"))
 
 
+SMALL = {"cue": [0.5, 0.5], "1": [0.5, 1.2], "9": [0.3, 1.6], "8": [0.7, 1.6]}
+
+
 def test_checkpoint_plays_a_match_by_its_path(tmp_path):
     path = save_checkpoint(tmp_path / "ck", random_layers(2), VIEW, {})
-    layout = {"cue": [0.5, 0.5], "1": [0.5, 1.2], "9": [0.3, 1.6], "8": [0.7, 1.6]}
-    m = evaluation.play_match(str(path), "random", games=4, seed=3, workers=1, layout=layout)
+    m = evaluation.play_match(str(path), "random", games=4, seed=3, settings=evaluation.GameSettings(layout=SMALL),
+                              runner=evaluation.Runner(workers=1))
     assert len(m.records) == 4 and not any(r["forfeit"] for r in m.records)
 
 
-def test_growing_league_plays_only_the_new_pairs(tmp_path):
-    league = GrowingLeague(games=4, seed=1, layouts=RandomLayout(n=1), records=tmp_path / "league.jsonl")
-    assert league.add("random", agents.make("random", seed=0), 0) == []
-    rows = league.add("g1", LearnedPlayer(save_checkpoint(tmp_path / "g1", random_layers(3), VIEW, {})), 1)
-    assert {r.label for r in rows} == {"random", "g1"}
-    before = league.games.copy()
-    rows = league.add("g2", LearnedPlayer(save_checkpoint(tmp_path / "g2", random_layers(4), VIEW, {})), 2)
-    assert np.array_equal(league.games[:2, :2], before)  # the old pair was not replayed
-    assert league.games[2, 0] == league.games[2, 1] == 4
-    assert len((tmp_path / "league.jsonl").read_text().splitlines()) == 12
-    assert all(r.lo <= r.rating <= r.hi for r in rows) and len(league.history) == 5
-    with pytest.raises(ValueError, match="already"):
-        league.add("g2", None, 3)
-
-
-def test_loop_writes_generations_ratings_and_plot(tmp_path):
-    settings = SelfPlaySettings(generations=2, steps=10, sampling="uniform", games=4, balls=1, seed=5)
+def test_loop_grows_the_league_and_writes_ratings(tmp_path):
+    settings = SelfPlaySettings(generations=2, steps=10, sampling="uniform", games=4, balls=1, seed=5,
+                                league_layout=SMALL)
     pool = OpponentPool(settings.sampling, seed=0)
     lines = []
-    league = run(settings, NumpyLearner(0), pool, tmp_path, echo=lines.append)
-    assert league.labels == ["random", "gen_001", "gen_002"] and pool.labels == league.labels
-    history = json.loads((tmp_path / "ratings.json").read_text())
-    assert {h["generation"] for h in history} == {1, 2}
+    history = run(settings, NumpyLearner(0), pool, tmp_path, runner=evaluation.Runner(backend="serial"),
+                  echo=lines.append)
+    assert pool.labels == ["random", "gen_001", "gen_002"]
+    league = evaluation.load_league(tmp_path / "league")
+    assert [p.label for p in league.config.players] == pool.labels
+    assert sorted(len(m.records) for m in league.matches.values()) == [4, 4, 4]
+    assert {h.generation for h in history} == {1, 2}
+    assert json.loads((tmp_path / "ratings.json").read_text())[-1]["generation"] == 2
     assert (tmp_path / "ratings.png").stat().st_size > 0
     ck = json.loads((tmp_path / "gen_002" / "settings.json").read_text())
     assert ck["selfplay"]["seed"] == 5 and ck["generation"] == 2
