@@ -45,6 +45,8 @@ def _worker(index: int, env_fn: Callable[[], Any], policy: Callable[[Any], Any],
             out: Any, inbox: Any, stop: Any) -> None:
     import signal
 
+    import pool_marl  # noqa: F401  (registers the Gymnasium ids a factory may name)
+
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides
     env = env_fn()
     obs, _ = env.reset(seed=seed)

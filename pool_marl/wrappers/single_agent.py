@@ -74,9 +74,10 @@ import gymnasium as gym
 import numpy as np
 
 from pool_marl.curriculum import RandomLayout
-from pool_marl.envs.eight_ball import AGENTS, raw_env
+from pool_marl.envs.eight_ball import raw_env
 from pool_marl.physics import MAX_EVENTS
 from pool_marl.rules import Ruleset, ShotOutcome
+from pool_marl.table_state import SEATS as AGENTS
 from pool_marl.table_state import Group
 from pool_marl.wrappers.candidates import CandidateShots
 from pool_marl.wrappers.view import LearnerView

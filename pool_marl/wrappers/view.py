@@ -58,10 +58,15 @@ class LearnerView:
             raise ValueError(f"actions={self.actions!r} needs a Box action space; ruleset "
                              f"{self.rules.name!r} has {self.rules.action_space()}")
 
+    @property
+    def _extended(self) -> bool:
+        """The ruleset's raw observation carries the standard rules' extra values."""
+        return bool(getattr(self.rules, "extended_observation", False))
+
     # -- spaces ----------------------------------------------------------------------
     def observation_space(self) -> spaces.Space:
         base = (canonical.observation_space() if self.observation == "canonical"
-                else raw_codec.observation_space(self.rules.max_shots))
+                else raw_codec.observation_space(self.rules.max_shots, self._extended))
         if self.actions != "discrete":
             return base
         return spaces.Dict({"observation": base,
@@ -78,7 +83,7 @@ class LearnerView:
     def observe(self, state: TableState, seat: int) -> Any:
         """What ``seat`` sees of ``state`` (``state.shooter`` when it acts)."""
         obs = (canonical.encode(state, seat, self.rules.max_shots) if self.observation == "canonical"
-               else raw_codec.encode(state, seat))
+               else raw_codec.encode(state, seat, self._extended))
         if self.actions != "discrete":
             return obs
         return {"observation": obs, "action_mask": self.mask(state).astype(np.int8)}

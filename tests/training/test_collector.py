@@ -5,6 +5,8 @@ import functools
 import gymnasium
 import numpy as np
 
+import pool_marl  # noqa: F401  (registers the ids)
+
 from training.collector import AsyncCollector, UniformPolicy
 
 make_env = functools.partial(gymnasium.make, "pool_marl/PotTask-v0", n=1, opponent_n=0)
