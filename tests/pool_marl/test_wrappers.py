@@ -193,17 +193,19 @@ def test_pot_task_noise_schedule_goes_from_zero_to_table_one():
 def test_turn_based_parallel_plays_repeated_turns():
     from pettingzoo.utils.conversions import turn_based_aec_to_parallel
 
-    par = turn_based_aec_to_parallel(eight_ball_v0.env())
-    obs, infos = par.reset(seed=3)
-    shooters, steps = [], 0
-    while par.agents and steps < 200:
-        actions = {a: par.action_space(a).sample() for a in par.agents}
-        obs, rewards, terms, truncs, infos = par.step(actions)
-        if par.agents:
-            shooters.append(infos[par.agents[0]]["active_agent"])
+    par = turn_based_aec_to_parallel(eight_ball_v0.env(noise=False))
+    one_to_lb = {"cue": (0.45, 0.45), "1": (0.2, 0.2), "9": (0.8, 1.5), "8": (0.2, 1.5)}
+    obs, _ = par.reset(seed=3, options={"layout": one_to_lb})
+    state = pool_marl.decode_observation(obs["player_0"])
+    pot = np.array([2.5, aim_phi(state.position("cue"), state.position("1")), 0, 0, 0])
+    obs, rewards, terms, truncs, infos = par.step({"player_0": pot, "player_1": np.zeros(5)})
+    assert infos["player_0"]["shot"]["own_pocketed"] == ["1"]
+    assert infos["player_0"]["active_agent"] == "player_0"  # potted: the same agent shoots again
+    steps = 0
+    while par.agents and steps < 300:
+        par.step({a: par.action_space(a).sample() for a in par.agents})
         steps += 1
-    assert not par.agents and steps < 200  # the game ended
-    assert any(a == b for a, b in zip(shooters, shooters[1:])) or len(shooters) < 3
+    assert not par.agents  # the game ran to its end through the converter
 
 
 def test_supersuit_vector_route_when_installed():
