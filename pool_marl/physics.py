@@ -116,9 +116,10 @@ def read_events(state: TableState, played: Action, system: pt.System, max_events
             pocketed.append((e.ids[0], e.ids[1], float(e.time)))
     xy = state.xy.copy()
     pk = state.pocketed.copy()
+    sunk = {b for b, _, _ in pocketed}  # a capped shot stops every ball, pocketed ones too
     for bid, ball in system.balls.items():
         i = BALL_INDEX[bid]
-        if ball.state.s == pt.constants.pocketed:
+        if ball.state.s == pt.constants.pocketed or bid in sunk:
             pk[i] = True
             xy[i] = 0.0
         else:

@@ -96,6 +96,18 @@ def test_event_cap_is_deterministic_and_exact():
     assert simulate(state, Action(8.0, 90.0), max_events=k - 2).capped
 
 
+def test_a_ball_pocketed_before_the_cap_stays_pocketed():
+    """pooltool's cap sets every ball stationary, a pocketed one too (at the pocket's
+    centre, off the cloth): the shot still reports it pocketed."""
+    state, action = rack(np.random.default_rng(5)), Action(8.0, 90.0)
+    full, system = simulate_system(state, action, max_events=0)
+    assert full.pocketed
+    before = [e.event_type for e in system.events].index(pt.EventType.BALL_POCKET)
+    shot = simulate(state, action, max_events=before)
+    assert shot.capped and shot.pocketed_ids == full.pocketed_ids[:1]
+    assert shot.final.pocketed[BALL_IDS.index(full.pocketed_ids[0])]
+
+
 def test_pooltool_error_is_reported_not_raised(monkeypatch):
     import pool_marl.physics as physics
 
