@@ -137,7 +137,7 @@ class ChampionAgent(BasePolicy):
         seed: int | None = None,
         *,
         rules: str | Ruleset = "classroom",
-        budget: float = 260.0,
+        budget: float = 780.0,
         screen_share: float = 0.4,
         n_ideas: int = 8,
         n_keep: int = 12,
