@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import time
 
 import numpy as np
@@ -83,6 +84,9 @@ def strip_times(records):
         assert r["meta"]["timing"]["wall_s"] >= 0 and all(s["decision_time"] >= 0 for s in r["shots"])
         r = dict(r, shots=[{k: v for k, v in s.items() if k != "decision_time"} for s in r["shots"]],
                  meta={k: v for k, v in r["meta"].items() if k != "timing"})
+        if r.get("forfeit"):  # a timeout's reason states the time it really took
+            reason = re.sub(r"(took|after) (≥)?[0-9.]+ s", r"\1 <t> s", r["forfeit"]["reason"])
+            r["forfeit"] = dict(r["forfeit"], reason=reason)
         out.append(r)
     return out
 
