@@ -93,7 +93,8 @@ def main() -> int:
              f"`uv run python benchmarks/selfplay_throughput.py --seconds {a.seconds:g} --rounds {a.rounds}`; "
              f"{os.cpu_count()} cores; modes interleaved, {a.rounds} rounds of {a.seconds:g} s each; "
              f"1-minute load average {min(loads):.1f} to {max(loads):.1f} during the run "
-             "(the machine was shared with other jobs, so these are not idle-machine figures).", "",
+             + ("(a nearly idle machine)." if max(loads) < os.cpu_count() + 0.5 else
+                "(the machine was shared with other jobs, so these are not idle-machine figures)."), "",
              "| tables | mode | steps/s (median of rounds) | rounds | vs 1 process |", "|---|---|---|---|---|"]
     for table in TABLES:
         base = statistics.median(results[(table, "1 process")])

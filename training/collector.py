@@ -4,6 +4,8 @@ pace, and the learner takes transitions as they arrive.
 A lockstep vector environment (``gymnasium.vector.AsyncVectorEnv``) waits at every step
 for its slowest shot, and a shot's simulation time is long-tailed (a break, or a shot
 whose balls roll for long, costs 25 times the median); here no worker waits for another.
+Workers send transitions in small chunks (at most ``chunk`` of them, or whatever
+``max_delay`` seconds gathered), so the learner's process spends little time receiving.
 
 >>> with AsyncCollector([make_env, make_env], policy, seed=0) as c:   # doctest: +SKIP
 ...     batch = c.collect(256)            # transitions from both workers, in arrival order
@@ -12,8 +14,10 @@ whose balls roll for long, costs 25 times the median); here no worker waits for 
 
 from __future__ import annotations
 
+import collections
 import multiprocessing
 import queue as queue_mod
+import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -42,7 +46,7 @@ class Transition:
 
 
 def _worker(index: int, env_fn: Callable[[], Any], policy: Callable[[Any], Any], seed: int,
-            out: Any, inbox: Any, stop: Any) -> None:
+            out: Any, inbox: Any, stop: Any, chunk: int, max_delay: float) -> None:
     import signal
 
     import pool_marl  # noqa: F401  (registers the Gymnasium ids a factory may name)
@@ -51,19 +55,25 @@ def _worker(index: int, env_fn: Callable[[], Any], policy: Callable[[Any], Any],
     env = env_fn()
     obs, _ = env.reset(seed=seed)
     version = 0
+    pending: list[Transition] = []
+    started = 0.0
     while not stop.is_set():
         while inbox.poll():
             policy = inbox.recv()
             version += 1
         action = policy(obs)
         nxt, reward, term, trunc, info = env.step(action)
-        t = Transition(index, obs, action, float(reward), bool(term), bool(trunc), info, version)
-        while not stop.is_set():
-            try:
-                out.put(t, timeout=0.2)
-                break
-            except queue_mod.Full:
-                continue
+        if not pending:
+            started = time.monotonic()
+        pending.append(Transition(index, obs, action, float(reward), bool(term), bool(trunc), info, version))
+        if len(pending) >= chunk or time.monotonic() - started >= max_delay:
+            while not stop.is_set():
+                try:
+                    out.put(pending, timeout=0.2)
+                    break
+                except queue_mod.Full:
+                    continue
+            pending = []
         obs = env.reset()[0] if term or trunc else nxt
     env.close()
 
@@ -77,20 +87,26 @@ class AsyncCollector:
             or ``functools.partial``).
         policy: the acting policy, sent to every worker.
         seed: worker ``i`` resets with ``seed + i``.
-        buffer: transitions held before workers pause.
+        buffer: transitions held before workers pause (about; counted in chunks).
+        chunk: transitions a worker sends at once, at most.
+        max_delay: seconds a worker holds a transition back, at most, to fill a chunk.
     """
 
     def __init__(self, env_fns: Sequence[Callable[[], Any]], policy: Callable[[Any], Any], *, seed: int = 0,
-                 buffer: int = 1024):
+                 buffer: int = 1024, chunk: int = 16, max_delay: float = 0.05):
+        if chunk < 1 or max_delay < 0:
+            raise ValueError(f"collector: chunk must be >= 1 and max_delay >= 0 (got {chunk}, {max_delay})")
         ctx = multiprocessing.get_context("forkserver" if "forkserver" in multiprocessing.get_all_start_methods()
                                           else "spawn")
-        self.queue = ctx.Queue(maxsize=buffer)
+        self.queue = ctx.Queue(maxsize=max(1, buffer // chunk))
+        self.ready: collections.deque[Transition] = collections.deque()
         self.stop = ctx.Event()
         self.pipes = []
         self.procs = []
         for i, fn in enumerate(env_fns):
             parent, child = ctx.Pipe()
-            p = ctx.Process(target=_worker, args=(i, fn, policy, seed + i, self.queue, child, self.stop), daemon=True)
+            p = ctx.Process(target=_worker, args=(i, fn, policy, seed + i, self.queue, child, self.stop,
+                                                   chunk, max_delay), daemon=True)
             p.start()
             self.pipes.append(parent)
             self.procs.append(p)
@@ -102,14 +118,13 @@ class AsyncCollector:
 
     def collect(self, n: int, timeout: float = 600.0) -> list[Transition]:
         """The next ``n`` transitions, from whichever workers deliver first."""
-        out = []
-        for _ in range(n):
+        while len(self.ready) < n:
             try:
-                out.append(self.queue.get(timeout=timeout))
+                self.ready.extend(self.queue.get(timeout=timeout))
             except queue_mod.Empty:
                 dead = [i for i, p in enumerate(self.procs) if not p.is_alive()]
                 raise RuntimeError(f"collector: no transition in {timeout:g} s (dead workers: {dead})") from None
-        return out
+        return [self.ready.popleft() for _ in range(n)]
 
     def close(self) -> None:
         self.stop.set()
