@@ -20,7 +20,7 @@ from evaluation import records as rec_io
 from evaluation.config import folder_kind
 from evaluation.report import noise_text
 from evaluation.results import load_league, load_match
-from evaluation.stats import Tally
+from evaluation.stats import Tally, game_time_cell
 from pool_marl.replay import write_replay_html
 from pool_marl.table_state import SEATS
 
@@ -161,10 +161,11 @@ def _match_section(result: Any, links: dict[int, str], *, heading: bool = True) 
                       f"{100 * s.fouled_shots / s.shots:.0f}%" if s.shots else "-",
                       "-" if d["median"] is None else f"{d['median']:.3g}",
                       "-" if d["max"] is None else f"{d['max']:.3g}",
+                      game_time_cell(s.game_time),
                       ", ".join(f"{k} {v}" for k, v in s.forfeits.items()) or "0"])
     out.append("<h3>Fouls and decision time</h3>")
     out.append(_table(["player", "shots", *kinds, "shots with a foul", "median decision (s)",
-                       "max decision (s)", "forfeits"], frows))
+                       "max decision (s)", "decision time a game: median / 95th percentile / max (s)", "forfeits"], frows))
     grows = []
     for r in sorted(result.records, key=lambda r: int(r["meta"]["game"])):
         k = int(r["meta"]["game"])

@@ -89,6 +89,11 @@ def _summary(values: Sequence[float]) -> dict[str, float | int | None]:
             "min": float(a.min()), "max": float(a.max())}
 
 
+def _per_game(values: Sequence[float]) -> dict[str, float | int | None]:
+    """:func:`_summary` plus the 95th percentile (numpy's linear reading)."""
+    return dict(_summary(values), p95=float(np.percentile(values, 95)) if len(values) else None)
+
+
 @attrs.frozen
 class AgentStats:
     """One agent's results in a match.
@@ -105,6 +110,8 @@ class AgentStats:
         forfeits: forfeit kind (``error``, ``timeout``, ``invalid_action``) -> games.
         forfeit_reasons: the distinct reasons, as recorded.
         decision_time: ``{n, mean, median, min, max}`` seconds per decision.
+        game_time: ``{n, mean, median, min, max, p95}`` of its decision seconds summed
+            over each game (the issue's time budget is per player per game).
     """
 
     label: str
@@ -119,11 +126,12 @@ class AgentStats:
     forfeits: dict[str, int]
     forfeit_reasons: list[str]
     decision_time: dict[str, Any]
+    game_time: dict[str, Any]
 
     def to_dict(self) -> dict[str, Any]:
         d = {"label": self.label, "shots": self.shots, "fouled_shots": self.fouled_shots, "fouls": dict(self.fouls),
              "forfeits": dict(self.forfeits), "forfeit_reasons": list(self.forfeit_reasons),
-             "decision_time": dict(self.decision_time)}
+             "decision_time": dict(self.decision_time), "game_time": dict(self.game_time)}
         for name in ("overall", "as_breaker", "as_trailer", "as_solids", "as_stripes"):
             d[name] = getattr(self, name).to_dict()
         return d
@@ -162,6 +170,7 @@ def agent_stats(records: Iterable[dict[str, Any]], label: str) -> AgentStats:
     forfeits: Counter[str] = Counter()
     reasons: list[str] = []
     times: list[float] = []
+    per_game: list[float] = []
     for r in records:
         seat = seat_of(r, label)
         res = result_of(r, seat)
@@ -172,12 +181,15 @@ def agent_stats(records: Iterable[dict[str, Any]], label: str) -> AgentStats:
         if g is not None:  # a standard game can end on an open table
             k = "as_solids" if g == "solid" else "as_stripes"
             t[k] = t[k].add(res)
+        spent = 0.0
         for s in r["shots"]:
             if s["agent"] == seat:
                 shots += 1
                 fouled += bool(s["fouls"])
                 fouls.update(s["fouls"])
                 times.append(float(s["decision_time"]))
+                spent += times[-1]
+        per_game.append(spent)
         f = r.get("forfeit")
         if f and f["seat"] == seat:
             forfeits[f.get("kind", "error")] += 1
@@ -185,7 +197,7 @@ def agent_stats(records: Iterable[dict[str, Any]], label: str) -> AgentStats:
                 reasons.append(f["reason"])
     return AgentStats(label=label, shots=shots, fouled_shots=fouled, fouls=dict(sorted(fouls.items())),
                       forfeits=dict(sorted(forfeits.items())), forfeit_reasons=reasons,
-                      decision_time=_summary(times), **t)
+                      decision_time=_summary(times), game_time=_per_game(per_game), **t)
 
 
 @attrs.frozen
@@ -315,14 +327,13 @@ class MatchStats:
             rate = f"{100 * s.fouled_shots / s.shots:.0f}%" if s.shots else "-"
             lines.append(f"| {md_text(s.label)} | {s.shots} | " + " | ".join(str(s.fouls.get(k, 0)) for k in kinds)
                          + f" | {rate} |")
-        lines += ["", "| player | decisions | median decision (s) | max decision (s) | forfeits |",
-                  "|---|---|---|---|---|"]
+        lines += ["", "| player | decisions | median decision (s) | max decision (s) | decision time a game: "
+                  "median / 95th percentile / max (s) | forfeits |", "|---|---|---|---|---|---|"]
         for s in self.agents:
             d = s.decision_time
             ff = ", ".join(f"{md_text(k)} {v}" for k, v in s.forfeits.items()) or "0"
-            med = "-" if d["median"] is None else f"{d['median']:.3g}"
-            mx = "-" if d["max"] is None else f"{d['max']:.3g}"
-            lines.append(f"| {md_text(s.label)} | {d['n']} | {med} | {mx} | {ff} |")
+            lines.append(f"| {md_text(s.label)} | {d['n']} | {_sec(d['median'])} | {_sec(d['max'])} | "
+                         f"{game_time_cell(s.game_time)} | {ff} |")
         if self.standard:
             lines += ["", "Standard rules: the break, the groups players ended with, ball in hand:", "",
                       "| player | breaks | legal breaks | balls pocketed a break | scratches on the break "
@@ -338,6 +349,15 @@ class MatchStats:
         if reasons:
             lines += ["", "Forfeit reasons:", ""] + [f"- {md_text(lab)}: {md_text(r)}" for lab, r in reasons]
         return "\n".join(lines) + "\n"
+
+
+def _sec(x: float | None) -> str:
+    return "-" if x is None else f"{x:.3g}"
+
+
+def game_time_cell(g: dict[str, Any]) -> str:
+    """``median / p95 / max`` of a :attr:`AgentStats.game_time` (older summaries lack it)."""
+    return " / ".join(_sec(g.get(k)) for k in ("median", "p95", "max")) if g else "-"
 
 
 def _pct(x: float) -> str:

@@ -52,6 +52,17 @@ def test_seat_group_and_timing_stats_of_synthetic_records():
     assert [c[0] for c in st.curve] == [1, 2, 3, 4] and st.curve[-1][1] == pytest.approx(0.375)
 
 
+def test_decision_time_per_game_sums_each_players_shots():
+    recs = [_rec(g, "player_0") for g in range(4)]
+    recs[0]["shots"].append({"agent": "player_0", "fouls": [], "decision_time": 2.0})
+    st = MatchStats.from_records(recs, ("A", "B"))
+    a, b = st.agents  # A's games: 0.5 + 2.0, then 0.5 three times; B's: 1.5 each
+    assert a.game_time["n"] == 4 and a.game_time["median"] == 0.5 and a.game_time["max"] == 2.5
+    assert a.game_time["p95"] == pytest.approx(2.2)  # 0.5 + 0.85 * (2.5 - 0.5)
+    assert b.game_time["median"] == b.game_time["max"] == 1.5
+    assert "| 0.5 / 2.2 / 2.5 |" in st.to_markdown()
+
+
 def test_per_seat_counts_add_up_to_totals_in_a_played_match():
     res = evaluation.play_match("random", "random", games=8, seed=5, runner=SERIAL, settings=SMALL_SETTINGS)
     st = res.stats
