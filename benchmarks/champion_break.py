@@ -1,6 +1,6 @@
 """Search the champion's breaks offline and write them to ``agents/data/champion_break.json``.
 
-    uv run python benchmarks/champion_break.py --racks 4 --seed 2026
+    uv run python benchmarks/champion_break.py --seed 2026
 
 One break per group: the rack's slots are fixed (pooltool's pattern; only which solid /
 stripe id sits in which solid / stripe slot changes), and the head ball is always a
@@ -11,17 +11,30 @@ solid slot, so a breaker owning the stripes must reach a stripe first. Steps, pe
    every rack, taken from the middle of the widest runs (so the 0.1 deg aim noise stays
    legal), at most ``--aims``.
 2. Candidates: those aims x speeds x draw / follow. Each is played from seeded racks
-   with Table I noise, judged by the classroom judge and valued as the champion values
-   a shot (:meth:`agents.champion.ChampionAgent.value`: the breaker's chance to win
-   after it). Successive halving: every candidate on ``--racks`` racks, the best third
-   on three times as many more, the best three on six times as many more; the best
-   mean wins.
+   (the same racks for every candidate) with Table I noise, judged by the classroom
+   judge and valued as the champion values a shot
+   (:meth:`agents.champion.ChampionAgent.value`: the breaker's chance to win after it).
+   A candidate's score is its mean value minus ``--foul-cost`` times its foul rate (a
+   foul hands the opponent the restored rack, which the leave value cannot see).
+3. Successive halving with a hard veto: stage ``k`` plays every surviving candidate up
+   to ``--stages[k]`` racks; a candidate that lost the game (the 8 early, cue with the
+   8) on any rack is dropped for good; the best ``--keep[k]`` by score go on. At the
+   last stage a finalist that loses is replaced by the next best survivor of the stage
+   before, so the winner has played every rack of the last stage without a loss.
+4. Check: the winner replayed on ``--check`` fresh racks (a separate seeded stream), so
+   its rates are not the search's own, selected ones.
+
+Compare breaks side by side (the same fresh racks and noise draws for each; nothing
+written)::
+
+    uv run python benchmarks/champion_break.py --replay solid 8,94.7,0,0,0 4,94.7,0,0,0 --racks 200
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import time
 from pathlib import Path
 
@@ -32,8 +45,8 @@ from pool_marl import rack, simulate_and_judge
 from pool_marl.noise import NoiseModel
 from pool_marl.rules.classroom import groups_for
 
-SPEEDS = (3.0, 5.5, 7.0, 8.0)
-SPINS = (0.0, -0.3, 0.3)
+SPEEDS = (4.0, 5.5, 7.0, 8.0)
+SPINS = (0.0, -0.3, 0.3, -0.5)
 SWEEP = np.round(np.arange(88.0, 103.0, 0.1), 2)
 
 
@@ -69,58 +82,133 @@ def legal_aims(racks, n_aims: int) -> list[float]:
     return aims[:n_aims]
 
 
+def wilson_upper(k: int, n: int, z: float = 1.96) -> float:
+    """The upper end of the 95 % Wilson interval of ``k`` in ``n``."""
+    p = k / n
+    centre = p + z * z / (2 * n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    return (centre + half) / (1 + z * z / n)
+
+
+class Tally:
+    """One candidate's noisy samples (racks in order: sample ``k`` is rack ``k``)."""
+
+    def __init__(self, action: np.ndarray):
+        self.action = action
+        self.values: list[float] = []
+        self.lost = self.own = self.fouls = 0
+
+    def play(self, state, rng, noise, judge: ChampionAgent) -> None:
+        o = simulate_and_judge(state, self.action, rng=rng, noise=noise)
+        self.values.append(judge.value(state.shooter, o))
+        self.lost += o.end in LOSSES
+        self.own += bool(o.own_pocketed) and not o.fouls
+        self.fouls += bool(o.fouls)
+
+    def score(self, foul_cost: float) -> float:
+        return float(np.mean(self.values)) - foul_cost * self.fouls / len(self.values)
+
+    def report(self) -> dict:
+        n = len(self.values)
+        return {
+            "racks": n,
+            "mean_value": round(float(np.mean(self.values)), 4),
+            "own_pot_no_foul": round(self.own / n, 4),
+            "foul": round(self.fouls / n, 4),
+            "lost": round(self.lost / n, 4),
+            "lost_upper95": round(wilson_upper(self.lost, n), 4),
+        }
+
+
 def search(group: str, args, rng: np.random.Generator) -> dict:
     judge = ChampionAgent(seed=0, book=False)
     noise = NoiseModel()
-    racks = [rack(rng, groups=groups_for(group)) for _ in range(args.racks * 10)]
+    racks = [rack(rng, groups=groups_for(group)) for _ in range(args.stages[-1])]
     t0 = time.perf_counter()
     aims = legal_aims(racks[:8], args.aims)
     print(f"{group}: legal aims {aims} ({time.perf_counter() - t0:.0f} s)", flush=True)
-    cands = [np.array([v, phi, 0.0, 0.0, b]) for phi in aims for v in SPEEDS for b in SPINS]
-    stats = {i: {"values": [], "lost": 0, "own": 0, "fouls": 0} for i in range(len(cands))}
+    tallies = [Tally(np.array([v, phi, 0.0, 0.0, b])) for phi in aims for v in SPEEDS for b in SPINS]
     used = 0
-    alive = list(range(len(cands)))
-    for n_new, keep in ((args.racks, max(3, len(cands) // 3)), (3 * args.racks, 3), (6 * args.racks, 1)):
-        for i in alive:
-            st = stats[i]
-            for k in range(len(st["values"]), len(st["values"]) + n_new):
-                s = racks[k % len(racks)]
-                o = simulate_and_judge(s, cands[i], rng=rng, noise=noise)
-                st["values"].append(judge.value(s.shooter, o))
-                st["lost"] += o.end in LOSSES
-                st["own"] += bool(o.own_pocketed) and not o.fouls
-                st["fouls"] += bool(o.fouls)
-                used += 1
-        alive.sort(key=lambda i: -np.mean(stats[i]["values"]))
-        print(f"{group}: {len(alive)} candidates, best mean {np.mean(stats[alive[0]]['values']):.3f}, "
+
+    def grow(t: Tally, n: int) -> None:
+        nonlocal used
+        while len(t.values) < n and not t.lost:  # a loss vetoes: no more racks for it
+            t.play(racks[len(t.values)], rng, noise, judge)
+            used += 1
+
+    ranked = list(tallies)  # stage 1 plays them all
+    wanted = [len(tallies)] + list(args.keep)
+    for stage, (n, m) in enumerate(zip(args.stages, wanted)):
+        # walk the last ranking in order until m candidates have n racks without a loss
+        done, walked = [], 0
+        for t in ranked:
+            if len(done) == m:
+                break
+            walked += 1
+            grow(t, n)
+            if not t.lost:
+                done.append(t)
+        if not done:
+            raise SystemExit(f"{group}: every candidate lost a game; widen the search (--aims)")
+        done.sort(key=lambda t: -t.score(args.foul_cost))
+        ranked = done + [t for t in ranked[walked:] if not t.lost]  # the rest: reserves, in order
+        print(f"{group}: stage {stage + 1}: {walked} candidates played to {n} racks, "
+              f"{walked - len(done)} vetoed, best score {done[0].score(args.foul_cost):.3f}, "
               f"{used} simulations, {time.perf_counter() - t0:.0f} s", flush=True)
-        alive = alive[:keep]
-    st = stats[alive[0]]
-    n = len(st["values"])
-    for i in sorted(stats, key=lambda i: -np.mean(stats[i]["values"]))[:6]:
-        s = stats[i]
-        print(" ", np.round(cands[i], 2), len(s["values"]), round(float(np.mean(s["values"])), 3),
-              "own", s["own"], "fouls", s["fouls"], "lost", s["lost"])
+    best = ranked[0]
+    for t in sorted(tallies, key=lambda t: (t.lost > 0, -len(t.values), -t.score(args.foul_cost)))[:6]:
+        print(" ", np.round(t.action, 2), len(t.values), round(t.score(args.foul_cost), 3),
+              "own", t.own, "fouls", t.fouls, "lost", t.lost)
+    check = Tally(best.action)
+    check_rng = np.random.default_rng([args.seed, 1])
+    for _ in range(args.check):
+        check.play(rack(check_rng, groups=groups_for(group)), check_rng, noise, judge)
+    print(f"{group}: check on {args.check} fresh racks: {check.report()}", flush=True)
     return {
-        "action": dict(zip(("V0", "phi", "theta", "a", "b"), map(float, cands[alive[0]]))),
-        "racks": n,
-        "mean_value": round(float(np.mean(st["values"])), 4),
-        "own_pot_no_foul": round(st["own"] / n, 4),
-        "foul": round(st["fouls"] / n, 4),
-        "lost": round(st["lost"] / n, 4),
+        "action": dict(zip(("V0", "phi", "theta", "a", "b"), map(float, best.action))),
+        **best.report(),
+        "check": check.report(),
     }
+
+
+def replay(group: str, actions: list[str], n: int, seed: int) -> None:
+    """Play each action (``V0,phi,theta,a,b``) on the same ``n`` fresh racks with the
+    same noise draws (stream ``[seed, 2]``) and print its figures."""
+    judge, noise = ChampionAgent(seed=0, book=False), NoiseModel()
+    for text in actions:
+        t = Tally(np.array([float(x) for x in text.split(",")]))
+        rng = np.random.default_rng([seed, 2])
+        for _ in range(n):
+            t.play(rack(rng, groups=groups_for(group)), rng, noise, judge)
+        print(group, text, json.dumps(t.report()), flush=True)
 
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--racks", type=int, default=4, help="racks a candidate in the first round")
+    ap.add_argument("--stages", type=int, nargs="+", default=[10, 40, 150],
+                    help="racks a candidate has played after each stage")
+    ap.add_argument("--keep", type=int, nargs="+", default=[12, 4],
+                    help="candidates going on after each stage but the last")
     ap.add_argument("--aims", type=int, default=5, help="legal aims kept from the sweep")
+    ap.add_argument("--foul-cost", type=float, default=0.2, help="score = mean value - this x foul rate")
+    ap.add_argument("--check", type=int, default=100, help="fresh racks the winner is replayed on")
     ap.add_argument("--seed", type=int, default=2026)
     ap.add_argument("--out", type=Path, default=BREAK_FILE)
+    ap.add_argument("--replay", nargs="+", metavar=("GROUP", "ACTION"),
+                    help="compare breaks instead of searching: a group, then V0,phi,theta,a,b ...")
+    ap.add_argument("--racks", type=int, default=200, help="racks a --replay plays")
     args = ap.parse_args(argv)
+    if args.replay:
+        return replay(args.replay[0], args.replay[1:], args.racks, args.seed)
+    if len(args.keep) != len(args.stages) - 1:
+        ap.error("--keep needs one number per stage but the last")
     rng = np.random.default_rng(args.seed)
     out = {g: search(g, args, rng) for g in ("stripe", "solid")}
-    out["command"] = f"uv run python benchmarks/champion_break.py --racks {args.racks} --aims {args.aims} --seed {args.seed}"
+    out["command"] = (
+        f"uv run python benchmarks/champion_break.py --stages {' '.join(map(str, args.stages))} "
+        f"--keep {' '.join(map(str, args.keep))} --aims {args.aims} --foul-cost {args.foul_cost} "
+        f"--check {args.check} --seed {args.seed}"
+    )
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(out, indent=2) + "\n")
     print(json.dumps(out, indent=2))
