@@ -14,17 +14,18 @@ import numpy as np
 
 from agents.geometry import aim_phi, distance
 from agents.lookahead import as_action, score_shot
-from agents.pairs import analyse_pairs, base_speed
+from agents.pairs import analyse_pairs, base_speed, best_s_geo, pot_line_table
 from pool_marl.physics import MAX_EVENTS
 from pool_marl.rewards import RewardTable
 from pool_marl.rules import Ruleset
-from pool_marl.table_state import BALL_INDEX, CUE, HEAD_STRING, TABLE, TableState
+from pool_marl.table_state import BALL_INDEX, CUE, EIGHT, HEAD_STRING, TABLE, TableState
 
 
 def geometric_score(state: TableState, rules: Ruleset) -> float:
-    """The best pair's ``s_geo`` from a placed state (``-inf`` without a target)."""
-    plans = analyse_pairs(state, rules.legal_targets(state))
-    return plans[0].s_geo if plans else -np.inf
+    """The best pair's ``s_geo`` from a placed state (``-inf`` without a target), as
+    ``analyse_pairs`` ranks it first."""
+    lines = pot_line_table(state, rules.legal_targets(state))
+    return best_s_geo(state.xy[BALL_INDEX[CUE]], lines, state.xy[BALL_INDEX[EIGHT]])
 
 
 def lookahead_score(state: TableState, rules: Ruleset, table: RewardTable, *, n_pairs: int = 2,

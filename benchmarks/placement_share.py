@@ -15,8 +15,10 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import subprocess
 import sys
 import time
+import types
 
 import attrs
 import numpy as np
@@ -51,45 +53,80 @@ def positions(n: int, seed: int) -> list[TableState]:
     return out
 
 
+def baseline(rev: str) -> dict[str, types.ModuleType]:
+    """``agents/pairs.py`` and ``agents/placement.py`` of commit ``rev`` as modules."""
+    mods = {}
+    for name in ("pairs", "placement"):
+        src = subprocess.run(["git", "show", f"{rev}:agents/{name}.py"], capture_output=True, text=True,
+                             check=True).stdout.replace("from agents.pairs import", "from baseline_pairs import")
+        mods[name] = sys.modules[f"baseline_{name}"] = types.ModuleType(f"baseline_{name}")
+        exec(compile(src, f"{rev}:agents/{name}.py", "exec"), mods[name].__dict__)
+    return mods
+
+
+def same(a, b) -> bool:
+    return bool(np.array_equal(a.to_array(), b.to_array())) and a.cue == b.cue and a.pocket == b.pocket
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--positions", type=int, default=12)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--players", nargs="+", default=list(PLAYERS), choices=PLAYERS)
+    p.add_argument("--baseline", metavar="REV", help="also time the placement search of this commit, interleaved")
     p.add_argument("--out")
     args = p.parse_args(argv)
 
     spent: list[float] = []
-    real = placement.choose_spot
-    modules = [agents.resolve(n).__module__ for n in PLAYERS]
-    for m in modules:
-        sys.modules[m].choose_spot = timed(real, spent)
-    totals = {n: [0.0, 0.0, 0] for n in PLAYERS}  # decision s, placement s, decisions
+    modules = {n: sys.modules[agents.resolve(n).__module__] for n in args.players}
+    current = {"choose_spot": placement.choose_spot, "analyse_pairs": placement.analyse_pairs}
+    variants = {"current": current}
+    if args.baseline:
+        old = baseline(args.baseline)
+        variants = {f"{args.baseline}": {"choose_spot": old["placement"].choose_spot,
+                                         "analyse_pairs": old["pairs"].analyse_pairs}, **variants}
+    rows = {(n, v): [0.0, 0.0, 0] for n in args.players for v in variants}  # decision s, placement s, decisions
     load0 = os.getloadavg()[0]
     for k, state in enumerate(positions(args.positions, args.seed)):
         obs = encode_observation(state, 0, extended=True)
-        for name in PLAYERS:
-            player = agents.make(name, seed=k, rules=RULES)
-            spent.clear()
-            t0 = time.perf_counter()
-            player.act(obs)
-            totals[name][0] += time.perf_counter() - t0
-            totals[name][1] += sum(spent)
-            totals[name][2] += 1
-    for m in modules:
-        sys.modules[m].choose_spot = real
+        for name, mod in modules.items():
+            actions = []
+            for v in (list(variants) if k % 2 == 0 else list(variants)[::-1]):
+                mod.choose_spot = timed(variants[v]["choose_spot"], spent)
+                if hasattr(mod, "analyse_pairs"):  # the player's own pair analysis, as that commit had it
+                    mod.analyse_pairs = variants[v]["analyse_pairs"]
+                player = agents.make(name, seed=k, rules=RULES)
+                spent.clear()
+                t0 = time.perf_counter()
+                actions.append(player.act(obs))
+                rows[name, v][0] += time.perf_counter() - t0
+                rows[name, v][1] += sum(spent)
+                rows[name, v][2] += 1
+            if not all(same(a, actions[0]) for a in actions):
+                raise SystemExit(f"position {k}, {name}: the placement searches gave different actions {actions}")
+    for mod in modules.values():
+        mod.choose_spot = current["choose_spot"]
+        if hasattr(mod, "analyse_pairs"):
+            mod.analyse_pairs = current["analyse_pairs"]
+    cmd = f"uv run python benchmarks/placement_share.py --positions {args.positions} --seed {args.seed}"
+    if args.players != list(PLAYERS):
+        cmd += " --players " + " ".join(args.players)
+    if args.baseline:
+        cmd += f" --baseline {args.baseline}"
     lines = [
         "# Ball-in-hand placement search: its share of a decision (standard rules)",
         "",
-        f"Command: `uv run python benchmarks/placement_share.py --positions {args.positions} --seed {args.seed}`",
+        f"Command: `{cmd}`",
         f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, shared with other "
-        f"jobs (load average {load0:.2f} at start / {os.getloadavg()[0]:.2f} at end); players interleaved "
-        "on every position.",
+        f"jobs (load average {load0:.2f} at start / {os.getloadavg()[0]:.2f} at end); "
+        + ("players and placement searches interleaved on every position, the same actions from both."
+           if args.baseline else "players interleaved on every position."),
         "",
-        "| player | ball-in-hand decisions | mean decision (s) | mean placement search (s) | **share** |",
-        "|---|---|---|---|---|",
+        "| player | placement search | ball-in-hand decisions | mean decision (s) | mean placement search (s) | **share** |",
+        "|---|---|---|---|---|---|",
     ]
-    for name, (dec, plc, n) in totals.items():
-        lines.append(f"| {name} | {n} | {dec / n:.2f} | {plc / n:.3f} | **{100 * plc / dec:.1f} %** |")
+    for (name, v), (dec, plc, n) in rows.items():
+        lines.append(f"| {name} | {v} | {n} | {dec / n:.2f} | {plc / n:.3f} | **{100 * plc / dec:.1f} %** |")
     return report(lines, args.out)
 
 
