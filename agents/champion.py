@@ -3,10 +3,16 @@ adaptive simulation budget and a break searched offline.
 
 A decision, in order (each ingredient a switch, for the ablation):
 
-1. **Break** (``book``): on the untouched rack, play the break for the breaker's group
-   shipped in ``agents/data/champion_break.json`` (found by
-   ``benchmarks/champion_break.py``; the head ball is always a solid slot, so the
-   stripes' break reaches a stripe past it).
+1. **Break** (``book``): on the untouched rack, play the break shipped in
+   ``agents/data/champion_break.json`` for the game's ruleset (found by
+   ``benchmarks/champion_break.py``): under the classroom rules one for the breaker's
+   group (the head ball is always a solid slot, so the stripes' break reaches a stripe
+   past it); under the standard rules one for the open table's break, with its cue ball
+   placement in the kitchen. Without a shipped break the rack is played like any table.
+   **Ball in hand** (standard rules): the spot is searched by the shared
+   :func:`agents.placement.choose_spot` (the ruleset's legal grid, geometric pre-score),
+   its best few scored by the champion's own noise-free look-ahead (:meth:`_spot_value`);
+   the shot is then planned from the placed table.
 2. **Candidates**: for the best shot ideas (:func:`agents.position.shot_ideas`:
    straight pots; with ``rich`` also banks and kicks) speed variants and (``rich``)
    draw / follow / side variants; with ``safety``, soft full / half-ball contacts on
@@ -20,7 +26,9 @@ A decision, in order (each ingredient a switch, for the ablation):
    table, one minus the opponent's when the turn passes
    (:class:`agents.position.LeaveValue`; ``position`` off values a leave by the ball
    counts only). A candidate's score is its mean minus ``risk`` times the spread;
-   with ``veto`` any candidate that lost the game in any sample is ruled out.
+   with ``veto`` any candidate that lost the game in any sample is ruled out. Every
+   candidate carries a called pocket (its pot's pocket; a safety's nearest one), which
+   the judge reads when the shot is at the 8 (:meth:`BasePolicy.finish`).
 
 The budget is counted in simulation cost units (one per simulation plus one per
 ``EVENTS_PER_UNIT`` pooltool events), never in wall time, so a decision depends on the
@@ -38,6 +46,8 @@ import numpy as np
 
 from agents.core import BasePolicy
 from agents.geometry import aim_phi, distance
+from agents.lookahead import as_action, nearest_pocket
+from agents.placement import choose_spot
 from agents.position import LeaveValue, ShotIdea, shot_ideas
 from pool_marl.noise import NoiseModel
 from pool_marl.observation import decode
@@ -49,7 +59,9 @@ from pool_marl.table_state import BALL_INDEX, CUE, EIGHT, R, TableState
 BREAK_FILE = Path(__file__).with_name("data") / "champion_break.json"
 EVENTS_PER_UNIT = 25
 """pooltool events that cost about as much as one simulation's fixed overhead."""
-LOSSES = (EndReason.EIGHT_EARLY, EndReason.CUE_AND_EIGHT)
+LOSSES = (EndReason.EIGHT_EARLY, EndReason.CUE_AND_EIGHT, EndReason.EIGHT_WRONG_POCKET, EndReason.EIGHT_FOUL,
+          EndReason.EIGHT_OFF_TABLE)
+"""The ways the 8 loses a game (the classroom rules know the first two)."""
 RACK_START = np.array([0.6, 0.23])
 """The cue ball's start in pooltool's rack, as fractions of the table (w, l)."""
 
@@ -69,15 +81,27 @@ def base_speed(travel: float) -> float:
     return min(4.5, max(1.8, 1.5 + 0.7 * travel))
 
 
-def load_break(path: Path = BREAK_FILE) -> dict[str, np.ndarray]:
-    """The shipped breaks by the breaker's group (``"solid"``, ``"stripe"``); empty if
-    the file is missing."""
+@attrs.frozen
+class Break:
+    """A shipped break: the five numbers and (under ball in hand) the cue ball's spot."""
+
+    action: np.ndarray
+    cue: tuple[float, float] | None = None
+
+
+BOOK_KEYS = ("solid", "stripe", "standard")
+"""The shipped breaks: the classroom breaker's group, or the standard rules' break."""
+
+
+def load_break(path: Path = BREAK_FILE) -> dict[str, Break]:
+    """The shipped breaks by :data:`BOOK_KEYS`; empty if the file is missing."""
     if not path.exists():
         return {}
     data = json.loads(path.read_text())
     return {
-        g: np.array([data[g]["action"][k] for k in ("V0", "phi", "theta", "a", "b")], dtype=np.float64)
-        for g in ("solid", "stripe") if g in data
+        k: Break(np.array([data[k]["action"][f] for f in ("V0", "phi", "theta", "a", "b")], dtype=np.float64),
+                 tuple(data[k]["cue"]) if data[k].get("cue") else None)
+        for k in BOOK_KEYS if k in data
     }
 
 
@@ -102,6 +126,7 @@ class Arm:
     action: np.ndarray
     label: str
     prior: float = 0.0
+    pocket: str | None = None
     values: list[float] = attrs.Factory(list)
     lost: int = 0
 
@@ -113,7 +138,8 @@ class Arm:
 
 
 class ChampionAgent(BasePolicy):
-    """Our strongest classroom player (see the module docstring for the pipeline).
+    """Our strongest player (see the module docstring for the pipeline); it plays the
+    ruleset it is given (classroom or standard) by asking it.
 
     Args:
         seed: seed of the agent's own generator (the noise of its look-ahead).
@@ -166,9 +192,10 @@ class ChampionAgent(BasePolicy):
         self.spent = 0.0
 
     # -- one simulation ----------------------------------------------------------------
-    def _simulate(self, state: TableState, action: np.ndarray, noisy: bool) -> ShotOutcome:
+    def _simulate(self, state: TableState, action: np.ndarray, noisy: bool, pocket: str | None = None) -> ShotOutcome:
         o = simulate_and_judge(
-            state, action, rules=self.rules, rng=self.rng if noisy else None,
+            state, as_action(state, action, pocket) if self.dict_action else action,
+            rules=self.rules, rng=self.rng if noisy else None,
             noise=self.noise if noisy else None, max_events=self.max_events,
         )
         self.spent += 1.0 + o.shot.n_events / EVENTS_PER_UNIT
@@ -182,7 +209,7 @@ class ChampionAgent(BasePolicy):
         return v if o.next_state.shooter == me else 1.0 - v
 
     def _sample(self, state: TableState, arm: Arm, noisy: bool = True) -> None:
-        o = self._simulate(state, arm.action, noisy)
+        o = self._simulate(state, arm.action, noisy, arm.pocket)
         arm.values.append(self.value(state.shooter, o))
         arm.lost += o.end in LOSSES and o.winner != state.shooter
 
@@ -190,16 +217,35 @@ class ChampionAgent(BasePolicy):
     def act(self, observation: np.ndarray) -> np.ndarray:
         state = decode(observation)
         self.spent = 0.0
-        group = state.groups[state.shooter]
-        if group is not None and str(group) in self.breaks and is_rack(state):
-            return self.breaks[str(group)].copy()
+        book = self._book(state)
+        if book is not None:
+            if state.ball_in_hand is not None:
+                state = self.rules.place_cue(state, book.cue or state.position(CUE), clip=True)
+            return self.finish(state, book.action)
+        state = choose_spot(state, self.rules, self._spot_value)  # ball in hand: the spot
         targets = self.rules.legal_targets(state)
         arms = self._candidates(state, targets)
         if not arms:
             return self._fallback(state, targets)
         arms = self._screen(state, arms)
         best = self._evaluate(state, arms)
-        return best.action.copy()
+        return self.finish(state, best.action, best.pocket)
+
+    def _book(self, state: TableState) -> Break | None:
+        """The shipped break for this table, if it is the rack: the ruleset's opening
+        break (standard), or the classroom rack of the breaker's group."""
+        if state.break_shot:
+            return self.breaks.get(self.rules.name)
+        group = state.groups[state.shooter]
+        return self.breaks.get(str(group)) if group is not None and is_rack(state) else None
+
+    def _spot_value(self, placed: TableState) -> float:
+        """A ball-in-hand spot, by the champion's noise-free look-ahead: the best value
+        of the base-speed shot at each of its 3 best shot ideas."""
+        ideas = [i for i in shot_ideas(placed, self.rules.legal_targets(placed), banks=False) if i.p > 0][:3]
+        me = placed.shooter
+        return max((self.value(me, self._simulate(placed, np.array([base_speed(i.travel), i.phi, 0, 0, 0]),
+                                                  False, i.pocket)) for i in ideas), default=-math.inf)
 
     def _candidates(self, state: TableState, targets: tuple[str, ...]) -> list[Arm]:
         ideas = [i for i in shot_ideas(state, targets, banks=self.rich) if i.p > 0][: self.n_ideas]
@@ -208,7 +254,7 @@ class ChampionAgent(BasePolicy):
             v = base_speed(idea.travel)
             for f, a, b in SPEEDS_RICH if self.rich else SPEEDS_PLAIN:
                 arms.append(Arm(np.array([min(v * f, 7.0), idea.phi, 0.0, a, b]),
-                                f"{idea.kind}:{idea.target}>{idea.pocket}", idea.p))
+                                f"{idea.kind}:{idea.target}>{idea.pocket}", idea.p, idea.pocket))
         if self.safety or not arms:
             arms += self._safeties(state, targets)
         return arms
@@ -225,7 +271,8 @@ class ChampionAgent(BasePolicy):
             for k in SAFETY_CUTS:
                 phi = centre + math.degrees(math.asin(min(1.0, 2 * R * k / d)))
                 for v in SAFETY_SPEEDS:
-                    arms.append(Arm(np.array([v, phi % 360.0, 0.0, 0.0, 0.0]), f"safety:{t}", 0.0))
+                    arms.append(Arm(np.array([v, phi % 360.0, 0.0, 0.0, 0.0]), f"safety:{t}", 0.0,
+                                    nearest_pocket(state, t)))
         return arms
 
     def _screen(self, state: TableState, arms: list[Arm]) -> list[Arm]:
@@ -244,7 +291,7 @@ class ChampionAgent(BasePolicy):
             for d in (-self.fine_phi, self.fine_phi):
                 act = arm.action.copy()
                 act[1] = (act[1] + d) % 360.0
-                fine = Arm(act, arm.label + f"{d:+.1f}", arm.prior)
+                fine = Arm(act, arm.label + f"{d:+.1f}", arm.prior, arm.pocket)
                 self._sample(state, fine, noisy=False)
                 keep.append(fine)
         keep.sort(key=lambda a: -(a.values[0] - (1.0 if a.lost else 0.0)))
@@ -283,4 +330,5 @@ class ChampionAgent(BasePolicy):
         """Straight at the nearest legal target, V0 = 2."""
         cue = state.xy[BALL_INDEX[CUE]]
         nearest = min(targets, key=lambda t: distance(cue, state.xy[BALL_INDEX[t]]))
-        return np.array([2.0, aim_phi(cue, state.xy[BALL_INDEX[nearest]]), 0.0, 0.0, 0.0])
+        strike = np.array([2.0, aim_phi(cue, state.xy[BALL_INDEX[nearest]]), 0.0, 0.0, 0.0])
+        return self.finish(state, strike, nearest_pocket(state, nearest))

@@ -169,10 +169,15 @@ def race(q: float, n: int = 8) -> np.ndarray:
     return w
 
 
+SPOT_GRID = (3, 5)
+"""The grid (nx, ny) over which a leave with ball in hand is valued."""
+
+
 @attrs.frozen
 class LeaveValue:
     """What a table at rest is worth to the seat about to shoot: its chance to win,
-    from its best shot's estimated chance ``p`` and the race table :func:`race`:
+    from its best shot's estimated chance ``p`` (under ball in hand: from its best
+    spot) and the race table :func:`race`:
     ``p W[a-1, b] + (1 - p)(1 - W[b, a])``.
 
     Attributes:
@@ -193,9 +198,17 @@ class LeaveValue:
         g = state.groups[seat]
         return (len(state.remaining(g)) if g is not None else 7) + 1
 
+    def chance(self, state: TableState) -> float:
+        """The mover's best shot's estimated chance; under ball in hand the best over
+        the ruleset's coarse grid of legal spots (:data:`SPOT_GRID`)."""
+        if state.ball_in_hand is None:
+            return best_chance(state, self.rules.legal_targets(state))
+        placed = (self.rules.place_cue(state, xy, clip=False) for xy in self.rules.placement_grid(state, *SPOT_GRID))
+        return max((best_chance(s, self.rules.legal_targets(s)) for s in placed), default=0.0)
+
     def __call__(self, state: TableState) -> float:
         me = state.shooter
         a, b = self.needs(state, me), self.needs(state, 1 - me)
-        p = max(self.floor, best_chance(state, self.rules.legal_targets(state))) if self.geometric else self.q
+        p = max(self.floor, self.chance(state)) if self.geometric else self.q
         w = race(self.q)
         return p * w[a - 1, b] + (1 - p) * (1 - w[b, a])

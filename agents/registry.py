@@ -20,6 +20,14 @@ REGISTRY: dict[str, str] = {
     "champion": "agents.champion:ChampionAgent",
 }
 """Short names to ``module:Class`` paths (imported lazily)."""
+CHAMPION_SWITCHES = ("book", "position", "safety", "veto", "adaptive", "rich")
+"""The champion's ingredients that a constructor switch turns off (``docs/agents.md``)."""
+VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
+    **{f"champion-no-{k}": ("champion", {k: False}) for k in CHAMPION_SWITCHES},
+    "champion-no-risk": ("champion", {"risk": 0.0}),
+}
+"""Named parameter sets of a registered player: ``name -> (player, params)``, e.g. the
+champion with one ingredient off (its ablation), playable by name from ``pool-arena``."""
 PLAYER_FILE = "player.json"
 """A player directory (e.g. a training checkpoint) holds this file:
 ``{"player": "module:Class", "params": {...}}``; the class is built with ``path=<the
@@ -32,14 +40,18 @@ def register(name: str, target: str | Callable[..., Policy]) -> None:
 
 
 def resolve(spec: str) -> Callable[..., Policy]:
-    """The class or factory a name, ``module:Class`` path or player directory stands for."""
+    """The class or factory a name, variant name (:data:`VARIANTS`), ``module:Class``
+    path or player directory stands for."""
+    if spec in VARIANTS:
+        base, params = VARIANTS[spec]
+        return functools.partial(resolve(base), **params)
     target = REGISTRY.get(spec, spec)
     if isinstance(target, str) and (Path(target) / PLAYER_FILE).is_file():
         return _directory_player(Path(target))
     if callable(target):
         return target
     if ":" not in target:
-        raise ValueError(f"unknown player {spec!r}: use one of {sorted(REGISTRY)} or 'module:Class'")
+        raise ValueError(f"unknown player {spec!r}: use one of {sorted(REGISTRY) + sorted(VARIANTS)} or 'module:Class'")
     module, _, attr = target.partition(":")
     try:
         obj = getattr(importlib.import_module(module), attr)

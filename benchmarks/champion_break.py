@@ -2,14 +2,20 @@
 
     uv run python benchmarks/champion_break.py --seed 2026
 
-One break per group: the rack's slots are fixed (pooltool's pattern; only which solid /
-stripe id sits in which solid / stripe slot changes), and the head ball is always a
-solid slot, so a breaker owning the stripes must reach a stripe first. Steps, per group:
+Classroom rules: one break per group: the rack's slots are fixed (pooltool's pattern;
+only which solid / stripe id sits in which solid / stripe slot changes), and the head
+ball is always a solid slot, so a breaker owning the stripes must reach a stripe first.
+``--rules standard`` searches the standard rules' break instead (an open table: any
+first ball is legal; a legal break needs a pot or four object balls to a cushion; the
+cue ball is placed on the rack's cue spot in the kitchen), judged by that ruleset, and
+adds it to the file as ``"standard"`` with its own command. Steps, per break:
 
 1. Aim sweep: phi from 88 to 103 deg in 0.1 deg steps, stopped at the first contact
-   (a short event cap), on 8 racks; the aims whose first contact is an own ball on
-   every rack, taken from the middle of the widest runs (so the 0.1 deg aim noise stays
-   legal), at most ``--aims``.
+   (a short event cap), on 8 racks; the aims whose first contact is a legal target
+   (the ruleset says) on every rack, taken from the middle of the widest runs (so the
+   0.1 deg aim noise stays legal), at most ``--aims``. Under the standard rules the
+   whole rack is one run: the aims are its centre (the head ball full) and steps of
+   ``--spread`` deg either side.
 2. Candidates: those aims x speeds x draw / follow. Each is played from seeded racks
    (the same racks for every candidate) with Table I noise, judged by the classroom
    judge and valued as the champion values a shot
@@ -41,23 +47,27 @@ from pathlib import Path
 import numpy as np
 
 from agents.champion import BREAK_FILE, LOSSES, ChampionAgent
-from pool_marl import rack, simulate_and_judge
+from agents.lookahead import as_action
+from pool_marl import get_ruleset, rack, simulate_and_judge
 from pool_marl.noise import NoiseModel
+from pool_marl.rules import Ruleset
 from pool_marl.rules.classroom import groups_for
+from pool_marl.table_state import CUE
 
 SPEEDS = (4.0, 5.5, 7.0, 8.0)
 SPINS = (0.0, -0.3, 0.3, -0.5)
 SWEEP = np.round(np.arange(88.0, 103.0, 0.1), 2)
 
 
-def legal_aims(racks, n_aims: int) -> list[float]:
-    """Step 1: aims whose first contact is an own ball on every rack, centres of the
-    widest legal runs first."""
+def legal_aims(racks, n_aims: int, rules: Ruleset, spread: float | None = None) -> list[float]:
+    """Step 1: aims whose first contact is a legal target on every rack, centres of the
+    widest legal runs first (``spread``: the widest run's centre and steps of
+    ``spread`` deg either side)."""
     ok = []
     for phi in SWEEP:
         ok.append(all(
-            simulate_and_judge(s, [5.0, phi, 0, 0, 0], max_events=3).shot.first_contact
-            in s.remaining(s.groups[s.shooter])
+            simulate_and_judge(s, as_action(s, [5.0, phi, 0, 0, 0]) if s.ball_in_hand else [5.0, phi, 0, 0, 0],
+                               rules=rules, max_events=3).shot.first_contact in rules.legal_targets(s)
             for s in racks
         ))
     runs, start = [], None
@@ -68,6 +78,10 @@ def legal_aims(racks, n_aims: int) -> list[float]:
             runs.append((start, i - 1))
             start = None
     runs.sort(key=lambda r: -(r[1] - r[0]))
+    if spread is not None:
+        centre = float(SWEEP[(runs[0][0] + runs[0][1]) // 2])
+        steps = [0] + [k * sign for k in range(1, n_aims) for sign in (-1, 1)]
+        return [round(centre + spread * k, 2) for k in steps[:n_aims]]
     aims = []
     for a, b in runs:
         width = b - a
@@ -93,13 +107,14 @@ def wilson_upper(k: int, n: int, z: float = 1.96) -> float:
 class Tally:
     """One candidate's noisy samples (racks in order: sample ``k`` is rack ``k``)."""
 
-    def __init__(self, action: np.ndarray):
-        self.action = action
+    def __init__(self, action: np.ndarray, rules: Ruleset):
+        self.action, self.rules = action, rules
         self.values: list[float] = []
         self.lost = self.own = self.fouls = 0
 
     def play(self, state, rng, noise, judge: ChampionAgent) -> None:
-        o = simulate_and_judge(state, self.action, rng=rng, noise=noise)
+        act = as_action(state, self.action) if state.ball_in_hand else self.action  # the cue where the rack has it
+        o = simulate_and_judge(state, act, rules=self.rules, rng=rng, noise=noise)
         self.values.append(judge.value(state.shooter, o))
         self.lost += o.end in LOSSES
         self.own += bool(o.own_pocketed) and not o.fouls
@@ -120,14 +135,22 @@ class Tally:
         }
 
 
+def new_rack(rules: Ruleset, group: str, rng: np.random.Generator):
+    """A seeded rack: the classroom breaker owning ``group``, or the ruleset's own start."""
+    if rules.name == "classroom":
+        return rack(rng, groups=groups_for(group))
+    return rules.initial_state(rng, {})
+
+
 def search(group: str, args, rng: np.random.Generator) -> dict:
-    judge = ChampionAgent(seed=0, book=False)
+    rules = get_ruleset(args.rules)
+    judge = ChampionAgent(seed=0, book=False, rules=rules)
     noise = NoiseModel()
-    racks = [rack(rng, groups=groups_for(group)) for _ in range(args.stages[-1])]
+    racks = [new_rack(rules, group, rng) for _ in range(args.stages[-1])]
     t0 = time.perf_counter()
-    aims = legal_aims(racks[:8], args.aims)
+    aims = legal_aims(racks[:8], args.aims, rules, args.spread if rules.name == "standard" else None)
     print(f"{group}: legal aims {aims} ({time.perf_counter() - t0:.0f} s)", flush=True)
-    tallies = [Tally(np.array([v, phi, 0.0, 0.0, b])) for phi in aims for v in SPEEDS for b in SPINS]
+    tallies = [Tally(np.array([v, phi, 0.0, 0.0, b]), rules) for phi in aims for v in SPEEDS for b in SPINS]
     used = 0
 
     def grow(t: Tally, n: int) -> None:
@@ -159,13 +182,15 @@ def search(group: str, args, rng: np.random.Generator) -> dict:
     for t in sorted(tallies, key=lambda t: (t.lost > 0, -len(t.values), -t.score(args.foul_cost)))[:6]:
         print(" ", np.round(t.action, 2), len(t.values), round(t.score(args.foul_cost), 3),
               "own", t.own, "fouls", t.fouls, "lost", t.lost)
-    check = Tally(best.action)
+    check = Tally(best.action, rules)
     check_rng = np.random.default_rng([args.seed, 1])
     for _ in range(args.check):
-        check.play(rack(check_rng, groups=groups_for(group)), check_rng, noise, judge)
+        check.play(new_rack(rules, group, check_rng), check_rng, noise, judge)
     print(f"{group}: check on {args.check} fresh racks: {check.report()}", flush=True)
+    cue = racks[0].position(CUE) if racks[0].ball_in_hand else None
     return {
         "action": dict(zip(("V0", "phi", "theta", "a", "b"), map(float, best.action))),
+        **({"cue": [round(float(c), 6) for c in cue]} if cue else {}),
         **best.report(),
         "check": check.report(),
     }
@@ -173,13 +198,15 @@ def search(group: str, args, rng: np.random.Generator) -> dict:
 
 def replay(group: str, actions: list[str], n: int, seed: int) -> None:
     """Play each action (``V0,phi,theta,a,b``) on the same ``n`` fresh racks with the
-    same noise draws (stream ``[seed, 2]``) and print its figures."""
-    judge, noise = ChampionAgent(seed=0, book=False), NoiseModel()
+    same noise draws (stream ``[seed, 2]``) and print its figures (``group``
+    ``"standard"``: the standard rules' break from the rack's cue spot)."""
+    rules = get_ruleset("standard" if group == "standard" else "classroom")
+    judge, noise = ChampionAgent(seed=0, book=False, rules=rules), NoiseModel()
     for text in actions:
-        t = Tally(np.array([float(x) for x in text.split(",")]))
+        t = Tally(np.array([float(x) for x in text.split(",")]), rules)
         rng = np.random.default_rng([seed, 2])
         for _ in range(n):
-            t.play(rack(rng, groups=groups_for(group)), rng, noise, judge)
+            t.play(new_rack(rules, group, rng), rng, noise, judge)
         print(group, text, json.dumps(t.report()), flush=True)
 
 
@@ -192,6 +219,8 @@ def main(argv=None) -> None:
     ap.add_argument("--aims", type=int, default=5, help="legal aims kept from the sweep")
     ap.add_argument("--foul-cost", type=float, default=0.2, help="score = mean value - this x foul rate")
     ap.add_argument("--check", type=int, default=100, help="fresh racks the winner is replayed on")
+    ap.add_argument("--rules", choices=("classroom", "standard"), default="classroom")
+    ap.add_argument("--spread", type=float, default=0.3, help="standard rules: deg between the aims")
     ap.add_argument("--seed", type=int, default=2026)
     ap.add_argument("--out", type=Path, default=BREAK_FILE)
     ap.add_argument("--replay", nargs="+", metavar=("GROUP", "ACTION"),
@@ -203,12 +232,20 @@ def main(argv=None) -> None:
     if len(args.keep) != len(args.stages) - 1:
         ap.error("--keep needs one number per stage but the last")
     rng = np.random.default_rng(args.seed)
-    out = {g: search(g, args, rng) for g in ("stripe", "solid")}
-    out["command"] = (
+    command = (
         f"uv run python benchmarks/champion_break.py --stages {' '.join(map(str, args.stages))} "
         f"--keep {' '.join(map(str, args.keep))} --aims {args.aims} --foul-cost {args.foul_cost} "
         f"--check {args.check} --seed {args.seed}"
     )
+    if args.rules == "standard":  # added to the classroom breaks already in the file
+        out = json.loads(args.out.read_text()) if args.out.exists() else {}
+        out["standard"] = {**search("standard", args, rng),
+                           "command": f"{command} --rules standard --spread {args.spread}"}
+    else:
+        out = {g: search(g, args, rng) for g in ("stripe", "solid")}
+        out["command"] = command
+        if args.out.exists():  # keep another ruleset's break
+            out.update({k: v for k, v in json.loads(args.out.read_text()).items() if k == "standard"})
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(out, indent=2) + "\n")
     print(json.dumps(out, indent=2))

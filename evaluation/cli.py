@@ -115,7 +115,8 @@ def _parser() -> argparse.ArgumentParser:
     pl.add_argument("--layout", type=_layout, default=None, help="start from this layout instead of a rack")
     m = sub.add_parser("match", help="play (or resume) a match between two players")
     m.add_argument("players", nargs=2,
-                   help="registry names (random, basic, basic_pro, new), module:Class or a player directory")
+                   help="registry names (random, basic, basic_pro, new, champion, champion-no-safety ...), "
+                        "module:Class or a player directory")
     _common(m, 120, "results")
     lg = sub.add_parser("league", help="play (or resume) a round robin of several players")
     lg.add_argument("players", nargs="+", help="two or more players")

@@ -45,11 +45,11 @@ def test_each_ingredient_switches_off(off):
 
 def test_the_rack_plays_the_shipped_break_of_its_group():
     book = load_break()
-    assert set(book) == {"solid", "stripe"}, "agents/data/champion_break.json is missing a group"
+    assert {"solid", "stripe"} <= set(book), "agents/data/champion_break.json is missing a group"
     for group in ("solid", "stripe"):
         obs = encode_observation(rack(np.random.default_rng(1), groups=groups_for(group)), 0)
         a = ChampionAgent(seed=0).act(obs)
-        np.testing.assert_array_equal(a, book[group])
+        np.testing.assert_array_equal(a, book[group].action)
         s = rack(np.random.default_rng(2), groups=groups_for(group))
         assert outcome_from(s, a).shot.first_contact in s.remaining(s.groups[0])  # noise-free: legal
     assert is_rack(rack(np.random.default_rng(5)))

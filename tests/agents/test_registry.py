@@ -66,3 +66,33 @@ def test_make_skips_rules_for_a_player_without_the_argument():
         assert isinstance(p, _NoRules) and p.seed == 3
     finally:
         agents.REGISTRY.pop("no_rules_test")
+
+
+@pytest.mark.parametrize("name", sorted(agents.registry.VARIANTS))
+def test_variants_are_the_base_player_with_their_params(name):
+    from agents.champion import ChampionAgent
+    from evaluation.config import PlayerSpec
+
+    base, params = agents.registry.VARIANTS[name]
+    p = PlayerSpec(name).build(rules="standard")  # as a match's worker builds it
+    assert isinstance(p, ChampionAgent) and base == "champion" and p.rules.name == "standard"
+    for key, value in params.items():
+        got = {"book": bool(p.breaks), "position": p.leave.geometric}.get(key, getattr(p, key, None))
+        assert got == value, key
+    assert agents.make(name, seed=0, budget=10.0).budget == 10.0  # the caller's params win
+
+
+def test_the_ablation_commands_name_every_variant_and_parse():
+    import shlex
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from evaluation.cli import _parser
+
+    script = Path(__file__).parents[2] / "benchmarks" / "champion_ablation.py"
+    lines = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, check=True).stdout.split("\n")
+    args = [_parser().parse_args(shlex.split(line)[3:]) for line in lines if line]
+    assert sorted(a.players[0] for a in args) == sorted(agents.registry.VARIANTS)
+    assert all(a.players[1] == "basic_pro" and a.games >= 80 and a.out.endswith(f"{a.players[0]}_vs_basic_pro")
+               for a in args)

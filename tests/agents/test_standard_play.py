@@ -14,7 +14,8 @@ from tests.agents.conftest import EIGHT_HANGER, MID_GAME
 
 RULES = get_ruleset("standard")
 FAST = {"basic": {"init_points": 4, "n_iter": 1}, "basic_pro": {"n_sims": 8, "n_candidates": 8},
-        "new": {"n_candidates": 8, "n_robust": 2, "n_local": 1}, "random": {}}
+        "new": {"n_candidates": 8, "n_robust": 2, "n_local": 1}, "random": {},
+        "champion": {"budget": 60.0, "n_ideas": 4, "n_keep": 6}}
 NAMES = sorted(FAST)
 
 
@@ -46,7 +47,7 @@ def test_places_legally_under_ball_in_hand_after_a_scratch(name):
     assert placed.on_table("cue") and RULES.placement_problem(s, placed.position("cue")) is None
 
 
-@pytest.mark.parametrize("name", ["basic", "basic_pro", "new"])
+@pytest.mark.parametrize("name", ["basic", "basic_pro", "new", "champion"])
 def test_calls_the_pocket_its_planned_eight_drops_in(name):
     s = TableState.from_layout({k: v for k, v in EIGHT_HANGER.items() if k != "1"},
                                groups=(Group.SOLID, Group.STRIPE))
@@ -80,7 +81,7 @@ def test_new_agent_places_where_its_look_ahead_pots():
     assert o.own_pocketed == ("2",) and o.placed == action.cue
 
 
-@pytest.mark.parametrize("name", ["basic_pro", "new"])
+@pytest.mark.parametrize("name", ["basic_pro", "new", "champion"])
 def test_open_table_group_chosen_by_play(name):
     s = TableState.from_layout(MID_GAME, groups=(None, None))
     action = player(name).act(obs(s))
@@ -110,3 +111,41 @@ def test_plays_standard_games_in_the_raw_env(name):
         env.step(p.act(o))
         np.testing.assert_array_equal(o, before)
         assert not env.infos[agent]["shot"]["placement_moved"]
+
+
+THREE_BALLS = {"cue": (0.5, 0.5), "3": (0.25, 1.5), "12": (0.75, 1.2), "8": (0.5, 1.6)}
+
+
+def _champion_game(layout, seed):
+    from evaluation.game import play_game
+    from pool_marl.settings import GameSettings
+
+    settings = GameSettings(rules="standard", layout=layout, decision_timeout=60.0)
+    pair = (agents.make("champion", rules="standard"), agents.make("basic_pro", rules="standard"))
+    record = play_game(pair, seed=seed, settings=settings, group="solid")
+    assert record.forfeit is None and record.end is not None
+    assert all(s.decision_time < 60.0 for s in record.shots)
+    return record
+
+
+def test_champion_plays_a_three_ball_standard_game():
+    _champion_game(THREE_BALLS, seed=3)
+
+
+@pytest.mark.slow
+def test_champion_plays_a_standard_game_from_the_rack():
+    record = _champion_game(None, seed=3)
+    book = agents.make("champion", rules="standard").breaks["standard"]
+    first = record.shots[0]
+    assert tuple(first.action.cue) == book.cue  # the shipped break from its spot
+    np.testing.assert_array_equal(first.requested.to_array(), book.action)
+
+
+def test_champion_ball_in_hand_at_full_budget_places_legally_and_pots():
+    s = TableState.from_layout({"cue": (0.5, 1.0), "2": (0.12, 1.75), "11": (0.8, 0.4), "8": (0.5, 0.3)},
+                               groups=(Group.SOLID, Group.STRIPE), ball_in_hand="anywhere")
+    action = agents.make("champion", seed=0, rules="standard").act(obs(s))
+    placed, _ = legal(s, action)
+    assert RULES.placement_problem(s, action.cue) is None
+    o = simulate_and_judge(s, action, rules=RULES)
+    assert o.placed == action.cue and o.own_pocketed == ("2",)
