@@ -302,6 +302,20 @@ def test_a_ball_placed_touching_a_cushion_passes_through_it():
                       {"shot": [2.0, 180.0, 0, 0, 0], "cue": (R, 1.2)}, clip=False)
 
 
+def test_a_masse_can_drive_the_cue_ball_through_a_cushion():
+    # pooltool 0.6 (stock and ours alike): a near-vertical masse pins the cue ball
+    # against the top cushion, and after it kisses the 14 beside it, it passes through.
+    # Found by the 1,000 random games (game 146); the judge makes it a foul, not a hole.
+    s = state_of({"cue": (0.2982874560066232, 1.9516250000000002), "14": (0.3550040968237581, 1.9445922583283541),
+                  "8": (0.5, 0.5)}, groups=(Group.STRIPE, Group.SOLID))
+    strike = Action(5.157392201020894, 144.7332196303356, 89.5964440812716, -0.2712454250209766, 0.1450222230106522)
+    shot = simulate(s, strike)
+    assert shot.final.position("cue")[1] > TABLE.l  # beyond the top cushion
+    o = RULES.judge(s, shot)
+    assert o.fouls == (Foul.BALL_OFF_TABLE,) and not o.next_state.on_table("cue")
+    assert o.next_state.ball_in_hand is BallInHand.ANYWHERE and o.next_state.shooter == 1
+
+
 def test_placement_grid_spots_are_all_legal():
     s = break_state()
     spots = RULES.placement_grid(s)

@@ -1,5 +1,10 @@
 """Random-action standard games (noise on, full racks): every game ends (a win, a loss or
-a truncation), no ball is ever left off the table, no placement ever stalls a game."""
+a truncation), no ball is ever left off the table, no placement ever stalls a game.
+
+pooltool can let a ball through a cushion (a masse pinning it against the rail:
+``test_a_masse_can_drive_the_cue_ball_through_a_cushion``); the judge's ``ball_off_table``
+foul then puts it back (the cue ball in hand, an object ball spotted), so such shots are
+counted, not refused."""
 
 from __future__ import annotations
 
@@ -32,7 +37,9 @@ def play_random_games(n: int, seed: int = 0) -> Counter:
             s = env.unwrapped.table_state
             on = ~s.pocketed
             assert np.all((s.xy[on] >= XY_LOW) & (s.xy[on] <= XY_HIGH)), f"game {g}: a ball off the table"
-            assert "ball_off_table" not in env.infos[agent]["shot"]["fouls"], f"game {g}"
+            if "ball_off_table" in env.infos[agent]["shot"]["fouls"]:
+                ends["shots with a ball through a cushion"] += 1
+                assert s.ball_in_hand is not None or env.unwrapped.last_outcome.done, f"game {g}"
         raw = env.unwrapped
         assert not raw.agents or all(raw.terminations.values()) or all(raw.truncations.values()), f"game {g}"
         o = raw.last_outcome
@@ -41,12 +48,17 @@ def play_random_games(n: int, seed: int = 0) -> Counter:
     return ends
 
 
+def games(ends: Counter) -> int:
+    return ends["won"] + ends["truncated"] + ends["draw"]
+
+
 def test_a_few_random_standard_games_end():
     ends = play_random_games(3)
-    assert sum(ends.values()) == 3 and ends["draw"] == 0
+    assert games(ends) == 3 and ends["draw"] == 0
 
 
 @pytest.mark.slow
 def test_a_thousand_random_standard_games_end():
     ends = play_random_games(1000)
-    assert sum(ends.values()) == 1000 and ends["draw"] == 0
+    print(f"1,000 random standard games: {dict(ends)}")
+    assert games(ends) == 1000 and ends["draw"] == 0
