@@ -193,25 +193,35 @@ class Standard:
         if self.placement_problem(state, (float(p[0]), float(p[1]))) is None:
             return float(p[0]), float(p[1])
         (x0, x1), (y0, y1) = _area(state.ball_in_hand is BallInHand.KITCHEN)
+        cands = [np.clip(p, (x0, y0), (x1, y1))]
+        if self.placement_problem(state, (float(cands[0][0]), float(cands[0][1]))) is None:
+            return float(cands[0][0]), float(cands[0][1])  # the area's point nearest p is free
         centres = _obstacles(state)
         rho = 2 * R + _GAP
-        cands = [np.clip(p, (x0, y0), (x1, y1))]
         cands += [np.array(c) for c in itertools.product((x0, x1), (y0, y1))]
         cands += [np.array([x0, np.clip(p[1], y0, y1)]), np.array([x1, np.clip(p[1], y0, y1)]),
                   np.array([np.clip(p[0], x0, x1), y0]), np.array([np.clip(p[0], x0, x1), y1])]
-        for c in centres:
-            u = p - c
-            n = math.hypot(*u)
-            cands.append(c + rho * (u / n if n > 0 else np.array([1.0, 0.0])))
+        # Each ball's point nearest p (its disc's edge on the line to p), all at once.
+        u = p - centres
+        n = np.array([math.hypot(*v) for v in u])
+        unit = np.where((n > 0)[:, None], u / np.where(n > 0, n, 1.0)[:, None], np.array([1.0, 0.0]))
+        rim = centres + rho * unit
+        reach = rho * (1 + 1e-9)  # a cheap test first: only balls this close to an edge meet it
+        for c, r in zip(centres, rim):
+            cands.append(r)
             for x in (x0, x1):  # circle meets a vertical edge
-                h = rho**2 - (x - c[0]) ** 2
-                if h >= 0:
-                    cands += [np.array([x, c[1] + s * math.sqrt(h)]) for s in (-1, 1)]
+                if abs(x - c[0]) <= reach:
+                    h = rho**2 - (x - c[0]) ** 2
+                    if h >= 0:
+                        cands += [np.array([x, c[1] + s * math.sqrt(h)]) for s in (-1, 1)]
             for y in (y0, y1):  # ... a horizontal edge
-                h = rho**2 - (y - c[1]) ** 2
-                if h >= 0:
-                    cands += [np.array([c[0] + s * math.sqrt(h), y]) for s in (-1, 1)]
-        for a, b in itertools.combinations(centres, 2):  # two circles meet
+                if abs(y - c[1]) <= reach:
+                    h = rho**2 - (y - c[1]) ** 2
+                    if h >= 0:
+                        cands += [np.array([c[0] + s * math.sqrt(h), y]) for s in (-1, 1)]
+        gap2 = ((centres[:, None, :] - centres[None, :, :]) ** 2).sum(axis=2)
+        for i, j in zip(*np.nonzero(np.triu(gap2 <= (2 * reach) ** 2, 1))):  # two circles meet
+            a, b = centres[i], centres[j]
             d = math.hypot(*(b - a))
             if 0 < d <= 2 * rho:
                 mid, h = (a + b) / 2, math.sqrt(max(rho**2 - (d / 2) ** 2, 0.0))
