@@ -14,11 +14,21 @@ default ``max_events`` cap is measured against).
 Under standard rules the random player also places the cue ball at a uniform point of
 the table whenever it has ball in hand (``env()`` moves it to the nearest legal point,
 a cost counted in the overhead) and calls a uniform pocket.
+
+``--warmup`` games (other seeds) are played untimed first: the first shots load the
+compiled event loop from numba's cache and import pooltool's lazily imported parts.
+The overhead is split into the stages of the one shot path (the ruleset's ``prepare``,
+building pooltool's ``System``, reading its events, the judge), freeing the simulated
+``System`` (timed apart: the step's return frees it), the garbage collector's pauses
+that fall outside ``simulate`` (the compiled event loop runs with the collector off, so
+the objects it creates, a ball state per ball and event, are swept after it) and the
+rest (observation, infos, rewards, PettingZoo's wrapper).
 """
 
 from __future__ import annotations
 
 import argparse
+import gc
 import os
 import platform
 import time
@@ -26,7 +36,8 @@ import time
 import numpy as np
 
 import pool_marl.physics as physics
-from pool_marl import eight_ball_v0
+import pool_marl.shot as shot_path
+from pool_marl import eight_ball_v0, get_ruleset
 from timing import report, timed
 
 
@@ -36,19 +47,66 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", help="write the markdown result here")
     p.add_argument("--rules", default="classroom")
+    p.add_argument("--warmup", type=int, default=1, help="untimed games played first")
     args = p.parse_args(argv)
 
+    rules = type(get_ruleset(args.rules))
+    stages = {"prepare": (rules, "prepare"), "build_system": (physics, "build_system"),
+              "read_events": (physics, "read_events"), "judge": (rules, "judge")}
+    spent = dict.fromkeys(stages, 0.0)  # s, the collector's pauses taken out
+    real = {k: getattr(owner, name) for k, (owner, name) in stages.items()}
     inside: list[float] = []
     real_simulate = physics.run_pooltool
-    physics.run_pooltool = timed(real_simulate, inside)
-    steps, events, capped = [], [], 0
+    where: dict = {"step": False, "simulate": False, "stage": None}
+    paused, t_gc = [0.0], [0.0]
+    real_simulate_system, held, freeing = shot_path.simulate_system, [], [0.0]
+
+    def holding(*a, **kw):  # keeps the simulated System, to time freeing it on its own
+        out = real_simulate_system(*a, **kw)
+        held.append(out[1])
+        return out
+
+    def staged(k: str):
+        def wrapper(*a, **kw):
+            where["stage"], t0 = k, time.perf_counter()
+            try:
+                return real[k](*a, **kw)
+            finally:
+                spent[k] += time.perf_counter() - t0
+                where["stage"] = None
+        return wrapper
+
+    def simulate(*a, **kw):
+        where["simulate"] = True
+        try:
+            return real_simulate(*a, **kw)
+        finally:
+            where["simulate"] = False
+
+    def collector(phase: str, info: dict) -> None:  # pauses inside a step, outside simulate
+        if phase == "start":
+            t_gc[0] = time.perf_counter()
+        elif where["step"] and not where["simulate"]:
+            dt = time.perf_counter() - t_gc[0]
+            paused[0] += dt
+            if where["stage"]:
+                spent[where["stage"]] -= dt
+
     env = eight_ball_v0.env(rules=args.rules)
     space = env.action_space("player_0")
     dict_space = hasattr(space, "spaces")
-    load0 = os.getloadavg()[0]
-    for g in range(args.games):
-        env.reset(seed=args.seed + g)
-        rng = np.random.default_rng(args.seed + g)
+    steps, events, capped = [], [], 0
+    for g in range(-args.warmup, args.games):
+        if g == 0:  # the timed games
+            physics.run_pooltool = timed(simulate, inside)
+            for k, (owner, name) in stages.items():
+                setattr(owner, name, staged(k))
+            gc.callbacks.append(collector)
+            shot_path.simulate_system = holding
+            load0 = os.getloadavg()[0]
+        seed = args.seed + g if g >= 0 else args.seed + 100_000 - g
+        env.reset(seed=seed)
+        rng = np.random.default_rng(seed)
         for agent in env.agent_iter():
             _, _, term, trunc, _ = env.last()
             if term or trunc:
@@ -60,24 +118,46 @@ def main(argv: list[str] | None = None) -> int:
                           "pocket": int(rng.integers(space["pocket"].n))}
             else:
                 action = rng.uniform(space.low, space.high)
+            where["step"] = True
             t0 = time.perf_counter()
             env.step(action)
-            steps.append(time.perf_counter() - t0)
+            dt = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            held.clear()  # what the step's return does with the System (the env keeps it only to draw)
+            dt_free = time.perf_counter() - t0
+            where["step"] = False
+            if g < 0:
+                continue
+            freeing[0] += dt_free
+            dt += dt_free
+            steps.append(dt)
             o = env.unwrapped.last_outcome
             events.append(o.shot.n_events)
             capped += o.shot.capped
+    gc.callbacks.remove(collector)
+    shot_path.simulate_system = real_simulate_system
     physics.run_pooltool = real_simulate
+    for k, (owner, name) in stages.items():
+        setattr(owner, name, real[k])
     steps_a, inside_a, ev = np.array(steps), np.array(inside), np.array(events)
     overhead = steps_a.sum() / inside_a.sum() - 1
     per_shot = (steps_a - inside_a) * 1e3
+    extra = steps_a.sum() - inside_a.sum()
+    parts = dict(spent)
+    parts["freeing the simulated System"] = freeing[0]
+    parts["the collector's pauses"] = paused[0]
+    parts["the rest (observation, infos, rewards, wrappers)"] = extra - sum(parts.values())
+    own = extra - paused[0] - freeing[0]
     lines = [
         "# env.step overhead over pooltool.simulate",
         "",
-        f"Command: `uv run python benchmarks/env_overhead.py --rules {args.rules} --games {args.games} "
-        f"--seed {args.seed}` (rules {args.rules})",
-        f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-        f"load average {load0:.2f} at start / {os.getloadavg()[0]:.2f} at end; "
-        f"Python {platform.python_version()}.",
+        f"Command: `{'POOL_MARL_STOCK_POOLTOOL=1 ' if physics.STOCK_POOLTOOL else ''}"
+        f"uv run python benchmarks/env_overhead.py --rules {args.rules} --games {args.games} "
+        f"--seed {args.seed} --warmup {args.warmup}` (rules {args.rules})",
+        f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, shared with other jobs "
+        f"(load average {load0:.2f} at start / {os.getloadavg()[0]:.2f} at end); "
+        f"Python {platform.python_version()}; {args.warmup} untimed warm-up game(s) first; event loop: "
+        + ("stock pooltool (`POOL_MARL_STOCK_POOLTOOL=1`)." if physics.STOCK_POOLTOOL else "ours (`fast_simulate`)."),
         "",
         "| measure | value |",
         "|---|---|",
@@ -85,6 +165,9 @@ def main(argv: list[str] | None = None) -> int:
         f"| total env.step time | {steps_a.sum():.2f} s |",
         f"| of which inside pooltool.simulate | {inside_a.sum():.2f} s |",
         f"| **overhead (step / simulate - 1)** | **{overhead * 100:.2f} %** |",
+        *(f"| overhead: {k} | {v:.3f} s ({100 * v / inside_a.sum():.2f} % of simulate) |" for k, v in parts.items()),
+        f"| overhead of the environment's own code (all but freeing and the collector) | "
+        f"{100 * own / inside_a.sum():.2f} % |",
         f"| overhead per shot, median / max | {np.median(per_shot):.3f} / {per_shot.max():.3f} ms |",
         f"| simulate per shot, median / p99 / max | {np.median(inside_a) * 1e3:.1f} / "
         f"{np.percentile(inside_a, 99) * 1e3:.1f} / {inside_a.max() * 1e3:.1f} ms |",
