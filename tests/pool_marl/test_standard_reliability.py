@@ -4,7 +4,11 @@ a truncation), no ball is ever left off the table, no placement ever stalls a ga
 pooltool can let a ball through a cushion (a masse pinning it against the rail:
 ``test_a_masse_can_drive_the_cue_ball_through_a_cushion``); the judge's ``ball_off_table``
 foul then puts it back (the cue ball in hand, an object ball spotted), so such shots are
-counted, not refused."""
+counted, not refused.
+
+The 1,000 games (``uv run pytest tests/pool_marl/test_standard_reliability.py -m slow -s``),
+run once: passed in 45 min 37 s on the shared 2-core machine (load about 10; 7 min of
+CPU): 980 won, 20 truncated at 200 shots, no draw, 2 shots with a ball through a cushion."""
 
 from __future__ import annotations
 
