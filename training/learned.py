@@ -2,7 +2,8 @@
 
 A checkpoint is a player directory (see :func:`agents.registry.make`): ``player.json``
 names this module's :class:`LearnedPlayer`; ``weights.npz`` holds the policy network
-(dense layers, ReLU between them, logits out); ``settings.json`` holds the observation
+(dense layers, ReLU between them, logits out; with the ``"shots"`` observation the
+network scores each candidate's row of features, one logit a row); ``settings.json`` holds the observation
 and action modes, the training seed and settings; ``ratings.json`` (self-play) the
 rating history. Playing needs numpy only, not the RL extra:
 
@@ -107,7 +108,10 @@ class LearnedPlayer(BasePolicy):
 
         state = decode_observation(observation)
         x, mask = flat_input(self.view, self.view.observe(state, state.shooter))
-        out = forward(self.layers, x)
+        if self.view.observation == "shots":  # one row of features a candidate, the same weights for each
+            out = forward(self.layers, x.reshape(self.view.candidates.n, -1))[:, 0]
+        else:
+            out = forward(self.layers, x)
         if mask is None:  # continuous: the network's mean action
             return np.asarray(self.view.to_action(np.clip(out[:5], -1.0, 1.0), state), dtype=np.float64)
         logits = np.where(mask, out, -np.inf)

@@ -164,6 +164,8 @@ class SelfPlaySettings:
         anchors: fixed players in the pool and the league from the start.
         seed: the run's seed. noise: execution noise (training and league games).
         league_layout: the table every league game starts from (None: a rack).
+        observation: the learner's observation mode. init: the checkpoint the learner
+        starts from (None: fresh networks).
     """
 
     generations: int = 4
@@ -175,6 +177,8 @@ class SelfPlaySettings:
     seed: int = 0
     noise: bool | float = True
     league_layout: dict | None = None
+    observation: str = "shots"
+    init: str | None = None
 
 
 def run(settings: SelfPlaySettings, learner: Learner, pool: OpponentPool, out: str | Path, *,
@@ -220,13 +224,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--balls", type=int, default=3, help="balls per group on the training tables (0: full racks)")
     p.add_argument("--anchors", nargs="*", default=["random"])
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--observation", choices=("shots", "canonical"), default="shots",
+                   help="the learner's observation (see training.ppo)")
+    p.add_argument("--init", help="a training.ppo checkpoint the learner starts from (e.g. the potting player)")
     p.add_argument("--out", default="runs/selfplay")
     a = p.parse_args(argv)
     from training.ppo import PPOLearner
 
-    settings = SelfPlaySettings(a.generations, a.steps, a.sampling, a.games, a.balls or None, tuple(a.anchors), a.seed)
+    settings = SelfPlaySettings(a.generations, a.steps, a.sampling, a.games, a.balls or None, tuple(a.anchors), a.seed,
+                                observation=a.observation, init=a.init)
     pool = OpponentPool(settings.sampling, seed=derive_seed(settings.seed, 7))
-    learner = PPOLearner.for_selfplay(pool, balls=settings.balls, seed=settings.seed, noise=settings.noise)
+    learner = PPOLearner.for_selfplay(pool, balls=settings.balls, seed=settings.seed, noise=settings.noise,
+                                      observation=settings.observation, init=settings.init)
     run(settings, learner, pool, a.out)
     return 0
 

@@ -17,13 +17,19 @@ import attrs
 import numpy as np
 from numpy.typing import NDArray
 
-from pool_marl.geometry import aim_phi, cut_angle, distance, ghost_ball
+from pool_marl.geometry import aim_phi, cut_angle, distance, ghost_ball, min_path_distance
 from pool_marl.rules import Ruleset
-from pool_marl.table_state import BALL_INDEX, CUE, EIGHT, POCKETS, TableState
+from pool_marl.table_state import BALL_INDEX, CUE, EIGHT, POCKETS, TABLE, R, TableState
 from pool_marl.wrappers.canonical import groups_seen
 
 N_TARGETS = 8
 _POCKETS = np.array(list(POCKETS.values()))
+_SIDE = np.array([pid.endswith("c") for pid in POCKETS])
+_DIAG = float(np.hypot(TABLE.w, TABLE.l))
+N_FEATURES = 12
+FEATURES = ("legal", "cut", "cue_to_ghost", "target_to_pocket", "cue_path_clearance", "pot_path_clearance",
+            "side_pocket_angle", "is_eight", "speed", "spin", "own_left", "their_left")
+"""The columns of :meth:`CandidateShots.features`, every one in [-1, 1]."""
 _last: tuple | None = None  # (state, candidate set, rules, (actions, mask)) of the last call
 
 
@@ -59,6 +65,46 @@ class CandidateShots:
         out = self._shots(state, rules)
         _last = (state, self, rules, out)
         return out[0].copy(), out[1].copy()
+
+    def features(self, state: TableState, rules: Ruleset) -> NDArray[np.float32]:
+        """Per-candidate features ``(K, N_FEATURES)`` in [-1, 1] (columns: ``FEATURES``):
+        the slot's mask bit; the cut angle / 90; the cue-to-ghost and target-to-pocket
+        distances / the table's diagonal; the cue ball's and the object ball's path
+        clearance (the nearest other ball's centre to the path, in units of 4R, capped at
+        1; below 0.5 the path is blocked); for a side pocket the angle between the object
+        ball's path and the rail's normal / 90 (0 at a corner); whether the target is
+        the 8; the speed factor and the spin; the shooter's and the opponent's balls
+        left / 7. Geometry only: a network scoring every row with the same weights
+        learns one shot evaluator instead of one per slot."""
+        _, mask = self.shots(state, rules)
+        cue = state.xy[BALL_INDEX[CUE]]
+        mine, theirs = groups_seen(state, state.shooter)
+        on = [b for b in state.balls_on_table() if b != CUE]
+        per_slot = np.zeros((N_TARGETS, len(_POCKETS), 7))
+        for t, ball in enumerate(self.targets(state)):
+            if not state.on_table(ball):
+                continue
+            tp = state.xy[BALL_INDEX[ball]]
+            others = np.array([state.xy[BALL_INDEX[b]] for b in on if b != ball]).reshape(-1, 2)
+            for p, pocket in enumerate(_POCKETS):
+                ghost = ghost_ball(tp, pocket)
+                d = pocket - tp
+                side = abs(d[0]) / max(float(np.hypot(*d)), 1e-9) if _SIDE[p] else 1.0
+                per_slot[t, p] = (cut_angle(cue, ghost, tp, pocket) / 90.0, distance(cue, ghost) / _DIAG,
+                                  distance(tp, pocket) / _DIAG,
+                                  min(1.0, min_path_distance(cue, ghost, others) / (4 * R)),
+                                  min(1.0, min_path_distance(tp, pocket, others) / (4 * R)),
+                                  np.degrees(np.arccos(np.clip(side, 0.0, 1.0))) / 90.0, float(ball == EIGHT))
+        ns, nb = len(self.speeds), len(self.spins)
+        out = np.zeros((N_TARGETS, len(_POCKETS), ns, nb, N_FEATURES), dtype=np.float32)
+        out[..., 1:8] = per_slot[:, :, None, None, :]
+        out[..., 8] = np.asarray(self.speeds)[:, None] / 2.0 - 0.5
+        out[..., 9] = np.asarray(self.spins)[None, :]
+        out[..., 10] = len(state.remaining(mine)) / 7.0
+        out[..., 11] = len(state.remaining(theirs)) / 7.0
+        out = out.reshape(-1, N_FEATURES)
+        out[:, 0] = mask
+        return np.clip(out, -1.0, 1.0)
 
     def _shots(self, state: TableState, rules: Ruleset) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
         cue = state.xy[BALL_INDEX[CUE]]

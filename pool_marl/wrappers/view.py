@@ -3,8 +3,11 @@
 One :class:`LearnerView` serves the Gymnasium adapters and a trained player loaded
 from a checkpoint, so a network sees exactly what it was trained on.
 
-Observation modes: ``"raw"`` (the environment's 52 float64, :mod:`pool_marl.observation`)
-or ``"canonical"`` (52 float32 from the shooter's seat, :mod:`.canonical`). Action modes:
+Observation modes: ``"raw"`` (the environment's 52 float64, :mod:`pool_marl.observation`),
+``"canonical"`` (52 float32 from the shooter's seat, :mod:`.canonical`) or ``"shots"``
+(discrete mode only: the K candidate shots' features, ``K x N_FEATURES`` float32 row by
+row, :meth:`CandidateShots.features`, for a network that scores every candidate with the
+same weights). Action modes:
 ``"box"`` (the ruleset's action box), ``"unit"`` (``Box(-1, 1, (5,), float32)`` mapped
 linearly onto the box) or ``"discrete"`` (``Discrete(K)`` over :class:`CandidateShots`;
 the observation becomes ``{"observation": ..., "action_mask": int8 (K,)}``, as
@@ -25,9 +28,9 @@ from pool_marl.action import parse_action
 from pool_marl.rules import Ruleset, get_ruleset
 from pool_marl.table_state import TableState
 from pool_marl.wrappers import canonical
-from pool_marl.wrappers.candidates import CandidateShots
+from pool_marl.wrappers.candidates import N_FEATURES, CandidateShots
 
-OBSERVATIONS = ("raw", "canonical")
+OBSERVATIONS = ("raw", "canonical", "shots")
 ACTIONS = ("box", "unit", "discrete")
 
 
@@ -42,7 +45,7 @@ class LearnerView:
     """Observation and action modes (see the module docstring).
 
     Attributes:
-        observation: ``"raw"`` or ``"canonical"``.
+        observation: ``"raw"``, ``"canonical"`` or ``"shots"`` (with ``actions="discrete"``).
         actions: ``"box"``, ``"unit"`` or ``"discrete"``.
         candidates: the discrete action set (``actions="discrete"``).
         rules: the ruleset (its action box, shot limit and legal targets).
@@ -57,6 +60,9 @@ class LearnerView:
         if self.actions != "box" and not isinstance(self.rules.action_space(), spaces.Box):
             raise ValueError(f"actions={self.actions!r} needs a Box action space; ruleset "
                              f"{self.rules.name!r} has {self.rules.action_space()}")
+        if self.observation == "shots" and self.actions != "discrete":
+            raise ValueError(f"observation='shots' describes the candidate shots: it needs actions='discrete', "
+                             f"got {self.actions!r}")
 
     @property
     def _extended(self) -> bool:
@@ -65,8 +71,12 @@ class LearnerView:
 
     # -- spaces ----------------------------------------------------------------------
     def observation_space(self) -> spaces.Space:
-        base = (canonical.observation_space() if self.observation == "canonical"
-                else raw_codec.observation_space(self.rules.max_shots, self._extended))
+        if self.observation == "shots":
+            base = spaces.Box(-1.0, 1.0, (self.candidates.n * N_FEATURES,), dtype=np.float32)
+        elif self.observation == "canonical":
+            base = canonical.observation_space()
+        else:
+            base = raw_codec.observation_space(self.rules.max_shots, self._extended)
         if self.actions != "discrete":
             return base
         return spaces.Dict({"observation": base,
@@ -82,8 +92,12 @@ class LearnerView:
     # -- seeing ----------------------------------------------------------------------
     def observe(self, state: TableState, seat: int) -> Any:
         """What ``seat`` sees of ``state`` (``state.shooter`` when it acts)."""
-        obs = (canonical.encode(state, seat, self.rules.max_shots) if self.observation == "canonical"
-               else raw_codec.encode(state, seat, self._extended))
+        if self.observation == "shots":
+            obs = self.candidates.features(state, self.rules).reshape(-1)  # the shooter's shots, as the mask
+        elif self.observation == "canonical":
+            obs = canonical.encode(state, seat, self.rules.max_shots)
+        else:
+            obs = raw_codec.encode(state, seat, self._extended)
         if self.actions != "discrete":
             return obs
         return {"observation": obs, "action_mask": self.mask(state).astype(np.int8)}

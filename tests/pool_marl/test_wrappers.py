@@ -44,13 +44,15 @@ class FirstTable:
 
 
 @pytest.mark.parametrize("kw", [{}, {"observation": "canonical", "actions": "unit"},
-                                {"observation": "canonical", "actions": "discrete"}])
+                                {"observation": "canonical", "actions": "discrete"},
+                                {"observation": "shots", "actions": "discrete"}])
 def test_single_agent_passes_check_env(kw):
     env = gymnasium.make("pool_marl/EightBall3-v0", opponent="random", opponent_seed=0, **kw)
     check_env(env.unwrapped, skip_render_check=True)
 
 
-@pytest.mark.parametrize("kw", [{}, {"actions": "discrete", "observation": "raw"}])
+@pytest.mark.parametrize("kw", [{}, {"actions": "discrete", "observation": "raw"},
+                                {"actions": "discrete", "observation": "shots"}])
 def test_pot_task_passes_check_env(kw):
     check_env(gymnasium.make("pool_marl/PotTask-v0", **kw).unwrapped, skip_render_check=True)
 
@@ -151,6 +153,32 @@ def test_candidate_mask_follows_the_legal_targets():
     actions, mask = CandidateShots().shots(on_eight, pool_marl.get_ruleset("classroom"))
     assert mask[7 * 18:].any() and not mask[: 7 * 18].any()  # only the 8's slots
     assert actions.shape == (144, 5) and np.all(actions[:, 0] >= 0.5)
+
+
+def test_shot_features_describe_each_candidate():
+    from pool_marl.wrappers.candidates import FEATURES, N_FEATURES
+
+    # The 1 straight in to the bottom-left pocket from the cue ball; the 9 sits on the
+    # cue ball's path to the 2 (solids: seat 0's group).
+    layout = {"cue": (0.45, 0.45), "1": (0.2, 0.2), "2": (0.45, 1.45), "9": (0.45, 0.95), "8": (0.8, 1.8)}
+    state = TableState.from_layout(layout, groups=(Group.SOLID, Group.STRIPE))
+    rules = pool_marl.get_ruleset("classroom")
+    shots = CandidateShots()
+    f = shots.features(state, rules)
+    assert f.shape == (144, N_FEATURES) == (144, len(FEATURES)) and f.dtype == np.float32
+    assert np.all(np.abs(f) <= 1)
+    col = {name: i for i, name in enumerate(FEATURES)}
+    assert np.array_equal(f[:, col["legal"]], shots.shots(state, rules)[1])
+    lb = list(pool_marl.table_state.POCKETS).index("lb")
+    one, two = (0 * 6 + lb) * 3, 1 * 6 * 3  # slot of (the 1, lb, slowest); the 2's first slot
+    assert f[one, col["cut"]] < 0.01 and f[one, col["cue_path_clearance"]] == 1.0
+    assert f[two, col["cue_path_clearance"]] < 0.5  # the 9 blocks the way to the 2
+    assert f[7 * 18, col["is_eight"]] == 1 and f[0, col["is_eight"]] == 0
+    assert f[0, col["own_left"]] == pytest.approx(2 / 7) and f[0, col["their_left"]] == pytest.approx(1 / 7)
+    view = LearnerView("shots", "discrete")
+    assert np.array_equal(view.observe(state, 0)["observation"], f.reshape(-1))
+    with pytest.raises(ValueError, match="shots"):
+        LearnerView("shots", "unit")
 
 
 def test_canonical_observation_puts_own_group_first():

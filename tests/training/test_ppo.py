@@ -9,8 +9,10 @@ pytest.importorskip("skrl")
 pytest.importorskip("jax")
 
 import agents  # noqa: E402
+from pool_marl import decode_observation  # noqa: E402
 from pool_marl.wrappers import PotTaskEnv  # noqa: E402
 from training import ppo  # noqa: E402
+from training.learned import load_layers  # noqa: E402
 from training.selfplay import OpponentPool, SelfPlaySettings, run  # noqa: E402
 
 
@@ -29,6 +31,48 @@ def test_ppo_learner_updates_and_saves_a_player(tmp_path):
     player = agents.make(str(path), seed=0)
     obs, _ = PotTaskEnv(n=2, observation="raw", actions="box").reset(seed=3)
     assert player.act(obs).shape == (5,)
+
+
+def test_per_candidate_policy_plays_as_trained(tmp_path):
+    """The shots observation: one shared scorer over the candidates' rows; the saved
+    player (numpy) picks the skrl policy's most likely legal candidate."""
+    env = ppo.EpisodeLog(PotTaskEnv(n=(1, 3), observation="shots", actions="discrete"))
+    learner = ppo.PPOLearner(env, seed=1, hidden=(8,), rollouts=16, mini_batches=2, entropy=0.01)
+    learner.learn(16, progress=False)
+    (w0, _), (w1, b1) = learner.layers()
+    assert w0.shape == (12, 8) and w1.shape == (8, 1)  # one row of features in, one logit out
+    path = learner.save(tmp_path / "ck", {})
+    assert json.loads((path / "settings.json").read_text())["network"] == "per_candidate"
+    player = agents.make(str(path), seed=0)
+    raw = PotTaskEnv(n=(1, 3), observation="raw", actions="box")
+    for seed in range(3):
+        obs, _ = raw.reset(seed=seed)
+        seen = env.unwrapped.view.observe_raw(obs)
+        flat = np.concatenate([seen["action_mask"], seen["observation"]]).astype(np.float32)[None]
+        logits = np.asarray(learner.policy.apply(learner.policy.state_dict.params,
+                                                 {"observations": flat}, "policy")[0])[0]
+        best = int(np.argmax(logits))
+        assert seen["action_mask"][best] == 1
+        state = decode_observation(obs)
+        assert np.allclose(player.act(obs), env.unwrapped.view.to_action(best, state))
+
+
+def test_a_run_resumes_from_its_stage(tmp_path):
+    out = tmp_path / "run"
+    common = ["--seed", "3", "--hidden", "8", "--rollouts", "8", "--mini-batches", "1", "--no-progress",
+              "--out", str(out)]
+    assert ppo.main(["--steps", "16", "--stage", "8", *common]) == 0
+    first = json.loads((out / "settings.json").read_text())
+    assert first["steps_trained"] == 16 and (out / "curve.png").exists()
+    assert ppo.main(["--steps", "24", "--resume", *common]) == 0
+    rows = (out / "curve.csv").read_text().splitlines()
+    assert len(rows) == 1 + 24 and [int(r.split(",")[0]) for r in rows[1:]] == list(range(1, 25))
+    assert json.loads((out / "settings.json").read_text())["steps_trained"] == 24
+    # self-play can start from the trained networks
+    warm = ppo.PPOLearner.for_selfplay(OpponentPool("latest", seed=0), balls=1, seed=0, hidden=(8,), rollouts=8,
+                                       init=out)
+    saved = load_layers(out)
+    assert all(np.allclose(w, v) for (w, _), (v, _) in zip(warm.layers(), saved))
 
 
 def test_split_mask_rejects_other_layouts():
