@@ -6,6 +6,7 @@ on the same folder does not die on the same game again."""
 from __future__ import annotations
 
 import re
+import signal
 
 import pytest
 from arena_helpers import SMALL, SMALL_SETTINGS, NativeFor
@@ -63,8 +64,14 @@ def test_sys_exit_player_on_the_command_line(tmp_path, capsys):
 def test_in_this_process_keyboard_interrupt_is_the_users():
     # Where SIGINT is not ignored (this process: the serial backend, a notebook), a
     # KeyboardInterrupt may be the user's Ctrl-C: it ends the run instead of the game.
-    with pytest.raises(KeyboardInterrupt):
-        play_game((agents.make("arena_helpers:RaisesKeyboardInterrupt"), agents.make("random")), 3, SMALL_SETTINGS)
+    # (Set here: a test run started as a background job inherits SIGINT ignored.)
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            play_game((agents.make("arena_helpers:RaisesKeyboardInterrupt"), agents.make("random")), 3,
+                      SMALL_SETTINGS)
+    finally:
+        signal.signal(signal.SIGINT, before)
     r = play_game((agents.make("arena_helpers:SysExit"), agents.make("random")), 3, SMALL_SETTINGS)
     assert r.forfeit.kind == "error" and "SystemExit" in r.forfeit.reason
 

@@ -73,7 +73,7 @@ def _start(tmp_path, out):
     here = os.path.dirname(os.path.abspath(__file__))
     env = {**os.environ, GATE: str(gate), "PYTHONPATH": os.pathsep.join(filter(None, [here, os.environ.get("PYTHONPATH")]))}
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
-                         env=env)
+                         env=env, preexec_fn=_takes_ctrl_c)
     deadline = time.monotonic() + 120
     while len(read_records(out)) < 2 and p.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)
@@ -92,6 +92,12 @@ def _check_interrupted(p, workers, out):
     assert len(kept) == 2
     assert _all_gone(workers)  # the workers and the fork server stopped
     return kept
+
+
+def _takes_ctrl_c() -> None:
+    """The match starts as from a terminal: SIGINT at its default (a test run started as a
+    background job would otherwise pass SIGINT on ignored, and Python keeps it so)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def _resume_and_compare(cmd, env, gate, out, kept):
