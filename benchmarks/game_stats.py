@@ -18,8 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from evaluation.records import read_records
-
-SEATS = ("player_0", "player_1")
+from pool_marl import SEATS
 
 
 def player_stats(records: list[dict], name: str) -> dict:
@@ -63,7 +62,6 @@ def player_stats(records: list[dict], name: str) -> dict:
         "shots": shots, "pots": pots, "runouts": runouts, "per_game": per_game, "per_decision": per_decision,
     }
 
-
 def render(name: str, st: dict) -> str:
     g = np.asarray(st["per_game"])
     lines = [f"## {name}: {st['games']} games", ""]
@@ -81,7 +79,6 @@ def render(name: str, st: dict) -> str:
                      f"{max(st['per_decision']):.1f} s.")
     return "\n".join(lines) + "\n"
 
-
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("folder", type=Path, help="a match folder (holds games.jsonl)")
@@ -90,7 +87,6 @@ def main(argv=None) -> None:
     records = read_records(args.folder / "games.jsonl")
     names = args.players or sorted({p for r in records for p in r["players"].values()})
     print("\n".join(render(n, player_stats(records, n)) for n in names))
-
 
 if __name__ == "__main__":
     main()
