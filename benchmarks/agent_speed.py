@@ -25,6 +25,7 @@ import numpy as np
 import agents
 import pool_marl.physics as physics
 from pool_marl import eight_ball_v0, rack
+from timing import report
 
 RACK_BALLS = 13
 """Object balls on the table from which a decision counts as early-game (full-rack)."""
@@ -108,7 +109,7 @@ def summarise(name: str, rows: list[dict]) -> dict:
     }
 
 
-def to_markdown(stats: list[dict], command: str, load: tuple[tuple, tuple], wall: float) -> str:
+def markdown_lines(stats: list[dict], command: str, load: tuple[tuple, tuple], wall: float) -> list[str]:
     lines = [
         "# Agent decision speed",
         "",
@@ -141,7 +142,7 @@ def to_markdown(stats: list[dict], command: str, load: tuple[tuple, tuple], wall
             f"{100 * s['in_simulate']:.1f} % | {100 * s['outside_simulate']:.1f} % | "
             f"{100 * s['suggest']:.1f} % | {100 * s['gp_fit']:.1f} % |"
         )
-    return "\n".join(lines) + "\n"
+    return lines
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -166,12 +167,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{name}: game {g + 1}/{args.games} done, {len(rows)} decisions", file=sys.stderr)
         stats.append(summarise(name, rows))
     command = "uv run python benchmarks/agent_speed.py " + " ".join(argv if argv is not None else sys.argv[1:])
-    md = to_markdown(stats, command, (load0, os.getloadavg()), time.perf_counter() - t0)
-    if args.out:
-        with open(args.out, "w") as f:
-            f.write(md)
-    print(md)
-    return 0
+    return report(markdown_lines(stats, command, (load0, os.getloadavg()), time.perf_counter() - t0), args.out)
 
 
 if __name__ == "__main__":

@@ -20,6 +20,7 @@ import time
 import agents
 from pool_marl import eight_ball_v0
 from pool_marl.settings import DECISION_TIMEOUT
+from timing import report
 
 
 def break_times(name: str, seeds: range) -> list[float]:
@@ -51,17 +52,12 @@ def main(argv: list[str] | None = None) -> int:
         rows.append(f"| {name} | {len(ts)} | {statistics.median(ts):.2f} | {worst:.2f} | {margin} |")
         print(rows[-1], flush=True)
     load1 = os.getloadavg()
-    text = "\n".join([
+    return report([
         "# Break decision time", "",
         f"Command: `uv run python benchmarks/break_decision.py --agents {' '.join(args.agents)} --seeds {args.seeds}`", "",
         f"Default decision time limit: {DECISION_TIMEOUT:g} s. Load average (1 min) {load0[0]:.1f} at the start, "
         f"{load1[0]:.1f} at the end on {os.cpu_count()} cores (above the core count, the machine was shared "
-        "and every time is inflated by about load / cores).", "", *rows, ""])
-    if args.out:
-        with open(args.out, "w") as f:
-            f.write(text)
-    print(text)
-    return 0
+        "and every time is inflated by about load / cores).", "", *rows], args.out)
 
 
 if __name__ == "__main__":
