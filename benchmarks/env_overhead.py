@@ -17,12 +17,11 @@ a cost counted in the overhead) and calls a uniform pocket.
 
 ``--warmup`` games (other seeds) are played untimed first: the first shots load the
 compiled event loop from numba's cache and import pooltool's lazily imported parts.
-The overhead is split into the stages of the one shot path (the ruleset's ``prepare``,
-building pooltool's ``System``, reading its events, the judge), freeing the simulated
-``System`` (timed apart: the step's return frees it), the garbage collector's pauses
-that fall outside ``simulate`` (the compiled event loop runs with the collector off, so
-the objects it creates, a ball state per ball and event, are swept after it) and the
-rest (observation, infos, rewards, PettingZoo's wrapper).
+The overhead is split into the stages of the one shot path, each its own time (the
+ruleset's ``prepare``, building pooltool's ``System``, reading its events, the rest of
+the physics bridge: noise and freeing the ``System``, the judge), the garbage
+collector's pauses that fall outside ``simulate`` and the rest (observation, infos,
+rewards, PettingZoo's wrapper).
 """
 
 from __future__ import annotations
@@ -36,9 +35,8 @@ import time
 import numpy as np
 
 import pool_marl.physics as physics
-import pool_marl.shot as shot_path
 from pool_marl import eight_ball_v0, get_ruleset
-from timing import report, timed
+from timing import report
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -52,57 +50,50 @@ def main(argv: list[str] | None = None) -> int:
 
     rules = type(get_ruleset(args.rules))
     stages = {"prepare": (rules, "prepare"), "build_system": (physics, "build_system"),
-              "read_events": (physics, "read_events"), "judge": (rules, "judge")}
-    spent = dict.fromkeys(stages, 0.0)  # s, the collector's pauses taken out
+              "read_events": (physics, "read_events"), "judge": (rules, "judge"),
+              "bridge": (physics, "_simulated"), "simulate": (physics, "run_pooltool")}
+    spent = dict.fromkeys(stages, 0.0)  # s, each stage's own time (nested stages and pauses out)
     real = {k: getattr(owner, name) for k, (owner, name) in stages.items()}
+    stack: list[list] = []  # [stage, time in nested stages] of the calls under way
     inside: list[float] = []
-    real_simulate = physics.run_pooltool
-    where: dict = {"step": False, "simulate": False, "stage": None}
-    paused, t_gc = [0.0], [0.0]
-    real_simulate_system, held, freeing = shot_path.simulate_system, [], [0.0]
-
-    def holding(*a, **kw):  # keeps the simulated System, to time freeing it on its own
-        out = real_simulate_system(*a, **kw)
-        held.append(out[1])
-        return out
+    paused = [0.0]
+    t_gc = [0.0]
 
     def staged(k: str):
         def wrapper(*a, **kw):
-            where["stage"], t0 = k, time.perf_counter()
+            stack.append([k, 0.0])
+            t0 = time.perf_counter()
             try:
                 return real[k](*a, **kw)
             finally:
-                spent[k] += time.perf_counter() - t0
-                where["stage"] = None
+                dt = time.perf_counter() - t0
+                _, nested = stack.pop()
+                spent[k] += dt - nested
+                if stack:
+                    stack[-1][1] += dt
+                if k == "simulate":
+                    inside.append(dt)
         return wrapper
-
-    def simulate(*a, **kw):
-        where["simulate"] = True
-        try:
-            return real_simulate(*a, **kw)
-        finally:
-            where["simulate"] = False
 
     def collector(phase: str, info: dict) -> None:  # pauses inside a step, outside simulate
         if phase == "start":
             t_gc[0] = time.perf_counter()
-        elif where["step"] and not where["simulate"]:
+        elif where["step"] and not (stack and stack[-1][0] == "simulate"):
             dt = time.perf_counter() - t_gc[0]
             paused[0] += dt
-            if where["stage"]:
-                spent[where["stage"]] -= dt
+            if stack:
+                spent[stack[-1][0]] -= dt
 
+    where = {"step": False}
     env = eight_ball_v0.env(rules=args.rules)
     space = env.action_space("player_0")
     dict_space = hasattr(space, "spaces")
     steps, events, capped = [], [], 0
     for g in range(-args.warmup, args.games):
         if g == 0:  # the timed games
-            physics.run_pooltool = timed(simulate, inside)
             for k, (owner, name) in stages.items():
                 setattr(owner, name, staged(k))
             gc.callbacks.append(collector)
-            shot_path.simulate_system = holding
             load0 = os.getloadavg()[0]
         seed = args.seed + g if g >= 0 else args.seed + 100_000 - g
         env.reset(seed=seed)
@@ -122,32 +113,24 @@ def main(argv: list[str] | None = None) -> int:
             t0 = time.perf_counter()
             env.step(action)
             dt = time.perf_counter() - t0
-            t0 = time.perf_counter()
-            held.clear()  # what the step's return does with the System (the env keeps it only to draw)
-            dt_free = time.perf_counter() - t0
             where["step"] = False
             if g < 0:
                 continue
-            freeing[0] += dt_free
-            dt += dt_free
             steps.append(dt)
             o = env.unwrapped.last_outcome
             events.append(o.shot.n_events)
             capped += o.shot.capped
     gc.callbacks.remove(collector)
-    shot_path.simulate_system = real_simulate_system
-    physics.run_pooltool = real_simulate
     for k, (owner, name) in stages.items():
         setattr(owner, name, real[k])
     steps_a, inside_a, ev = np.array(steps), np.array(inside), np.array(events)
     overhead = steps_a.sum() / inside_a.sum() - 1
     per_shot = (steps_a - inside_a) * 1e3
     extra = steps_a.sum() - inside_a.sum()
-    parts = dict(spent)
-    parts["freeing the simulated System"] = freeing[0]
+    parts = {k: v for k, v in spent.items() if k not in ("bridge", "simulate")}
+    parts["the rest of the physics bridge (noise, freeing the System)"] = spent["bridge"]
     parts["the collector's pauses"] = paused[0]
     parts["the rest (observation, infos, rewards, wrappers)"] = extra - sum(parts.values())
-    own = extra - paused[0] - freeing[0]
     lines = [
         "# env.step overhead over pooltool.simulate",
         "",
@@ -166,8 +149,6 @@ def main(argv: list[str] | None = None) -> int:
         f"| of which inside pooltool.simulate | {inside_a.sum():.2f} s |",
         f"| **overhead (step / simulate - 1)** | **{overhead * 100:.2f} %** |",
         *(f"| overhead: {k} | {v:.3f} s ({100 * v / inside_a.sum():.2f} % of simulate) |" for k, v in parts.items()),
-        f"| overhead of the environment's own code (all but freeing and the collector) | "
-        f"{100 * own / inside_a.sum():.2f} % |",
         f"| overhead per shot, median / max | {np.median(per_shot):.3f} / {per_shot.max():.3f} ms |",
         f"| simulate per shot, median / p99 / max | {np.median(inside_a) * 1e3:.1f} / "
         f"{np.percentile(inside_a, 99) * 1e3:.1f} / {inside_a.max() * 1e3:.1f} ms |",

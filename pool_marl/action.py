@@ -53,7 +53,7 @@ class Action:
 
     def with_strike(self, arr: NDArray) -> Action:
         """The same placement and call with the five numbers ``arr``."""
-        return attrs.evolve(self, **{f: float(v) for f, v in zip(FIELDS, arr)})
+        return Action(*np.asarray(arr, dtype=np.float64).tolist(), cue=self.cue, pocket=self.pocket)
 
     @classmethod
     def from_array(cls, a: NDArray) -> Action:
@@ -84,9 +84,9 @@ def parse_action(action: Any, name: str = "action") -> NDArray[np.float64]:
         arr = _as_float_array(action, name)
     if arr.shape != (5,):
         raise ValueError(f"{name}: expected shape (5,) for {FIELDS}, got shape {arr.shape}")
-    for field, v in zip(FIELDS, arr):
-        if not np.isfinite(v):
-            raise ValueError(f"{name}.{field} is {v}: every field must be finite")
+    if not np.isfinite(arr).all():
+        field, v = next((f, v) for f, v in zip(FIELDS, arr) if not np.isfinite(v))
+        raise ValueError(f"{name}.{field} is {v}: every field must be finite")
     return arr
 
 
@@ -107,7 +107,7 @@ def _as_float_array(x: Any, name: str = "action", what: str = f"5 numbers {FIELD
         arr = np.asarray(x)
     except (TypeError, ValueError) as e:
         raise ValueError(f"{name}: expected {what}, got {x!r}") from e
-    if arr.dtype == bool or not np.issubdtype(arr.dtype, np.number) or np.iscomplexobj(arr):
+    if arr.dtype.kind not in "iuf":  # not bool, complex, text or objects
         raise ValueError(f"{name}: expected real numbers {what}, got dtype {arr.dtype}")
     return arr.astype(np.float64)
 
@@ -121,6 +121,6 @@ def check_bounds(arr: NDArray[np.float64]) -> None:
 
 def clip(arr: NDArray[np.float64]) -> NDArray[np.float64]:
     """Clip to the bounds as the environment does: phi modulo 360, the rest clipped."""
-    out = np.clip(arr, LOW, HIGH)
-    out[1] = float(np.mod(arr[1], 360.0))
+    out = np.minimum(np.maximum(arr, LOW), HIGH)  # np.clip's result, without its overhead
+    out[1] = float(arr[1]) % 360.0  # the same as np.mod for floats
     return out

@@ -29,6 +29,7 @@ then raises the same error).
 
 from __future__ import annotations
 
+import contextlib
 import gc
 import math
 
@@ -264,6 +265,23 @@ STATS: dict = {"fast": 0, "stock": 0, "last_reason": None}
 """Shots run by the compiled loop and shots handed to stock pooltool (diagnostics)."""
 
 
+@contextlib.contextmanager
+def collector_paused():
+    """Python's cyclic garbage collector off for the block (and back as it was after).
+
+    The event loop makes no reference cycles, so a collection during it only costs
+    time: it would walk every ball state and event made so far. A caller that also
+    drops the simulated ``System`` inside the block frees those objects before any
+    collection meets them."""
+    collecting = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if collecting:
+            gc.enable()
+
+
 class _Fallback(Exception):
     """The shot leaves the path this loop reproduces: stock pooltool runs it."""
 
@@ -306,8 +324,14 @@ def simulate(
     t_final: float | None = None,
     include=INCLUDED_EVENTS,
     max_events: int = 0,
+    *,
+    history: bool = True,
 ) -> pt.System:
-    """Drop-in for ``pooltool.simulate`` (same arguments, same result, bit for bit)."""
+    """Drop-in for ``pooltool.simulate`` (same arguments, same result, bit for bit).
+
+    ``history=False`` (ours) leaves every ball's ``history`` empty (a state per ball and
+    event, a fifth of a shot's objects, only drawing reads them); the events and the
+    final states are the same. A shot handed to stock pooltool keeps its history."""
     if not inplace:
         shot = shot.copy()
     engine = engine or _stock.DEFAULT_ENGINE
@@ -316,30 +340,26 @@ def simulate(
     balls = list(shot.balls.values())
     start = [b.state for b in balls]
     contains = {k: set(p.contains) for k, p in shot.table.pockets.items()}
-    collecting = gc.isenabled()
-    gc.disable()  # the loop makes no reference cycles; collections only cost time
-    try:
-        _run(shot, engine, balls, start, max_events)
-        STATS["fast"] += 1
-    except Exception as e:  # noqa: BLE001  stock decides: same result, or the same error
-        STATS["stock"] += 1
-        STATS["last_reason"] = repr(e)
-        for b, st in zip(balls, start):
-            b.state = st
-        for k, p in shot.table.pockets.items():
-            p.contains.clear()
-            p.contains.update(contains[k])
-        shot.reset_history()
-        _stock.simulate(shot, engine, True, False, None, None, include, max_events)
-    finally:
-        if collecting:
-            gc.enable()
+    with collector_paused():
+        try:
+            _run(shot, engine, balls, start, max_events, history)
+            STATS["fast"] += 1
+        except Exception as e:  # noqa: BLE001  stock decides: same result, or the same error
+            STATS["stock"] += 1
+            STATS["last_reason"] = repr(e)
+            for b, st in zip(balls, start):
+                b.state = st
+            for k, p in shot.table.pockets.items():
+                p.contains.clear()
+                p.contains.update(contains[k])
+            shot.reset_history()
+            _stock.simulate(shot, engine, True, False, None, None, include, max_events)
     if continuous:
         continuize(shot, dt=0.01 if dt is None else dt, inplace=True)
     return shot
 
 
-def _run(shot, engine, balls, start, max_events):
+def _run(shot, engine, balls, start, max_events, history):
     n = len(balls)
     ids = [b.id for b in balls]
     index = {b: i for i, b in enumerate(ids)}
@@ -386,7 +406,7 @@ def _run(shot, engine, balls, start, max_events):
             raise _Fallback(status)
         if status == DONE:  # nothing left: pooltool closes with a null event
             events.append(null_event(time=shot_t))
-            _finish(shot, balls, start, H, Hs, times, events)
+            _finish(shot, balls, start, H, Hs, times, events, history)
             return
         if code == STICK:
             a = cue_i
@@ -418,7 +438,7 @@ def _run(shot, engine, balls, start, max_events):
             H[k, :, 1:] = 0.0
             Hs[k] = const.stationary
             events.append(null_event(time=shot_t))
-            _finish(shot, balls, start, H, Hs, times, events)
+            _finish(shot, balls, start, H, Hs, times, events, history)
             return
         num_events += 1
         if cue_i in involved:
@@ -485,11 +505,23 @@ def _event(code, a, b, t, cue, balls, objects, n):
     return ball_pocket_collision(balls[a], obj, t)
 
 
-def _finish(shot, balls, start, H, Hs, times, events):
+def _finish(shot, balls, start, H, Hs, times, events, history):
     """Write pooltool's end state: per ball the history (the state at the start, one
-    state per event, the last one again for the closing null event), the final state;
-    the events and the clock."""
+    state per event, the last one again for the closing null event; empty unless
+    ``history``), the final state; the events and the clock."""
     K = len(times)
+    if not history:
+        for i, ball in enumerate(balls):
+            if K == 1:  # no event: the state it started in, its clock reset (as below)
+                start[i].t = 0.0
+                ball.state = start[i]
+            else:
+                ball.state = BallState(H[K - 1, i], Hs[K - 1, i], times[K - 1])
+            if ball.history.states or ball.history_cts.states:
+                ball.history, ball.history_cts = BallHistory(), BallHistory()
+        shot.t = times[-1]
+        shot.events = events
+        return
     for i, ball in enumerate(balls):
         first = start[i]
         first.t = 0.0

@@ -44,10 +44,14 @@ class NoiseModel:
             return cls(tuple(float(spec) * TABLE_I[f] for f in FIELDS))
         raise ValueError(f"noise: expected bool, a scale >= 0 or {{field: sigma}}, got {spec!r}")
 
+    _scale: NDArray[np.float64] = attrs.field(init=False, eq=False, repr=False)
+
     def __attrs_post_init__(self) -> None:
         if len(self.sigma) != 5 or not all(np.isfinite(s) and s >= 0 for s in self.sigma):
             raise ValueError(f"noise sigmas must be 5 finite values >= 0, got {self.sigma}")
+        object.__setattr__(self, "_scale", np.array(self.sigma, dtype=np.float64))
 
     def apply(self, action: NDArray[np.float64], rng: np.random.Generator) -> NDArray[np.float64]:
-        """The action actually played: ``action`` plus noise, clipped."""
-        return clip(action + rng.normal(0.0, self.sigma))
+        """The action actually played: ``action`` plus noise, clipped. The draws are
+        ``rng.normal(0.0, sigma)``'s, bit for bit (its ``0.0 + sigma * z``), faster."""
+        return clip(action + (0.0 + self._scale * rng.standard_normal(5)))

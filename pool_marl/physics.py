@@ -10,13 +10,14 @@ bit-identical to ``pooltool.simulate``), and reads the events back as a
 from __future__ import annotations
 
 import os
+import threading
 
 import attrs
 import numpy as np
 
 import pooltool as pt
 from pooltool.events import EventType
-from pooltool.objects.ball.datatypes import BallOrientation, BallState
+from pooltool.objects.ball.datatypes import BallHistory, BallOrientation, BallState
 
 from pool_marl import fast_simulate
 from pool_marl.action import Action
@@ -36,7 +37,7 @@ run_pooltool = pt.simulate if STOCK_POOLTOOL else fast_simulate.simulate
 same events bit for bit, several times faster) or, with the switch, stock pooltool."""
 
 _ORIENTATION = BallOrientation(pos=(1.0, 1.0, 1.0, 1.0), sphere=(1.0, 0.0, 0.0, 0.0))
-_CUSHION_EVENTS = (EventType.BALL_LINEAR_CUSHION, EventType.BALL_CIRCULAR_CUSHION)
+_POCKETED = pt.constants.pocketed
 
 
 @attrs.frozen
@@ -76,27 +77,68 @@ class ShotEvents:
         return any(b == ball_id for b, _ in self.cushions)
 
 
-def build_system(state: TableState, action: Action | None = None) -> pt.System:
+_RVW0 = np.zeros((3, 3))  # a ball at rest on the cloth, at (0, 0)
+_RVW0[0, 2] = R
+
+
+def _table() -> pt.Table:
+    """The default table with pockets of its own (a simulation fills their ``contains``,
+    the only part of a table it mutates)."""
+    return attrs.evolve(TABLE, pockets={k: p.copy() for k, p in TABLE.pockets.items()})
+
+
+def _ball(bid: str, rvw: np.ndarray) -> pt.Ball:
+    return pt.Ball(id=bid, state=BallState(rvw, 0, 0.0), params=BALL_PARAMS, initial_orientation=_ORIENTATION)
+
+
+class _Scratch(threading.local):
+    """A table and a ``Ball`` per id of this thread, reused by every shot whose
+    ``System`` is not kept (each shot resets what a simulation changes in them)."""
+
+    def __init__(self) -> None:
+        self.table = _table()
+        self.balls = {bid: _ball(bid, _RVW0.copy()) for bid in BALL_IDS}
+
+
+_SCRATCH = _Scratch()
+
+
+def build_system(state: TableState, action: Action | None = None, *, reuse: bool = False) -> pt.System:
     """A fresh pooltool ``System`` holding the balls on the table (pocketed ones left
-    out), the default table with its own pockets, and the cue set to ``action``."""
+    out), the default table with its own pockets, and the cue set to ``action``.
+
+    ``reuse``: the table and balls are this thread's scratch ones, valid until the next
+    ``reuse`` call (the shot path's, when the System is not kept)."""
+    if reuse:
+        table, pool = _SCRATCH.table, _SCRATCH.balls
+        for p in table.pockets.values():
+            if p.contains:
+                p.contains.clear()
+    else:
+        table, pool = _table(), None
     balls = {}
-    for i in np.flatnonzero(~state.pocketed):
-        rvw = np.zeros((3, 3))
-        rvw[0, :2] = state.xy[i]
-        rvw[0, 2] = R
+    xy = state.xy.tolist()
+    for i, off in enumerate(state.pocketed.tolist()):
+        if off:
+            continue
         bid = BALL_IDS[i]
-        balls[bid] = pt.Ball(
-            id=bid,
-            state=BallState(rvw, 0, 0.0),
-            params=BALL_PARAMS,
-            initial_orientation=_ORIENTATION,
-        )
-    # Pockets are the only part of a table a simulation mutates (their ``contains``).
-    table = attrs.evolve(TABLE, pockets={k: p.copy() for k, p in TABLE.pockets.items()})
+        rvw = _RVW0.copy()
+        rvw[0, 0], rvw[0, 1] = xy[i]
+        if pool is None:
+            balls[bid] = _ball(bid, rvw)
+        else:
+            ball = balls[bid] = pool[bid]
+            ball.state = BallState(rvw, 0, 0.0)
+            if ball.history.states or ball.history_cts.states:
+                ball.history, ball.history_cts = BallHistory(), BallHistory()
     cue = pt.Cue(cue_ball_id=CUE)
     if action is not None:
         cue.set_state(V0=action.V0, phi=action.phi, theta=action.theta, a=action.a, b=action.b)
     return pt.System(cue=cue, table=table, balls=balls)
+
+
+_KIND = {EventType.BALL_BALL: 1, EventType.BALL_LINEAR_CUSHION: 2, EventType.BALL_CIRCULAR_CUSHION: 2,
+         EventType.BALL_POCKET: 3, EventType.NONE: 0}
 
 
 def read_events(state: TableState, played: Action, system: pt.System, max_events: int, *,
@@ -104,35 +146,40 @@ def read_events(state: TableState, played: Action, system: pt.System, max_events
     """Read a simulated ``system`` (``played`` from ``state``) into a :class:`ShotEvents`."""
     first, t_first = None, None
     cushions, pocketed = [], []
+    n = 0  # events, the null markers not counted
     for e in system.events:
-        et = e.event_type
-        if et == EventType.BALL_BALL:
-            if first is None and CUE in e.ids:
-                first = e.ids[1] if e.ids[0] == CUE else e.ids[0]
-                t_first = float(e.time)
-        elif et in _CUSHION_EVENTS:
-            cushions.append((e.ids[0], float(e.time)))
-        elif et == EventType.BALL_POCKET:
-            pocketed.append((e.ids[0], e.ids[1], float(e.time)))
+        kind = _KIND.get(e.event_type, 4)
+        if kind == 0:
+            continue
+        n += 1
+        if kind == 1:
+            if first is None:
+                x, y = e.agents[0].id, e.agents[1].id
+                if x == CUE or y == CUE:
+                    first, t_first = (y if x == CUE else x), float(e.time)
+        elif kind == 2:
+            cushions.append((e.agents[0].id, float(e.time)))
+        elif kind == 3:
+            pocketed.append((e.agents[0].id, e.agents[1].id, float(e.time)))
     xy = state.xy.copy()
     pk = state.pocketed.copy()
     sunk = {b for b, _, _ in pocketed}  # a capped shot stops every ball, pocketed ones too
     for bid, ball in system.balls.items():
         i = BALL_INDEX[bid]
-        if ball.state.s == pt.constants.pocketed or bid in sunk:
+        st = ball.state
+        if st.s == _POCKETED or bid in sunk:
             pk[i] = True
             xy[i] = 0.0
         else:
-            xy[i] = ball.state.rvw[0][:2]
+            xy[i] = st.rvw[0, :2]
     # pooltool stops a shot once its (max_events + 2)-th event is resolved; a shot that
     # ends by itself has at most max_events + 1 (the two null markers not counted).
-    n = sum(e.event_type != EventType.NONE for e in system.events)
     return ShotEvents(
         action=played,
         first_contact=first,
         cushions=tuple(cushions),
         pocketed=tuple(pocketed),
-        final=state.with_balls(xy, pk),
+        final=state.replace(xy=xy, pocketed=pk),
         n_events=n,
         capped=max_events > 0 and n > max_events + 1,
         first_contact_time=t_first,
@@ -140,15 +187,45 @@ def read_events(state: TableState, played: Action, system: pt.System, max_events
     )
 
 
-def _event_loop(system: pt.System, max_events: int) -> str | None:
-    """Simulate ``system`` in place with :data:`run_pooltool`. Returns None, or the
-    message if it raised (a failing simulation must not kill a game; the ruleset judges
-    it). Only this call is guarded: our own event reading is not."""
+_NO_HISTORY: dict = {} if STOCK_POOLTOOL else {"history": False}
+
+
+def _event_loop(system: pt.System, max_events: int, history: bool) -> str | None:
+    """Simulate ``system`` in place with :data:`run_pooltool` (the balls' histories
+    only if ``history``). Returns None, or the message if it raised (a failing
+    simulation must not kill a game; the ruleset judges it). Only this call is
+    guarded: our own event reading is not."""
     try:
-        run_pooltool(system, inplace=True, max_events=max_events)
+        run_pooltool(system, inplace=True, max_events=max_events, **({} if history else _NO_HISTORY))
     except Exception as e:  # noqa: BLE001 - pooltool's failure, reported in ShotEvents.error
         return f"{type(e).__name__}: {e}"
     return None
+
+
+def _simulated(state: TableState, action: Action, rng: np.random.Generator | None, noise,
+               max_events: int, keep: bool) -> tuple[ShotEvents, pt.System | None]:
+    """The shot's events and, if ``keep``, its simulated ``System`` with the balls'
+    histories. Otherwise the System is freed before the collector runs again, so none
+    of its objects is ever walked by a collection."""
+    if not isinstance(action, Action):
+        raise TypeError(f"simulate: expected an Action, got {type(action).__name__} "
+                        "(a ruleset's prepare() turns a player's action into one)")
+    model = NoiseModel.from_spec(noise)
+    played = action
+    if model is not None:
+        if rng is None:
+            raise ValueError("simulate: noise is on but no rng was given")
+        played = action.with_strike(model.apply(action.to_array(), rng))
+    with fast_simulate.collector_paused():
+        system = build_system(state, played, reuse=not keep)
+        error = _event_loop(system, max_events, keep)
+        if error is not None:
+            shot = ShotEvents(played, None, (), (), state, error=error, requested=action)
+        else:
+            shot = read_events(state, played, system, max_events, requested=action)
+        if not keep:
+            system = None
+    return shot, system
 
 
 def simulate_system(
@@ -159,24 +236,9 @@ def simulate_system(
     *,
     max_events: int = MAX_EVENTS,
 ) -> tuple[ShotEvents, pt.System]:
-    """:func:`simulate`, also returning the simulated pooltool ``System`` (the route
-    for rendering a shot's trajectories)."""
-    if not isinstance(action, Action):
-        raise TypeError(f"simulate: expected an Action, got {type(action).__name__} "
-                        "(a ruleset's prepare() turns a player's action into one)")
-    model = NoiseModel.from_spec(noise)
-    played = action
-    if model is not None:
-        if rng is None:
-            raise ValueError("simulate: noise is on but no rng was given")
-        played = action.with_strike(model.apply(action.to_array(), rng))
-    system = build_system(state, played)
-    error = _event_loop(system, max_events)
-    if error is not None:
-        shot = ShotEvents(played, None, (), (), state, error=error, requested=action)
-    else:
-        shot = read_events(state, played, system, max_events, requested=action)
-    return shot, system
+    """:func:`simulate`, also returning the simulated pooltool ``System`` with every
+    ball's history (the route for rendering a shot's trajectories)."""
+    return _simulated(state, action, rng, noise, max_events, keep=True)
 
 
 def simulate(
@@ -202,4 +264,4 @@ def simulate(
         The shot's :class:`ShotEvents`. A pooltool exception does not propagate: it is
         reported in ``ShotEvents.error`` (the state is unchanged).
     """
-    return simulate_system(state, action, rng, noise, max_events=max_events)[0]
+    return _simulated(state, action, rng, noise, max_events, keep=False)[0]

@@ -12,7 +12,7 @@ import numpy as np
 import pooltool as pt
 
 from pool_marl.noise import NoiseModel
-from pool_marl.physics import MAX_EVENTS, simulate_system
+from pool_marl.physics import MAX_EVENTS, simulate, simulate_system
 from pool_marl.rules import Ruleset, ShotOutcome, get_ruleset
 from pool_marl.table_state import TableState
 
@@ -26,17 +26,22 @@ def play_shot(
     noise: NoiseModel | bool | float | dict | None = None,
     max_events: int = MAX_EVENTS,
     clip: bool = True,
-) -> tuple[ShotOutcome, pt.System]:
+    keep_system: bool = False,
+) -> tuple[ShotOutcome, pt.System | None]:
     """Play ``action`` from ``state``: the ruleset validates it (``prepare``; out-of-range
     values raise ``ValueError`` unless ``clip``), physics simulates it with noise drawn
     from ``rng``, the ruleset judges it. Never mutates ``state``.
 
     Returns:
-        The judged outcome and the simulated pooltool ``System`` (for rendering).
+        The judged outcome and, with ``keep_system``, the simulated pooltool ``System``
+        with the balls' histories (for drawing the shot; else None, which is cheaper).
     """
     ruleset = get_ruleset(rules)
     state, strike = ruleset.prepare(state, action, clip=clip)
-    shot, system = simulate_system(state, strike, rng, noise, max_events=max_events)
+    if keep_system:
+        shot, system = simulate_system(state, strike, rng, noise, max_events=max_events)
+    else:
+        shot, system = simulate(state, strike, rng, noise, max_events=max_events), None
     return ruleset.judge(state, shot), system
 
 

@@ -156,7 +156,32 @@ class TableState:
 
     # -- building --------------------------------------------------------------------
     def with_balls(self, xy: NDArray, pocketed: NDArray) -> TableState:
+        """The state with the balls at (copies of) ``xy`` / ``pocketed``."""
         return attrs.evolve(self, xy=xy, pocketed=pocketed)
+
+    def replace(self, **changes: Any) -> TableState:
+        """``attrs.evolve(self, **changes)`` without its copies, for the shot path: an
+        array of the right dtype and shape is taken over, not copied (it is made
+        read-only, so the caller must not write it afterwards); anything else goes
+        through the fields' converters."""
+        if not changes.keys() <= _FIELD_SET:
+            raise TypeError(f"TableState.replace: unknown fields {sorted(changes.keys() - _FIELD_SET)}")
+        new = object.__new__(TableState)
+        for name in _FIELD_NAMES:
+            if name not in changes:
+                object.__setattr__(new, name, getattr(self, name))
+                continue
+            v = changes[name]
+            if name in _ARRAYS:
+                dtype, shape = _ARRAYS[name]
+                if isinstance(v, np.ndarray) and v.dtype == dtype and v.shape == shape:
+                    v.flags.writeable = False
+                else:
+                    v = _readonly(np.array(v, dtype=dtype).reshape(shape))
+            elif name == "ball_in_hand" and v is not None and not isinstance(v, BallInHand):
+                v = BallInHand(v)
+            object.__setattr__(new, name, v)
+        return new
 
     @classmethod
     def from_layout(
@@ -218,6 +243,11 @@ class TableState:
     def to_layout(self) -> dict[str, tuple[float, float]]:
         """The inverse of :meth:`from_layout` (ball positions only)."""
         return {b: self.position(b) for b in self.balls_on_table()}
+
+
+_FIELD_NAMES: tuple[str, ...] = tuple(f.name for f in attrs.fields(TableState))
+_FIELD_SET = frozenset(_FIELD_NAMES)
+_ARRAYS: dict[str, tuple[type, tuple[int, ...]]] = {"xy": (np.float64, (16, 2)), "pocketed": (np.bool_, (16,))}
 
 
 def _rebuild(fields: dict[str, Any]) -> TableState:

@@ -299,9 +299,8 @@ class raw_env(AECEnv):
             return
         outcome, system = play_shot(self.table_state, action, rules=self.rules, rng=self.np_random,
                                     noise=self.noise, max_events=self.max_events,
-                                    clip=self.clip_actions)
-        # The image draws the last shot's paths; other modes need not keep the System.
-        self.last_system = system if self.render_mode == "rgb_array" else None
+                                    clip=self.clip_actions, keep_system=self.render_mode == "rgb_array")
+        self.last_system = system  # the image draws the last shot's paths; None in other modes
         self._apply(outcome)
 
     def _apply(self, outcome: ShotOutcome) -> None:

@@ -119,9 +119,9 @@ class Classroom:
 
         count = state.shot_count + 1
         if fouls:  # rules 2, 4, 5, 6 (and a void shot): restore, pass
-            nxt = attrs.evolve(state, shooter=1 - me, shot_count=count)
+            nxt = state.replace(shooter=1 - me, shot_count=count)
         else:  # rules 7, 8
-            nxt = attrs.evolve(shot.final, shooter=me if own else 1 - me, shot_count=count)
+            nxt = shot.final.replace(shooter=me if own else 1 - me, shot_count=count)
         if end is None and count >= self.max_shots:
             end = EndReason.SHOT_LIMIT
             left = [len(nxt.remaining(g)) for g in nxt.groups]

@@ -45,7 +45,7 @@ from pool_marl.action import clip as clip_action
 from pool_marl.physics import ShotEvents
 from pool_marl.rules.core import EndReason, Foul, ShotOutcome
 from pool_marl.table_state import (
-    BALL_INDEX, CUE, EIGHT, FOOT_SPOT, HEAD_STRING, POCKET_IDS, SOLIDS, STRIPES, TABLE,
+    BALL_IDS, BALL_INDEX, CUE, EIGHT, FOOT_SPOT, HEAD_STRING, POCKET_IDS, SOLIDS, STRIPES, TABLE,
     BallInHand, Group, R, TableState, rack,
 )
 
@@ -138,7 +138,7 @@ class Standard:
             pocket = action.get("pocket")
         else:
             arr, cue, pocket = parse_action(action), None, None
-        return attrs.evolve(Action.from_array(arr), cue=cue, pocket=_pocket_id(pocket))
+        return Action(*arr.tolist(), cue=cue, pocket=_pocket_id(pocket))
 
     def prepare(self, state: TableState, action: Any, *, clip: bool) -> tuple[TableState, Action]:
         """Validate the action; place the cue ball under ball in hand. The returned
@@ -161,12 +161,12 @@ class Standard:
             if asked.cue is None:
                 raise ValueError(f"action['cue']: missing; ball in hand ({state.ball_in_hand}), place the cue ball (x, y)")
             cue = asked.cue
-            state = self.place_cue(state, cue, clip=clip)
+            state = self._place(state, cue, clip)
         if self.on_eight(state):
             if asked.pocket is None:
                 raise ValueError(f"action['pocket']: missing; shooting the 8, call a pocket {POCKET_IDS}")
             pocket = asked.pocket
-        return state, attrs.evolve(Action.from_array(arr), cue=cue, pocket=pocket)
+        return state, Action(*arr.tolist(), cue=cue, pocket=pocket)
 
     # -- ball in hand ----------------------------------------------------------------
     def placement_problem(self, state: TableState, xy: tuple[float, float]) -> str | None:
@@ -181,9 +181,10 @@ class Standard:
                     "from every cushion)")
         if kitchen and y > y1:
             return f"outside the kitchen (y <= {y1:.4f}, the head string)"
-        d = _distances(_obstacles(state), np.array([x, y]))
+        ids, centres = _obstacles(state)
+        d = np.hypot(centres[:, 0] - x, centres[:, 1] - y)
         if len(d) and d.min() <= 2 * R:
-            ball = _obstacle_ids(state)[int(np.argmin(d))]
+            ball = ids[int(np.argmin(d))]
             return f"touches ball {ball!r} (centres {d.min():.4f} m apart, <= 2R)"
         return None
 
@@ -196,7 +197,7 @@ class Standard:
         cands = [np.clip(p, (x0, y0), (x1, y1))]
         if self.placement_problem(state, (float(cands[0][0]), float(cands[0][1]))) is None:
             return float(cands[0][0]), float(cands[0][1])  # the area's point nearest p is free
-        centres = _obstacles(state)
+        centres = _obstacles(state)[1]
         rho = 2 * R + _GAP
         cands += [np.array(c) for c in itertools.product((x0, x1), (y0, y1))]
         cands += [np.array([x0, np.clip(p[1], y0, y1)]), np.array([x1, np.clip(p[1], y0, y1)]),
@@ -243,7 +244,10 @@ class Standard:
         point if ``clip``, else ``ValueError`` naming ``action['cue']``)."""
         if state.ball_in_hand is None:
             raise ValueError("action['cue']: the shooter does not have ball in hand")
-        xy = parse_point(xy, "action['cue']")
+        return self._place(state, parse_point(xy, "action['cue']"), clip)
+
+    def _place(self, state: TableState, xy: tuple[float, float], clip: bool) -> TableState:
+        """:meth:`place_cue` of a parsed point under ball in hand."""
         problem = self.placement_problem(state, xy)
         if problem is not None:
             if not clip:
@@ -252,7 +256,7 @@ class Standard:
         i = BALL_INDEX[CUE]
         pos, pk = state.xy.copy(), state.pocketed.copy()
         pos[i], pk[i] = xy, False
-        return state.with_balls(pos, pk)
+        return state.replace(xy=pos, pocketed=pk)
 
     def placement_grid(self, state: TableState, nx: int = 5, ny: int = 9) -> list[tuple[float, float]]:
         """Legal placements on an ``nx`` x ``ny`` grid over the area ball in hand
@@ -336,7 +340,7 @@ class Standard:
         if Foul.SIM_ERROR in fouls or Foul.ILLEGAL_BREAK in fouls:
             # Void shot / illegal break: the table as it was, the opponent shoots
             # (breaks the same rack after an illegal break or a void break).
-            nxt = attrs.evolve(state, shooter=1 - me, shot_count=count,
+            nxt = state.replace(shooter=1 - me, shot_count=count,
                                ball_in_hand=BallInHand.KITCHEN if breaking else BallInHand.ANYWHERE)
             own = opp = ()
         else:
@@ -354,7 +358,7 @@ class Standard:
                 opp = tuple(b for b in objs if b in mine.other.balls)
             keeps = not fouls and (bool(objs) if breaking else bool(own))
             in_hand = None if not fouls else BallInHand.KITCHEN if breaking else BallInHand.ANYWHERE
-            nxt = attrs.evolve(final, shooter=me if keeps else 1 - me, groups=groups, shot_count=count,
+            nxt = final.replace(shooter=me if keeps else 1 - me, groups=groups, shot_count=count,
                                ball_in_hand=in_hand, break_shot=False)
         truncated = end is None and count >= self.max_shots
         if truncated:
@@ -377,34 +381,29 @@ def _pocket_id(pocket: Any) -> str | None:
     raise ValueError(f"action['pocket']: unknown pocket {pocket!r} (use one of {POCKET_IDS} or its index 0-5)")
 
 
-def _obstacle_ids(state: TableState) -> list[str]:
-    return [b for b in state.balls_on_table() if b != CUE]
+_OBJECT_BALL = np.arange(16) != BALL_INDEX[CUE]
 
 
-def _obstacles(state: TableState) -> NDArray[np.float64]:
-    return np.array([state.xy[BALL_INDEX[b]] for b in _obstacle_ids(state)]).reshape(-1, 2)
-
-
-def _distances(centres: NDArray, p: NDArray) -> NDArray:
-    return np.hypot(centres[:, 0] - p[0], centres[:, 1] - p[1])
+def _obstacles(state: TableState) -> tuple[tuple[str, ...], NDArray[np.float64]]:
+    """The object balls on the table (what a placed cue ball must not touch): their ids
+    and centres."""
+    idx = np.flatnonzero(~state.pocketed & _OBJECT_BALL)
+    return tuple(BALL_IDS[i] for i in idx), state.xy[idx]
 
 
 def _off_table(state: TableState) -> tuple[str, ...]:
     """Balls not pocketed that rest outside the table's outline (or nowhere)."""
     (x0, x1), (y0, y1) = _OUTLINE
-    out = []
-    for b in state.balls_on_table():
-        x, y = state.position(b)
-        if not (np.isfinite(x) and np.isfinite(y) and x0 <= x <= x1 and y0 <= y <= y1):
-            out.append(b)
-    return tuple(out)
+    x, y = state.xy[:, 0], state.xy[:, 1]
+    inside = (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)  # False for NaN
+    return tuple(BALL_IDS[i] for i in np.flatnonzero(~state.pocketed & ~inside))
 
 
 def _pocket_cue(state: TableState) -> TableState:
     i = BALL_INDEX[CUE]
     pos, pk = state.xy.copy(), state.pocketed.copy()
     pos[i], pk[i] = 0.0, True
-    return state.with_balls(pos, pk)
+    return state.replace(xy=pos, pocketed=pk)
 
 
 def spot_point(state: TableState, ball: str) -> tuple[float, float]:

@@ -5,7 +5,8 @@ Every shot is simulated twice from the same fresh ``System``: by stock
 The whole simulated system must match: every event (type, agent ids, time and its type,
 each agent's state before and after), every ball's history (positions, velocities,
 spins as bytes, motion states, times), which history entries are the same object, the
-final states, the pockets' contents and the clock. The shots cover full-rack breaks,
+final states, the pockets' contents and the clock; with ``history=False`` (what a shot
+not drawn runs) the same minus the histories, which stay empty. The shots cover full-rack breaks,
 random layouts, clusters of touching balls, balls on pocket jaws, tables of random
 games, noise on and off and event-capped shots; the default run takes a sample, ``-m
 slow`` all of them (over 2,000).
@@ -35,31 +36,39 @@ def _agent_state(o):
     return None if o is None else (type(o).__name__, getattr(o, "id", None))
 
 
-def signature(system: pt.System):
-    """Everything a simulation writes into a System, in comparable form."""
+def signature(system: pt.System, history: bool = True):
+    """Everything a simulation writes into a System, in comparable form (without the
+    balls' histories unless ``history``: what ``history=False`` keeps)."""
     events = [(e.event_type, e.ids, e.time, type(e.time),
                tuple((a.agent_type, a.id, _agent_state(a.initial), _agent_state(a.final)) for a in e.agents))
               for e in system.events]
     balls = {}
     for bid, b in system.balls.items():
+        final = (b.state.rvw.tobytes(), b.state.s, b.state.t)
         h = b.history.states
-        balls[bid] = ([(x.rvw.tobytes(), x.s, x.t) for x in h], (b.state.rvw.tobytes(), b.state.s, b.state.t),
-                      b.state is h[-1], len(h) > 1 and h[-1] is h[-2], len(b.history_cts))
+        balls[bid] = (([(x.rvw.tobytes(), x.s, x.t) for x in h], final, b.state is h[-1],
+                       len(h) > 1 and h[-1] is h[-2], len(b.history_cts)) if history else final)
     pockets = {k: tuple(sorted(p.contains)) for k, p in system.table.pockets.items()}
     return events, balls, pockets, system.t, type(system.t)
 
 
-def run(state: TableState, action: Action, max_events: int, fast: bool) -> pt.System:
+def run(state: TableState, action: Action, max_events: int, fast: bool, history: bool = True) -> pt.System:
     system = build_system(state, action)
-    return (fast_simulate.simulate if fast else pt.simulate)(system, inplace=True, max_events=max_events)
+    if fast:
+        return fast_simulate.simulate(system, inplace=True, max_events=max_events, history=history)
+    return pt.simulate(system, inplace=True, max_events=max_events)
 
 
-def outcome(state: TableState, action: Action, max_events: int, fast: bool):
-    """The signature of the simulated system, or the exception pooltool raised."""
+def outcome(state: TableState, action: Action, max_events: int, fast: bool, history: bool = True):
+    """The signature of the simulated system (with or without the histories), or the
+    exception pooltool raised."""
     try:
-        return signature(run(state, action, max_events, fast))
+        system = run(state, action, max_events, fast, history)
     except Exception as e:  # noqa: BLE001  (pooltool's own assertions fail on some shots)
         return ("raised", type(e).__name__, str(e))
+    if not history:  # the compiled loop leaves every history empty
+        assert not any(len(b.history) or len(b.history_cts) for b in system.balls.values())
+    return signature(system, history)
 
 
 def first_difference(stock, fast) -> str:
@@ -207,10 +216,12 @@ def check(shots) -> int:
             raised += 1
             continue
         assert stock == fast, f"{where}: {first_difference(stock, fast)}"
+        stock_final = signature(run(state, action, max_events, fast=False), history=False)
+        assert outcome(state, action, max_events, fast=True, history=False) == stock_final, where
         n_events += len(stock[0])
     # the comparison is only worth something if the compiled loop ran (not its fallback);
     # a shot where pooltool raises is handed to stock so that it raises the same
-    assert fast_simulate.STATS["fast"] - before["fast"] == len(shots) - raised, fast_simulate.STATS["last_reason"]
+    assert fast_simulate.STATS["fast"] - before["fast"] == 2 * (len(shots) - raised), fast_simulate.STATS["last_reason"]
     return n_events
 
 
@@ -277,6 +288,9 @@ def test_zero_speed_strike_and_no_copy():
     out = fast_simulate.simulate(system)
     assert out is not system and not system.events
     assert signature(out) == signature(pt.simulate(system))
+    bare = fast_simulate.simulate(system, history=False)
+    assert signature(bare, history=False) == signature(pt.simulate(system), history=False)
+    assert type(bare.balls["cue"].state.t) is float
 
 
 @pytest.mark.slow

@@ -63,8 +63,10 @@ def test_pooltool_failure_is_a_void_shot_but_our_bugs_propagate(monkeypatch):
         simulate(state, Action(2.0, 90.0))
 
 
-def test_play_shot_returns_the_system_for_rendering():
+def test_play_shot_returns_the_system_for_rendering_only_when_asked():
     state = TableState.from_layout(SMALL)
-    outcome, system = play_shot(state, [2.0, 90.0, 0.0, 0.0, 0.0])
+    outcome, system = play_shot(state, [2.0, 90.0, 0.0, 0.0, 0.0], keep_system=True)
     assert set(system.balls) == set(SMALL) and len(system.events) > 0
+    assert all(len(b.history) == len(system.events) for b in system.balls.values())
     assert outcome == simulate_and_judge(state, [2.0, 90.0, 0.0, 0.0, 0.0])
+    assert play_shot(state, [2.0, 90.0, 0.0, 0.0, 0.0]) == (outcome, None)

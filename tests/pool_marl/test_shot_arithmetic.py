@@ -1,0 +1,56 @@
+"""The shot path's small arithmetic (noise, clipping, table states) against the plain
+numpy / attrs forms it replaces, bit for bit."""
+
+from __future__ import annotations
+
+import attrs
+import numpy as np
+import pytest
+
+from pool_marl import NoiseModel, TableState, rack
+from pool_marl.action import HIGH, LOW, clip
+from pool_marl.table_state import BallInHand, Group
+
+
+def _bits(a):
+    return np.asarray(a, dtype=np.float64).view(np.int64)
+
+
+@pytest.mark.parametrize("spec", [True, 2.5, {"theta": 0.0, "a": 0.0}])
+def test_noise_draws_are_numpys_normal(spec):
+    model = NoiseModel.from_spec(spec)
+    base = np.random.default_rng(4).uniform(LOW - 1, HIGH + 1, (2000, 5))
+    base[::5, 3:] = -0.0  # signed zeros stay as numpy's normal leaves them
+    r1, r2 = np.random.default_rng(3), np.random.default_rng(3)
+    for a in base:
+        noisy = a + r2.normal(0.0, model.sigma)
+        want = np.clip(noisy, LOW, HIGH)
+        want[1] = np.mod(noisy[1], 360.0)
+        assert np.array_equal(_bits(model.apply(a, r1)), _bits(want))
+    assert r1.random() == r2.random()  # the same draws consumed
+
+
+def test_clip_is_numpys_clip_and_mod():
+    rng = np.random.default_rng(5)
+    xs = np.concatenate([rng.uniform(-800, 800, (5000, 5)), np.full((3, 5), -0.0), [[0.5, 360.0, 90, 0.5, 0.5]],
+                         [[0.0, -1e-20, -1.0, -0.6, 0.6]], [[9.0, 720.0, 91.0, 1e-300, -1e-300]]])
+    for a in xs:
+        want = np.clip(a, LOW, HIGH)
+        want[1] = float(np.mod(a[1], 360.0))
+        assert np.array_equal(_bits(clip(a)), _bits(want))
+
+
+def test_replace_is_evolve_without_copies():
+    s = rack(np.random.default_rng(1))
+    xy, pk = s.xy.copy(), s.pocketed.copy()
+    xy[0], pk[3] = (0.5, 0.4), True
+    kw = dict(xy=xy, pocketed=pk, shooter=1, groups=(None, None), shot_count=7, ball_in_hand="kitchen", break_shot=True)
+    new = s.replace(**kw)
+    assert new == attrs.evolve(s, **kw) and new.ball_in_hand is BallInHand.KITCHEN
+    assert new.xy is xy and not xy.flags.writeable and not new.pocketed.flags.writeable
+    lists = s.replace(xy=xy.tolist(), pocketed=pk.astype(int))  # other types go through the converters
+    assert lists == new.replace(shooter=0, groups=(Group.SOLID, Group.STRIPE), shot_count=0, ball_in_hand=None,
+                                break_shot=False) and lists.pocketed.dtype == bool
+    assert s.replace(shooter=1).xy is s.xy and isinstance(s.replace(), TableState)
+    with pytest.raises(TypeError, match="unknown fields"):
+        s.replace(shoter=1)
