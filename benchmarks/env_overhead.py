@@ -1,8 +1,10 @@
 """How much an ``env.step`` costs beyond pooltool's own ``simulate`` of the same shot.
 
 Plays seeded random-vs-random games (noise on) through ``eight_ball_v0.env()`` and, for
-every shot, times the whole ``env.step`` and the time spent inside ``pooltool.simulate``
-(a timing wrapper around it). The difference is everything the environment adds:
+every shot, times the whole ``env.step`` and the time spent inside the simulation the
+environment runs (``physics.run_pooltool``: the compiled event loop, or stock
+``pooltool.simulate`` with ``POOL_MARL_STOCK_POOLTOOL=1``). The difference is everything
+the environment adds:
 action validation, noise, building the System from the table state, reading the events,
 judging, observations and bookkeeping. Also reports the event counts per shot (what the
 default ``max_events`` cap is measured against).
@@ -14,6 +16,10 @@ default ``max_events`` cap is measured against).
 Under standard rules the random player also places the cue ball at a uniform point of
 the table whenever it has ball in hand (``env()`` moves it to the nearest legal point,
 a cost counted in the overhead) and calls a uniform pocket.
+
+Afterwards (``--stock``, the default) every shot is simulated again, from the same
+prepared table and played strike, by stock ``pooltool.simulate`` and timed on its own:
+``env.step`` over pooltool's own ``simulate`` of the same shots, side by side in one run.
 
 ``--warmup`` games (other seeds) are played untimed first: the first shots load the
 compiled event loop from numba's cache and import pooltool's lazily imported parts.
@@ -33,6 +39,8 @@ import platform
 import time
 
 import numpy as np
+import pooltool as pt
+from pooltool.events import EventType
 
 import pool_marl.physics as physics
 from pool_marl import eight_ball_v0, get_ruleset
@@ -46,6 +54,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", help="write the markdown result here")
     p.add_argument("--rules", default="classroom")
     p.add_argument("--warmup", type=int, default=1, help="untimed games played first")
+    p.add_argument("--stock", action=argparse.BooleanOptionalAction, default=True,
+                   help="also time every shot with stock pooltool.simulate (default: on)")
     args = p.parse_args(argv)
 
     rules = type(get_ruleset(args.rules))
@@ -88,7 +98,8 @@ def main(argv: list[str] | None = None) -> int:
     env = eight_ball_v0.env(rules=args.rules)
     space = env.action_space("player_0")
     dict_space = hasattr(space, "spaces")
-    steps, events, capped = [], [], 0
+    ruleset = env.unwrapped.rules
+    steps, events, capped, stock, differ, played = [], [], 0, [], 0, []
     for g in range(-args.warmup, args.games):
         if g == 0:  # the timed games
             for k, (owner, name) in stages.items():
@@ -109,6 +120,7 @@ def main(argv: list[str] | None = None) -> int:
                           "pocket": int(rng.integers(space["pocket"].n))}
             else:
                 action = rng.uniform(space.low, space.high)
+            before = env.unwrapped.table_state
             where["step"] = True
             t0 = time.perf_counter()
             env.step(action)
@@ -120,9 +132,21 @@ def main(argv: list[str] | None = None) -> int:
             o = env.unwrapped.last_outcome
             events.append(o.shot.n_events)
             capped += o.shot.capped
+            if args.stock:
+                played.append((before, action, o.shot.action, o.shot.n_events))
     gc.callbacks.remove(collector)
     for k, (owner, name) in stages.items():
         setattr(owner, name, real[k])
+    for k, (before, action, strike, n_events) in enumerate(played[:20] + played):
+        # the same shots through stock pooltool, afterwards; the first 20 again untimed
+        # first, for pooltool's lazily loaded kernels
+        prepared, _ = ruleset.prepare(before, action, clip=env.unwrapped.clip_actions)
+        system = physics.build_system(prepared, strike)
+        t0 = time.perf_counter()
+        pt.simulate(system, inplace=True, max_events=env.unwrapped.max_events)
+        if k >= min(20, len(played)):
+            stock.append(time.perf_counter() - t0)
+            differ += sum(e.event_type != EventType.NONE for e in system.events) != n_events
     steps_a, inside_a, ev = np.array(steps), np.array(inside), np.array(events)
     overhead = steps_a.sum() / inside_a.sum() - 1
     per_shot = (steps_a - inside_a) * 1e3
@@ -131,6 +155,15 @@ def main(argv: list[str] | None = None) -> int:
     parts["the rest of the physics bridge (noise, freeing the System)"] = spent["bridge"]
     parts["the collector's pauses"] = paused[0]
     parts["the rest (observation, infos, rewards, wrappers)"] = extra - sum(parts.values())
+    loop = "stock pooltool.simulate" if physics.STOCK_POOLTOOL else "simulate (the compiled event loop)"
+    stock_rows = []
+    if stock:
+        st = np.array(stock)
+        stock_rows = [
+            f"| the same shots with stock pooltool.simulate, each timed on its own | {st.sum():.2f} s "
+            f"({st.sum() / inside_a.sum():.2f}x the loop above; shots whose event count differs: {differ}) |",
+            f"| **env.step / stock pooltool.simulate of the same shots** | **{steps_a.sum() / st.sum():.3f}x** |",
+        ]
     lines = [
         "# env.step overhead over pooltool.simulate",
         "",
@@ -146,9 +179,10 @@ def main(argv: list[str] | None = None) -> int:
         "|---|---|",
         f"| shots (random players, noise on) | {len(steps)} in {args.games} games |",
         f"| total env.step time | {steps_a.sum():.2f} s |",
-        f"| of which inside pooltool.simulate | {inside_a.sum():.2f} s |",
+        f"| of which inside {loop} | {inside_a.sum():.2f} s |",
         f"| **overhead (step / simulate - 1)** | **{overhead * 100:.2f} %** |",
         *(f"| overhead: {k} | {v:.3f} s ({100 * v / inside_a.sum():.2f} % of simulate) |" for k, v in parts.items()),
+        *stock_rows,
         f"| overhead per shot, median / max | {np.median(per_shot):.3f} / {per_shot.max():.3f} ms |",
         f"| simulate per shot, median / p99 / max | {np.median(inside_a) * 1e3:.1f} / "
         f"{np.percentile(inside_a, 99) * 1e3:.1f} / {inside_a.max() * 1e3:.1f} ms |",

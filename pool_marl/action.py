@@ -97,7 +97,7 @@ def parse_point(point: Any, name: str) -> tuple[float, float]:
     arr = _as_float_array(point, name, what="(x, y)")
     if arr.shape != (2,):
         raise ValueError(f"{name}: expected (x, y), got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise ValueError(f"{name} is {tuple(arr.tolist())}: x and y must be finite")
     return float(arr[0]), float(arr[1])
 

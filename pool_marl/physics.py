@@ -9,6 +9,7 @@ bit-identical to ``pooltool.simulate``), and reads the events back as a
 
 from __future__ import annotations
 
+import gc
 import os
 import threading
 
@@ -161,17 +162,17 @@ def read_events(state: TableState, played: Action, system: pt.System, max_events
             cushions.append((e.agents[0].id, float(e.time)))
         elif kind == 3:
             pocketed.append((e.agents[0].id, e.agents[1].id, float(e.time)))
-    xy = state.xy.copy()
-    pk = state.pocketed.copy()
+    xy = state.xy.tolist()
+    pk = state.pocketed.tolist()
     sunk = {b for b, _, _ in pocketed}  # a capped shot stops every ball, pocketed ones too
     for bid, ball in system.balls.items():
         i = BALL_INDEX[bid]
         st = ball.state
         if st.s == _POCKETED or bid in sunk:
             pk[i] = True
-            xy[i] = 0.0
+            xy[i] = [0.0, 0.0]
         else:
-            xy[i] = st.rvw[0, :2]
+            xy[i] = st.rvw[0, :2].tolist()
     # pooltool stops a shot once its (max_events + 2)-th event is resolved; a shot that
     # ends by itself has at most max_events + 1 (the two null markers not counted).
     return ShotEvents(
@@ -179,7 +180,7 @@ def read_events(state: TableState, played: Action, system: pt.System, max_events
         first_contact=first,
         cushions=tuple(cushions),
         pocketed=tuple(pocketed),
-        final=state.replace(xy=xy, pocketed=pk),
+        final=state.replace(xy=np.array(xy), pocketed=np.array(pk)),
         n_events=n,
         capped=max_events > 0 and n > max_events + 1,
         first_contact_time=t_first,
@@ -216,7 +217,9 @@ def _simulated(state: TableState, action: Action, rng: np.random.Generator | Non
         if rng is None:
             raise ValueError("simulate: noise is on but no rng was given")
         played = action.with_strike(model.apply(action.to_array(), rng))
-    with fast_simulate.collector_paused():
+    collecting = gc.isenabled()  # (fast_simulate.collector_paused, inline: this runs per shot)
+    gc.disable()
+    try:
         system = build_system(state, played, reuse=not keep)
         error = _event_loop(system, max_events, keep)
         if error is not None:
@@ -225,6 +228,9 @@ def _simulated(state: TableState, action: Action, rng: np.random.Generator | Non
             shot = read_events(state, played, system, max_events, requested=action)
         if not keep:
             system = None
+    finally:
+        if collecting:
+            gc.enable()
     return shot, system
 
 

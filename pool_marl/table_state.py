@@ -140,11 +140,14 @@ class TableState:
         return float(x), float(y)
 
     def balls_on_table(self) -> tuple[str, ...]:
-        return tuple(b for b, p in zip(BALL_IDS, self.pocketed) if not p)
+        return tuple(b for b, p in zip(BALL_IDS, self.pocketed.tolist()) if not p)
 
     def remaining(self, group: Group | None) -> tuple[str, ...]:
         """Balls of ``group`` still on the table (empty for ``None``)."""
-        return tuple(b for b in (group.balls if group else ()) if self.on_table(b))
+        if not group:
+            return ()
+        pocketed = self.pocketed.tolist()
+        return tuple(b for b in group.balls if not pocketed[BALL_INDEX[b]])
 
     def group_of(self, seat: int) -> Group | None:
         return self.groups[seat]

@@ -12,12 +12,17 @@ from pool_marl.rules.core import EndReason, Foul, Ruleset, ShotOutcome
 from pool_marl.rules.standard import Standard
 
 RULESETS: dict[str, type] = {"classroom": Classroom, "standard": Standard}
+_CHECKED: set[type] = set()  # types that passed ``isinstance(x, Ruleset)``
 
 
 def get_ruleset(rules: str | Ruleset = "classroom", **kwargs) -> Ruleset:
     """A ruleset by name (``"classroom"``, ``"standard"``), or ``rules`` itself if
     already one."""
+    kind = type(rules)
+    if kind in _CHECKED:  # a runtime protocol check costs about a judge: once a type
+        return rules
     if isinstance(rules, Ruleset):
+        _CHECKED.add(kind)
         return rules
     try:
         return RULESETS[rules](**kwargs)

@@ -181,10 +181,15 @@ class Standard:
                     "from every cushion)")
         if kitchen and y > y1:
             return f"outside the kitchen (y <= {y1:.4f}, the head string)"
-        ids, centres = _obstacles(state)
+        reach = 2 * R * (1 + 1e-9)  # only a ball this close on both axes can touch
+        pocketed = state.pocketed.tolist()
+        if not any(abs(bx - x) <= reach and abs(by - y) <= reach
+                   for (bx, by), off in zip(state.xy.tolist()[1:], pocketed[1:]) if not off):  # row 0: the cue
+            return None
+        idx, centres = _obstacles(state)
         d = np.hypot(centres[:, 0] - x, centres[:, 1] - y)
         if len(d) and d.min() <= 2 * R:
-            ball = ids[int(np.argmin(d))]
+            ball = BALL_IDS[idx[int(np.argmin(d))]]
             return f"touches ball {ball!r} (centres {d.min():.4f} m apart, <= 2R)"
         return None
 
@@ -384,19 +389,18 @@ def _pocket_id(pocket: Any) -> str | None:
 _OBJECT_BALL = np.arange(16) != BALL_INDEX[CUE]
 
 
-def _obstacles(state: TableState) -> tuple[tuple[str, ...], NDArray[np.float64]]:
-    """The object balls on the table (what a placed cue ball must not touch): their ids
-    and centres."""
+def _obstacles(state: TableState) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
+    """The object balls on the table (what a placed cue ball must not touch): their
+    indices into :data:`BALL_IDS` and their centres."""
     idx = np.flatnonzero(~state.pocketed & _OBJECT_BALL)
-    return tuple(BALL_IDS[i] for i in idx), state.xy[idx]
+    return idx, state.xy[idx]
 
 
 def _off_table(state: TableState) -> tuple[str, ...]:
     """Balls not pocketed that rest outside the table's outline (or nowhere)."""
     (x0, x1), (y0, y1) = _OUTLINE
-    x, y = state.xy[:, 0], state.xy[:, 1]
-    inside = (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)  # False for NaN
-    return tuple(BALL_IDS[i] for i in np.flatnonzero(~state.pocketed & ~inside))
+    return tuple(b for b, (x, y), off in zip(BALL_IDS, state.xy.tolist(), state.pocketed.tolist())
+                 if not off and not (x0 <= x <= x1 and y0 <= y <= y1))  # NaN: off
 
 
 def _pocket_cue(state: TableState) -> TableState:

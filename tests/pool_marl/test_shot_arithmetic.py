@@ -7,9 +7,9 @@ import attrs
 import numpy as np
 import pytest
 
-from pool_marl import NoiseModel, TableState, rack
+from pool_marl import NoiseModel, TableState, get_ruleset, rack
 from pool_marl.action import HIGH, LOW, clip
-from pool_marl.table_state import BallInHand, Group
+from pool_marl.table_state import R, BallInHand, Group
 
 
 def _bits(a):
@@ -54,3 +54,25 @@ def test_replace_is_evolve_without_copies():
     assert s.replace(shooter=1).xy is s.xy and isinstance(s.replace(), TableState)
     with pytest.raises(TypeError, match="unknown fields"):
         s.replace(shoter=1)
+
+
+def test_placement_check_is_the_plain_distance_test():
+    """The cheap per-axis test in front of the distance test changes no answer, even a
+    hair either side of touching."""
+    rules = get_ruleset("standard")
+    rng = np.random.default_rng(7)
+    n_touch = n_free = 0
+    for k in range(300):
+        s = rack(np.random.default_rng(k)).replace(ball_in_hand=BallInHand.ANYWHERE, break_shot=False)
+        on = [i for i in range(1, 16) if not s.pocketed[i]]
+        c = s.xy[on[k % len(on)]]
+        ang = rng.uniform(0, 2 * np.pi)
+        r = 2 * R * (1 + rng.choice([-1e-12, 0.0, 1e-12, 1e-3, -1e-3]))
+        p = (float(c[0] + r * np.cos(ang)), float(c[1] + r * np.sin(ang)))
+        d = np.hypot(s.xy[on, 0] - p[0], s.xy[on, 1] - p[1])
+        problem = rules.placement_problem(s, p)
+        if problem is None or "touches" in problem:
+            assert (problem is not None) == bool(d.min() <= 2 * R), (k, p)
+            n_touch += problem is not None
+            n_free += problem is None
+    assert n_touch > 50 and n_free > 20
