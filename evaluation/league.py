@@ -39,14 +39,17 @@ def run_league(
     """
     config: LeagueConfig = prepare("league", players, games, seed, settings or GameSettings(), out)
     out = None if out is None else Path(out)
+    sessions: dict[tuple[int, int], MatchSession] = {}
+    try:  # every pair's records locked first: another run on this folder stops us before we write
+        for i, j in config.pairs():
+            sessions[i, j] = MatchSession(config.match(i, j), None if out is None else out / config.pair_dir(i, j),
+                                          key=f"{i}-{j}")
+    except BaseException:
+        for s in sessions.values():
+            s.close()
+        raise
     if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
         rec_io.write_json(out / LEAGUE_CONFIG, config.to_dict())
-    sessions = {
-        (i, j): MatchSession(config.match(i, j), None if out is None else out / config.pair_dir(i, j),
-                             key=f"{i}-{j}")
-        for i, j in config.pairs()
-    }
     drive(list(sessions.values()), runner or Runner(), title="league", out=out, progress=progress)
     result = league_result(config, {ij: s.result() for ij, s in sessions.items()}, out)
     if out is not None:

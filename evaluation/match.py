@@ -41,11 +41,10 @@ class MatchSession:
         self.records: dict[int, dict[str, Any]] = {}
         self._writer: rec_io.RecordWriter | None = None
         if self.out is not None:
-            self.out.mkdir(parents=True, exist_ok=True)
+            self._writer = rec_io.RecordWriter(self.out / rec_io.RECORDS)  # first: another run there stops us
             rec_io.write_json(self.out / MATCH_CONFIG, config.to_dict())
             done = rec_io.unique_by_game(rec_io.read_records(self.out / rec_io.RECORDS))
             self.records = {i: r for i, r in done.items() if i < config.games}
-            self._writer = rec_io.RecordWriter(self.out / rec_io.RECORDS)
         self._tally = Tally()  # agent 0's, for the progress line (kept up as games finish)
         for r in self.records.values():
             self._count(r)

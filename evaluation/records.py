@@ -17,6 +17,11 @@ from typing import Any
 
 import numpy as np
 
+try:
+    import fcntl
+except ImportError:  # Windows: no flock; runs on one folder are not kept apart there
+    fcntl = None
+
 RECORDS = "games.jsonl"
 """File name of a match's records inside its output directory."""
 
@@ -73,19 +78,30 @@ def unique_by_game(records: Iterable[dict[str, Any]]) -> dict[int, dict[str, Any
 class RecordWriter:
     """Appends records to a ``games.jsonl``, each flushed and fsynced.
 
-    Opening repairs a file whose last line was cut short (it is truncated to its last
-    complete line), so an appended record never merges with a broken one.
+    The writer holds an exclusive lock on the file while it is open (where the system
+    has ``flock``), so a second run on the same folder stops with a clear error instead
+    of interleaving its games. Opening then repairs a file whose last line was cut short
+    (it is truncated to its last complete line), so an appended record never merges with
+    a broken one.
+
+    Raises:
+        ValueError: another writer (another run) holds the file.
     """
 
     def __init__(self, path: str | os.PathLike):
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        if self.path.exists():
-            keep = _complete_length(self.path)
-            if keep != self.path.stat().st_size:
-                with open(self.path, "r+b") as f:
-                    f.truncate(keep)
         self._f = open(self.path, "a", encoding="utf-8")
+        if fcntl is not None:
+            try:
+                fcntl.flock(self._f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                self._f.close()
+                raise ValueError(f"out: {self.path.parent} is being written by another run right now; "
+                                 "wait for it to end, or use another folder") from None
+        keep = _complete_length(self.path)
+        if keep != self.path.stat().st_size:
+            self._f.truncate(keep)
 
     def write(self, record: dict[str, Any]) -> None:
         self._f.write(dumps(record) + "\n")

@@ -144,3 +144,24 @@ def test_old_flat_match_json_still_loads(tmp_path):
                                         {"spec": "random", "params": {}, "label": "b"}],
            "games": 4, "seed": 2, "noise": False, "rules": "classroom", "decision_timeout": 60.0, "layout": None}
     assert MatchConfig.from_dict(old).settings == GameSettings(noise=False, decision_timeout=60.0)
+
+
+def test_a_folder_in_use_by_another_run_is_one_line_and_untouched(tmp_path, capsys):
+    """A second run on a folder another run is writing (here: its records held open by a
+    writer, as a running match holds them) stops at once, changing nothing there."""
+    from evaluation.records import RecordWriter
+
+    common = ["--games", "4", "--workers", "1", "--backend", "serial", "--layout", LAYOUT, "--no-progress"]
+    match, league = tmp_path / "match", tmp_path / "league"
+    assert main(["match", "random", "random", "--out", str(match), *common]) == 0
+    assert main(["league", "random", "random", "--out", str(league), *common]) == 0
+    capsys.readouterr()
+    (pair,) = [p for p in league.iterdir() if p.is_dir()]
+    for argv, held in ((["match", "random", "random", "--games", "8"], match),
+                       (["league", "random", "random", "--games", "8"], pair)):
+        out = match if argv[0] == "match" else league
+        before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
+        with RecordWriter(held / "games.jsonl"):
+            _one_line_error(capsys, [*argv, "--out", str(out), *common[2:]], "being written by another run")
+        assert {p: p.read_bytes() for p in out.rglob("*") if p.is_file()} == before
+    assert main(["match", "random", "random", "--out", str(match), *common[:1], "8", *common[2:]]) == 0  # free again
