@@ -21,6 +21,9 @@ Afterwards (``--stock``, the default) every shot is simulated again, from the sa
 prepared table and played strike, by stock ``pooltool.simulate`` and timed on its own:
 ``env.step`` over pooltool's own ``simulate`` of the same shots, side by side in one run.
 
+Times are the thread's CPU time by default (``--clock wall``: wall time), so other jobs
+on the machine do not stretch one part of a step more than another.
+
 ``--warmup`` games (other seeds) are played untimed first: the first shots load the
 compiled event loop from numba's cache and import pooltool's lazily imported parts.
 The overhead is split into the stages of the one shot path, each its own time (the
@@ -54,10 +57,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", help="write the markdown result here")
     p.add_argument("--rules", default="classroom")
     p.add_argument("--warmup", type=int, default=1, help="untimed games played first")
+    p.add_argument("--clock", choices=("cpu", "wall"), default="cpu",
+                   help="cpu: this thread's CPU time (default; steady on a shared machine), wall: perf_counter")
     p.add_argument("--stock", action=argparse.BooleanOptionalAction, default=True,
                    help="also time every shot with stock pooltool.simulate (default: on)")
     args = p.parse_args(argv)
 
+    clock = time.thread_time if args.clock == "cpu" else time.perf_counter
     rules = type(get_ruleset(args.rules))
     stages = {"prepare": (rules, "prepare"), "build_system": (physics, "build_system"),
               "read_events": (physics, "read_events"), "judge": (rules, "judge"),
@@ -72,11 +78,11 @@ def main(argv: list[str] | None = None) -> int:
     def staged(k: str):
         def wrapper(*a, **kw):
             stack.append([k, 0.0])
-            t0 = time.perf_counter()
+            t0 = clock()
             try:
                 return real[k](*a, **kw)
             finally:
-                dt = time.perf_counter() - t0
+                dt = clock() - t0
                 _, nested = stack.pop()
                 spent[k] += dt - nested
                 if stack:
@@ -87,9 +93,9 @@ def main(argv: list[str] | None = None) -> int:
 
     def collector(phase: str, info: dict) -> None:  # pauses inside a step, outside simulate
         if phase == "start":
-            t_gc[0] = time.perf_counter()
+            t_gc[0] = clock()
         elif where["step"] and not (stack and stack[-1][0] == "simulate"):
-            dt = time.perf_counter() - t_gc[0]
+            dt = clock() - t_gc[0]
             paused[0] += dt
             if stack:
                 spent[stack[-1][0]] -= dt
@@ -122,9 +128,9 @@ def main(argv: list[str] | None = None) -> int:
                 action = rng.uniform(space.low, space.high)
             before = env.unwrapped.table_state
             where["step"] = True
-            t0 = time.perf_counter()
+            t0 = clock()
             env.step(action)
-            dt = time.perf_counter() - t0
+            dt = clock() - t0
             where["step"] = False
             if g < 0:
                 continue
@@ -142,10 +148,10 @@ def main(argv: list[str] | None = None) -> int:
         # first, for pooltool's lazily loaded kernels
         prepared, _ = ruleset.prepare(before, action, clip=env.unwrapped.clip_actions)
         system = physics.build_system(prepared, strike)
-        t0 = time.perf_counter()
+        t0 = clock()
         pt.simulate(system, inplace=True, max_events=env.unwrapped.max_events)
         if k >= min(20, len(played)):
-            stock.append(time.perf_counter() - t0)
+            stock.append(clock() - t0)
             differ += sum(e.event_type != EventType.NONE for e in system.events) != n_events
     steps_a, inside_a, ev = np.array(steps), np.array(inside), np.array(events)
     overhead = steps_a.sum() / inside_a.sum() - 1
@@ -169,7 +175,8 @@ def main(argv: list[str] | None = None) -> int:
         "",
         f"Command: `{'POOL_MARL_STOCK_POOLTOOL=1 ' if physics.STOCK_POOLTOOL else ''}"
         f"uv run python benchmarks/env_overhead.py --rules {args.rules} --games {args.games} "
-        f"--seed {args.seed} --warmup {args.warmup}` (rules {args.rules})",
+        f"--seed {args.seed} --warmup {args.warmup}{'' if args.clock == 'cpu' else ' --clock wall'}` "
+        f"(rules {args.rules}; times are {'CPU time of the thread' if args.clock == 'cpu' else 'wall time'})",
         f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, shared with other jobs "
         f"(load average {load0:.2f} at start / {os.getloadavg()[0]:.2f} at end); "
         f"Python {platform.python_version()}; {args.warmup} untimed warm-up game(s) first; event loop: "
