@@ -1,4 +1,5 @@
-"""Summaries next to the records (``summary.md``, ``summary.json``, ``winrate.png``) and
+"""Summaries next to the records (``summary.md``, ``summary.json``, ``winrate.png``; a
+league's ``ratings.png``) and
 the tables ``pool-arena report`` prints, all recomputed from the records alone."""
 
 from __future__ import annotations
@@ -9,12 +10,13 @@ from typing import Any
 from evaluation import records as rec_io
 from evaluation.config import LEAGUE_CONFIG, MATCH_CONFIG, folder_kind
 from evaluation.markdown import md_code, md_text
-from evaluation.plot import plot_curve
+from evaluation.plot import plot_curve, plot_ratings
 from evaluation.results import LeagueResult, MatchResult, load_league, load_match
 
 SUMMARY_MD = "summary.md"
 SUMMARY_JSON = "summary.json"
 PLOT = "winrate.png"
+RATINGS_PLOT = "ratings.png"
 
 
 def noise_text(noise: Any) -> str:
@@ -63,8 +65,9 @@ def write_match_summary(out: Path, result: MatchResult) -> None:
                                            "stats": result.stats.to_dict()})
 
 
-def league_markdown(result: LeagueResult) -> str:
-    """Ratings, head-to-head matrix and per-pair results in Markdown."""
+def league_markdown(result: LeagueResult, *, plot: str | None = None) -> str:
+    """Ratings, head-to-head matrix and per-pair results in Markdown (``plot``: the
+    ratings image to show under the table)."""
     c = result.config
     n = sum(len(m.records) for m in result.matches.values())
     lines = [f"# League: {', '.join(map(md_text, c.labels))}", "",
@@ -77,6 +80,8 @@ def league_markdown(result: LeagueResult) -> str:
         wr = "-" if not t.games else f"{100 * t.win_rate:.1f}%"
         lines.append(f"| {rank} | {md_text(r.label)} | {r.rating:+.0f} | {r.lo:+.0f} .. {r.hi:+.0f} | {t.games} | "
                      f"{t.wins} | {t.draws} | {t.losses} | {wr} |")
+    if plot:
+        lines += ["", f"![ratings with 95% intervals]({plot})"]
     lines += ["", "Head to head (row's win rate against column):", "",
               "| | " + " | ".join(map(md_text, c.labels)) + " |", "|---|" + "---|" * len(c.labels)]
     for i, lab in enumerate(c.labels):
@@ -89,10 +94,12 @@ def league_markdown(result: LeagueResult) -> str:
 
 
 def write_league_summary(out: Path, result: LeagueResult) -> None:
-    """Write every pair's match summary and the league's ``summary.md`` / ``summary.json``."""
+    """Write every pair's match summary and the league's ``summary.md``,
+    ``summary.json`` and ``ratings.png``."""
     for (i, j), m in result.matches.items():
         write_match_summary(out / result.config.pair_dir(i, j), m)
-    (out / SUMMARY_MD).write_text(league_markdown(result), encoding="utf-8")
+    has_plot = plot_ratings(result.ratings, out / RATINGS_PLOT, title=f"League: {', '.join(result.config.labels)}")
+    (out / SUMMARY_MD).write_text(league_markdown(result, plot=RATINGS_PLOT if has_plot else None), encoding="utf-8")
     rec_io.write_json(out / SUMMARY_JSON, result.to_dict())
 
 

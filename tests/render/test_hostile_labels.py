@@ -79,3 +79,18 @@ def test_hostile_labels_in_summary_and_html_report(tmp_path):
     for page in (out / "replays").glob("*.html"):
         fired, imgs, h1, replay = _dialogs_and_text(page, "h1")
         assert fired == [] and imgs == 0 and replay == "object" and HOSTILE[1] in h1
+
+
+def test_labels_that_look_like_formulas_still_get_their_plots(tmp_path):
+    """matplotlib reads ``$...$`` as mathtext and raises on a broken formula: the plots
+    show such a label as text instead of losing the summary."""
+    from evaluation import run_league
+
+    labels = ("a$\\frac{1}{$", "$^$ b")
+    players = [PlayerSpec("random", label=lab) for lab in labels]
+    out = tmp_path / "match"
+    play_match(*players, games=4, seed=1, out=out, runner=Runner(backend="serial"), settings=GameSettings(layout=SMALL))
+    assert (out / "winrate.png").stat().st_size > 1000 and "winrate.png" in (out / "summary.md").read_text()
+    league = tmp_path / "league"
+    run_league(players, games=4, seed=1, out=league, runner=Runner(backend="serial"), settings=GameSettings(layout=SMALL))
+    assert (league / "ratings.png").stat().st_size > 1000 and "ratings.png" in (league / "summary.md").read_text()
