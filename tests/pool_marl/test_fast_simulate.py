@@ -216,7 +216,8 @@ def check(shots) -> int:
             raised += 1
             continue
         assert stock == fast, f"{where}: {first_difference(stock, fast)}"
-        stock_final = signature(run(state, action, max_events, fast=False), history=False)
+        events, balls, *rest = stock  # stock's signature with the final states only
+        stock_final = (events, {bid: b[1] for bid, b in balls.items()}, *rest)
         assert outcome(state, action, max_events, fast=True, history=False) == stock_final, where
         n_events += len(stock[0])
     # the comparison is only worth something if the compiled loop ran (not its fallback);
