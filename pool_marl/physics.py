@@ -9,7 +9,6 @@ bit-identical to ``pooltool.simulate``), and reads the events back as a
 
 from __future__ import annotations
 
-import gc
 import os
 import threading
 
@@ -18,7 +17,7 @@ import numpy as np
 
 import pooltool as pt
 from pooltool.events import EventType
-from pooltool.objects.ball.datatypes import BallHistory, BallOrientation, BallState
+from pooltool.objects.ball.datatypes import BallOrientation, BallState
 
 from pool_marl import fast_simulate
 from pool_marl.action import Action
@@ -94,7 +93,8 @@ def _ball(bid: str, rvw: np.ndarray) -> pt.Ball:
 
 class _Scratch(threading.local):
     """A table and a ``Ball`` per id of this thread, reused by every shot whose
-    ``System`` is not kept (each shot resets what a simulation changes in them)."""
+    ``System`` is not kept (each shot resets the pockets' contents and the balls' states;
+    the simulation itself resets the balls' histories)."""
 
     def __init__(self) -> None:
         self.table = _table()
@@ -127,19 +127,19 @@ def build_system(state: TableState, action: Action | None = None, *, reuse: bool
         rvw[0, 0], rvw[0, 1] = xy[i]
         if pool is None:
             balls[bid] = _ball(bid, rvw)
-        else:
+        else:  # its history: every simulation resets it (stock) or leaves it empty (ours)
             ball = balls[bid] = pool[bid]
             ball.state = BallState(rvw, 0, 0.0)
-            if ball.history.states or ball.history_cts.states:
-                ball.history, ball.history_cts = BallHistory(), BallHistory()
     cue = pt.Cue(cue_ball_id=CUE)
     if action is not None:
         cue.set_state(V0=action.V0, phi=action.phi, theta=action.theta, a=action.a, b=action.b)
     return pt.System(cue=cue, table=table, balls=balls)
 
 
-_KIND = {EventType.BALL_BALL: 1, EventType.BALL_LINEAR_CUSHION: 2, EventType.BALL_CIRCULAR_CUSHION: 2,
-         EventType.BALL_POCKET: 3, EventType.NONE: 0}
+_NULL, _CONTACT, _CUSHION, _POCKET, _OTHER = range(5)
+_KIND = {EventType.NONE: _NULL, EventType.BALL_BALL: _CONTACT, EventType.BALL_LINEAR_CUSHION: _CUSHION,
+         EventType.BALL_CIRCULAR_CUSHION: _CUSHION, EventType.BALL_POCKET: _POCKET}
+"""What :func:`read_events` reads of each event type (the rest: counted only)."""
 
 
 def read_events(state: TableState, played: Action, system: pt.System, max_events: int, *,
@@ -149,18 +149,18 @@ def read_events(state: TableState, played: Action, system: pt.System, max_events
     cushions, pocketed = [], []
     n = 0  # events, the null markers not counted
     for e in system.events:
-        kind = _KIND.get(e.event_type, 4)
-        if kind == 0:
+        kind = _KIND.get(e.event_type, _OTHER)
+        if kind == _NULL:
             continue
         n += 1
-        if kind == 1:
+        if kind == _CONTACT:
             if first is None:
                 x, y = e.agents[0].id, e.agents[1].id
                 if x == CUE or y == CUE:
                     first, t_first = (y if x == CUE else x), float(e.time)
-        elif kind == 2:
+        elif kind == _CUSHION:
             cushions.append((e.agents[0].id, float(e.time)))
-        elif kind == 3:
+        elif kind == _POCKET:
             pocketed.append((e.agents[0].id, e.agents[1].id, float(e.time)))
     xy = state.xy.tolist()
     pk = state.pocketed.tolist()
@@ -217,9 +217,7 @@ def _simulated(state: TableState, action: Action, rng: np.random.Generator | Non
         if rng is None:
             raise ValueError("simulate: noise is on but no rng was given")
         played = action.with_strike(model.apply(action.to_array(), rng))
-    collecting = gc.isenabled()  # (fast_simulate.collector_paused, inline: this runs per shot)
-    gc.disable()
-    try:
+    with fast_simulate.collector_paused():
         system = build_system(state, played, reuse=not keep)
         error = _event_loop(system, max_events, keep)
         if error is not None:
@@ -228,9 +226,6 @@ def _simulated(state: TableState, action: Action, rng: np.random.Generator | Non
             shot = read_events(state, played, system, max_events, requested=action)
         if not keep:
             system = None
-    finally:
-        if collecting:
-            gc.enable()
     return shot, system
 
 

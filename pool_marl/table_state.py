@@ -166,7 +166,7 @@ class TableState:
         """``attrs.evolve(self, **changes)`` without its copies, for the shot path: an
         array of the right dtype and shape is taken over, not copied (it is made
         read-only, so the caller must not write it afterwards); anything else goes
-        through the fields' converters."""
+        through the field's converter, as in ``attrs.evolve``."""
         if not changes.keys() <= _FIELD_SET:
             raise TypeError(f"TableState.replace: unknown fields {sorted(changes.keys() - _FIELD_SET)}")
         new = object.__new__(TableState)
@@ -175,14 +175,11 @@ class TableState:
                 object.__setattr__(new, name, getattr(self, name))
                 continue
             v = changes[name]
-            if name in _ARRAYS:
-                dtype, shape = _ARRAYS[name]
-                if isinstance(v, np.ndarray) and v.dtype == dtype and v.shape == shape:
-                    v.flags.writeable = False
-                else:
-                    v = _readonly(np.array(v, dtype=dtype).reshape(shape))
-            elif name == "ball_in_hand" and v is not None and not isinstance(v, BallInHand):
-                v = BallInHand(v)
+            taken = name in _ARRAYS and isinstance(v, np.ndarray) and (v.dtype, v.shape) == _ARRAYS[name]
+            if taken:
+                v.flags.writeable = False
+            elif name in _CONVERTERS:
+                v = _CONVERTERS[name](v)
             object.__setattr__(new, name, v)
         return new
 
@@ -250,7 +247,10 @@ class TableState:
 
 _FIELD_NAMES: tuple[str, ...] = tuple(f.name for f in attrs.fields(TableState))
 _FIELD_SET = frozenset(_FIELD_NAMES)
-_ARRAYS: dict[str, tuple[type, tuple[int, ...]]] = {"xy": (np.float64, (16, 2)), "pocketed": (np.bool_, (16,))}
+_CONVERTERS = {f.name: f.converter for f in attrs.fields(TableState) if f.converter is not None}
+_ARRAYS: dict[str, tuple[np.dtype, tuple[int, ...]]] = {
+    "xy": (np.dtype(np.float64), (16, 2)), "pocketed": (np.dtype(np.bool_), (16,))}
+"""The arrays :meth:`TableState.replace` takes over as they are: their dtype and shape."""
 
 
 def _rebuild(fields: dict[str, Any]) -> TableState:
