@@ -89,7 +89,7 @@ def table(seed: int, opponent: str, out: str | None) -> int:
         lo, hi = wilson(v.sum(), n)
         boot = rng.integers(0, n, (10_000, n))
         d = (c[boot] - v[boot]).mean(axis=1)
-        b, w = int(((c > v)).sum()), int(((v > c)).sum())
+        b, w = int((c > v).sum()), int((v > c).sum())
         lines.append(f"| {name} | {n} | {100 * v.mean():.1f} % [{100 * lo:.1f}, {100 * hi:.1f}] | "
                      f"{100 * c.mean():.1f} % | {100 * (c.mean() - v.mean()):+.1f} points "
                      f"[{100 * np.percentile(d, 2.5):+.1f}, {100 * np.percentile(d, 97.5):+.1f}] | "

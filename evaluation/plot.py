@@ -13,6 +13,18 @@ def _text(label: str) -> str:
     return str(label).replace("$", r"\$")
 
 
+def _pyplot():
+    """matplotlib's pyplot on the file-only Agg backend, or None if it is not installed."""
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return None
+    return plt
+
+
 def plot_curve(curve: Sequence[Sequence[float]], out_path: str | os.PathLike, *, label: str,
                opponent: str) -> bool:
     """Write a PNG of ``curve`` rows ``(games, win_rate, lo, hi)``.
@@ -20,14 +32,8 @@ def plot_curve(curve: Sequence[Sequence[float]], out_path: str | os.PathLike, *,
     Returns False (and writes nothing) when matplotlib is not installed or the curve is
     empty.
     """
-    if not curve:
-        return False
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
+    plt = _pyplot() if curve else None
+    if plt is None:
         return False
     n = [c[0] for c in curve]
     fig, ax = plt.subplots(figsize=(7, 4), dpi=100)
@@ -50,14 +56,8 @@ def plot_ratings(ratings: Sequence, out_path: str | os.PathLike, *, title: str) 
     """Write a PNG of a league's Bradley-Terry ratings (``Rating`` rows, best first),
     each with its 95 % interval. Returns False (writing nothing) without matplotlib or
     ratings."""
-    if not ratings:
-        return False
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
+    plt = _pyplot() if ratings else None
+    if plt is None:
         return False
     rows = list(reversed(ratings))  # best at the top
     y = range(len(rows))
