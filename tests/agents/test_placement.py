@@ -1,7 +1,10 @@
-"""The ball-in-hand placement search: the fast pre-score equals the pair analysis it
-short-cuts, and the players' chosen spots and actions on seeded ball-in-hand positions
-are the ones the search gave before the pre-score was made fast (values stored below,
-computed with the earlier code; any change of a decision fails here)."""
+"""The ball-in-hand placement search on seeded ball-in-hand positions, checked against
+references computed in the same run (never against stored floats: the players' float
+paths go through numpy's CPU-dispatched vector math, whose last bits differ between
+machines): the fast pre-score equals the pair analysis it short-cuts, the ranking and
+the chosen spot are the ones the pair analysis and the look-ahead give, and each
+player's whole decision is legal, reproducible, and close to the one recorded when the
+fast pre-score was written (discrete parts equal, numbers within 1e-9)."""
 
 from __future__ import annotations
 
@@ -14,7 +17,7 @@ from agents.pairs import analyse_pairs
 from agents.placement import choose_spot, geometric_score, lookahead_score
 from pool_marl import Action, encode_observation, get_ruleset, simulate
 from pool_marl.rewards import BASIC, BASIC_PRO, NEW_AGENT
-from pool_marl.table_state import BALL_IDS, BALL_INDEX, CUE, TABLE, BallInHand, Group, R, TableState
+from pool_marl.table_state import BALL_IDS, BALL_INDEX, CUE, POCKET_IDS, TABLE, BallInHand, Group, R, TableState
 
 RULES = get_ruleset("standard")
 TABLES = {"basic": BASIC, "basic_pro": BASIC_PRO, "new": NEW_AGENT}
@@ -56,53 +59,16 @@ def positions() -> list[TableState]:
 
 POSITIONS = positions()
 
-# the three best pre-scored spots (in order) per position, from the earlier code
-EXPECTED_RANKED: dict[int, tuple[tuple[float, float], ...]] = {
-    0: ((0.4953, 0.5100875), (0.7281625, 0.7503437500000001), (0.7281625, 0.029575)),
-    1: ((0.4953, 0.9906000000000001), (0.7281625, 0.9906000000000001), (0.7281625, 1.23085625)),
-    2: ((0.7281625, 1.23085625), (0.4953, 1.4711125), (0.4953, 0.26983125)),
-    3: ((0.2624375, 0.4953), (0.2624375, 0.437084375), (0.2624375, 0.37886875000000003)),
-    4: ((0.2624375, 0.5100875), (0.4953, 1.71136875), (0.7281625, 0.26983125)),
-    5: ((0.2624375, 0.5100875), (0.7281625, 0.5100875), (0.4953, 0.26983125)),
-    6: ((0.4953, 0.9906000000000001), (0.7281625, 1.23085625), (0.2624375, 0.9906000000000001)),
-    7: ((0.2624375, 1.4711125), (0.4953, 1.4711125), (0.2624375, 0.029575)),
-}
-# chosen spot (x, y) per (position, the player's look-ahead), from the earlier code
-EXPECTED_SPOTS: dict[tuple[int, str], tuple[float, float]] = {
-    (0, 'basic'): (0.7281625, 0.7503437500000001),
-    (0, 'basic_pro'): (0.7281625, 0.7503437500000001),
-    (0, 'new'): (0.7281625, 0.7503437500000001),
-    (1, 'basic'): (0.7281625, 0.9906000000000001),
-    (1, 'basic_pro'): (0.7281625, 0.9906000000000001),
-    (1, 'new'): (0.7281625, 0.9906000000000001),
-    (2, 'basic'): (0.7281625, 1.23085625),
-    (2, 'basic_pro'): (0.7281625, 1.23085625),
-    (2, 'new'): (0.7281625, 1.23085625),
-    (3, 'basic'): (0.2624375, 0.4953),
-    (3, 'basic_pro'): (0.2624375, 0.4953),
-    (3, 'new'): (0.2624375, 0.4953),
-    (4, 'basic'): (0.4953, 1.71136875),
-    (4, 'basic_pro'): (0.4953, 1.71136875),
-    (4, 'new'): (0.4953, 1.71136875),
-    (5, 'basic'): (0.2624375, 0.5100875),
-    (5, 'basic_pro'): (0.2624375, 0.5100875),
-    (5, 'new'): (0.2624375, 0.5100875),
-    (6, 'basic'): (0.4953, 0.9906000000000001),
-    (6, 'basic_pro'): (0.4953, 0.9906000000000001),
-    (6, 'new'): (0.4953, 0.9906000000000001),
-    (7, 'basic'): (0.2624375, 1.4711125),
-    (7, 'basic_pro'): (0.2624375, 1.4711125),
-    (7, 'new'): (0.2624375, 1.4711125),
-}
-# (V0, phi, theta, a, b, cue, pocket) of the whole decision, from the earlier code
-EXPECTED_ACTIONS: dict[tuple[int, str], tuple] = {
+# (V0, phi, theta, a, b, cue, pocket) of whole decisions, recorded on another machine when
+# the fast pre-score was written; compared within RTOL (the discrete parts exactly)
+RECORDED_ACTIONS: dict[tuple[int, str], tuple] = {
     (1, 'new'): (1.7232726266138225, 172.25386443693924, 0.0, 0.0, 0.0, (0.7281625, 0.9906000000000001), 'lc'),
     (4, 'new'): (1.5895638267994097, 163.01117869393042, 0.0, 0.0, 0.0, (0.4953, 1.71136875), 'lt'),
     (6, 'new'): (1.5563910310542983, 185.2449713240427, 0.0, 0.0, 0.0, (0.4953, 0.9906000000000001), 'lc'),
     (2, 'basic_pro'): (3.32873282604241, 190.14708309173525, 0.0, 0.0, 0.0, (0.7281625, 1.23085625), 'lb'),
     (7, 'basic_pro'): (3.120107233575109, 56.4422745268651, 0.0, 0.0, 0.0, (0.2624375, 1.4711125), 'rt'),
-    (5, 'basic'): (6.279481876326155, 124.16894810381851, 35.01740822764973, -0.4402149924443264, -0.4969950724241595, (0.2624375, 0.5100875), 'lc'),
 }
+RTOL = 1e-9
 FAST_BASIC = {"init_points": 4, "n_iter": 1}
 
 
@@ -121,12 +87,30 @@ def test_fast_pre_score_equals_the_pair_analysis(k):
         assert geometric_score(placed, RULES) == (plans[0].s_geo if plans else -np.inf)
 
 
-@pytest.mark.parametrize("key", sorted(EXPECTED_SPOTS))
-def test_chosen_spot_is_unchanged(key):
-    k, name = key
-    table = TABLES[name]
-    placed = choose_spot(POSITIONS[k], RULES, lambda p: lookahead_score(p, RULES, table))
-    assert placed.position(CUE) == EXPECTED_SPOTS[key]
+def pair_ranking(s: TableState) -> list[tuple[float, float]]:
+    """Every legal grid spot, best first by the pair analysis's best ``s_geo`` (the
+    reference the fast pre-score must reproduce; a stable sort, as choose_spot's)."""
+    def s_geo(xy: tuple[float, float]) -> float:
+        placed = RULES.place_cue(s, xy, clip=False)
+        plans = analyse_pairs(placed, RULES.legal_targets(placed))
+        return plans[0].s_geo if plans else -np.inf
+    return sorted(RULES.placement_grid(s), key=lambda xy: -s_geo(xy))
+
+
+@pytest.mark.parametrize("k", range(len(POSITIONS)))
+def test_pre_score_ranking_is_the_pair_analysis(k):
+    looked: list[tuple[float, float]] = []
+    choose_spot(POSITIONS[k], RULES, lambda p: looked.append(p.position(CUE)) or 0.0)
+    assert looked == pair_ranking(POSITIONS[k])[:3]
+
+
+@pytest.mark.parametrize("name", sorted(TABLES))
+@pytest.mark.parametrize("k", range(len(POSITIONS)))
+def test_chosen_spot_is_the_best_looked_at(k, name):
+    s, table = POSITIONS[k], TABLES[name]
+    placed = choose_spot(s, RULES, lambda p: lookahead_score(p, RULES, table))
+    scores = [lookahead_score(RULES.place_cue(s, xy, clip=False), RULES, table) for xy in pair_ranking(s)[:3]]
+    assert placed.position(CUE) == pair_ranking(s)[int(np.argmax(scores))]
 
 
 def decision(k: int, name: str) -> tuple:
@@ -135,13 +119,28 @@ def decision(k: int, name: str) -> tuple:
     return (*map(float, a.to_array()), tuple(map(float, a.cue)), a.pocket)
 
 
-@pytest.mark.parametrize("key", sorted(EXPECTED_ACTIONS))
-def test_decision_is_unchanged(key):
-    assert decision(*key) == EXPECTED_ACTIONS[key]
+def assert_legal(k: int, d: tuple) -> None:
+    """A decision the ruleset accepts as it is: in the action's bounds, a legal spot
+    (no clipping), a named pocket."""
+    s = POSITIONS[k]
+    assert RULES.action_space()["shot"].contains(np.array(d[:5]))
+    placed = RULES.place_cue(s, d[5], clip=False)
+    assert placed.on_table(CUE) and d[6] in POCKET_IDS
 
 
-@pytest.mark.parametrize("k", range(len(POSITIONS)))
-def test_pre_score_ranking_is_unchanged(k):
-    looked: list[tuple[float, float]] = []
-    choose_spot(POSITIONS[k], RULES, lambda p: looked.append(p.position(CUE)) or 0.0)
-    assert tuple(looked) == EXPECTED_RANKED[k]
+@pytest.mark.parametrize("key", sorted(RECORDED_ACTIONS))
+def test_decision_is_legal_reproducible_and_as_recorded(key):
+    d = decision(*key)
+    assert_legal(key[0], d)
+    assert decision(*key) == d  # same seed, same decision: bit for bit within a machine
+    rec = RECORDED_ACTIONS[key]
+    assert d[5:] == rec[5:]  # the spot and the call
+    assert d[:5] == pytest.approx(rec[:5], rel=RTOL, abs=RTOL)
+
+
+def test_basic_decision_is_legal_and_reproducible():
+    """BasicAgent's Gaussian process runs on BLAS, so its decision is compared only
+    with itself (same seed, same run) and checked for legality."""
+    d = decision(5, "basic")
+    assert_legal(5, d)
+    assert decision(5, "basic") == d
