@@ -56,6 +56,9 @@ class ShotEvents:
         capped: the shot reached the event cap and its balls were stopped.
         error: the message if pooltool raised; then ``final`` is the state before.
         requested: the strike asked for, before noise (as the ruleset prepared it).
+        cue_path: ``(x, y)`` of the cue ball at every event it takes part in, up to
+            its first contact with a ball (that event included, at the contact), in
+            time order: where it went before the contact (the kitchen rule).
     """
 
     action: Action
@@ -68,6 +71,7 @@ class ShotEvents:
     error: str | None = None
     first_contact_time: float | None = None
     requested: Action | None = None
+    cue_path: tuple[tuple[float, float], ...] = ()
 
     @property
     def pocketed_ids(self) -> tuple[str, ...]:
@@ -146,13 +150,17 @@ def read_events(state: TableState, played: Action, system: pt.System, max_events
                 requested: Action | None = None) -> ShotEvents:
     """Read a simulated ``system`` (``played`` from ``state``) into a :class:`ShotEvents`."""
     first, t_first = None, None
-    cushions, pocketed = [], []
+    cushions, pocketed, path = [], [], []
     n = 0  # events, the null markers not counted
     for e in system.events:
         kind = _KIND.get(e.event_type, _OTHER)
         if kind == _NULL:
             continue
         n += 1
+        if first is None:
+            for a in e.agents:
+                if a.id == CUE and a.initial is not None:
+                    path.append(tuple(a.initial.state.rvw[0, :2].tolist()))
         if kind == _CONTACT:
             if first is None:
                 x, y = e.agents[0].id, e.agents[1].id
@@ -185,6 +193,7 @@ def read_events(state: TableState, played: Action, system: pt.System, max_events
         capped=max_events > 0 and n > max_events + 1,
         first_contact_time=t_first,
         requested=requested,
+        cue_path=tuple(path),
     )
 
 

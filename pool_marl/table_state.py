@@ -36,6 +36,10 @@ BALL_PARAMS: pt.objects.BallParams = pt.objects.BallParams.default(
 )
 R: float = BALL_PARAMS.R
 """Ball radius in metres (0.028575)."""
+CUSHION_GAP: float = 1e-3
+"""A ball a person places (a layout, a cue ball in hand) keeps this much (m) from every
+cushion: pooltool 0.6 lets a ball that starts touching a cushion (its centre R from it)
+pass through it on the next shot."""
 POCKETS: dict[str, tuple[float, float]] = {
     pid: (float(p.center[0]), float(p.center[1])) for pid, p in TABLE.pockets.items()
 }
@@ -198,7 +202,8 @@ class TableState:
         """Build a state from ``{ball_id: (x, y)}``; balls not named are pocketed.
 
         With ``validate`` (the default, for layouts a person wrote) positions must lie
-        on the playing surface and balls must not overlap. ``validate=False`` takes a
+        on the playing surface, at least :data:`CUSHION_GAP` from every cushion, and
+        balls must not overlap. ``validate=False`` takes a
         table as pooltool left it (e.g. the ``after`` tables of game records), where a
         ball may have stopped in a pocket's jaws, just past the cushion line.
 
@@ -218,11 +223,13 @@ class TableState:
                 raise ValueError(f"layout[{ball_id!r}]: expected (x, y), got {pos!r}")
             if not np.all(np.isfinite(p)):
                 raise ValueError(f"layout[{ball_id!r}]: position {pos!r} is not finite")
-            on_surface = R <= p[0] <= TABLE.w - R and R <= p[1] <= TABLE.l - R
+            lo = R + CUSHION_GAP
+            on_surface = lo <= p[0] <= TABLE.w - lo and lo <= p[1] <= TABLE.l - lo
             if validate and not on_surface:
                 raise ValueError(
-                    f"layout[{ball_id!r}]: {tuple(p)} is off the playing surface "
-                    f"(x in [{R:.4f}, {TABLE.w - R:.4f}], y in [{R:.4f}, {TABLE.l - R:.4f}]; "
+                    f"layout[{ball_id!r}]: {tuple(p)} is off the playing surface or touches a cushion "
+                    f"(x in [{lo:.4f}, {TABLE.w - lo:.4f}], y in [{lo:.4f}, {TABLE.l - lo:.4f}]: the centre "
+                    f"at least R + {CUSHION_GAP * 1000:g} mm from every cushion; "
                     "validate=False accepts a table recorded after a shot, whose balls "
                     "may rest in a pocket's jaws)"
                 )

@@ -25,7 +25,10 @@ class Foul(StrEnum):
     ILLEGAL_BREAK = "illegal_break"
     """Standard rules: no object ball pocketed and fewer than four driven to a cushion."""
     BALL_OFF_TABLE = "ball_off_table"
-    """Standard rules: a ball came to rest outside the table's outline."""
+    """Standard rules: a ball came to rest off the table (on a rail, or outside it)."""
+    KITCHEN_CONTACT = "kitchen_contact"
+    """Standard rules: with ball in hand in the kitchen, the cue ball first touched a
+    ball behind the head string before crossing it."""
     SIM_ERROR = "sim_error"
     """pooltool raised while simulating the shot (the shot is void, see the ruleset)."""
 

@@ -45,25 +45,21 @@ from pool_marl.action import clip as clip_action
 from pool_marl.physics import ShotEvents
 from pool_marl.rules.core import EndReason, Foul, ShotOutcome
 from pool_marl.table_state import (
-    BALL_IDS, BALL_INDEX, CUE, EIGHT, FOOT_SPOT, HEAD_STRING, POCKET_IDS, SOLIDS, STRIPES, TABLE,
+    BALL_IDS, BALL_INDEX, CUE, CUSHION_GAP, EIGHT, FOOT_SPOT, HEAD_STRING, POCKET_IDS, SOLIDS, STRIPES, TABLE,
     BallInHand, Group, R, TableState, rack,
 )
 
 MAX_SHOTS = 200
 KEYS = ("shot", "cue", "pocket")
 """The ``Dict`` action's keys."""
-CUSHION_GAP = 1e-3
-"""A placed cue ball keeps this much (m) from every cushion: pooltool 0.6 lets a ball
-placed touching a cushion (its centre R from it) pass through it on the next shot."""
 SURFACE = ((R + CUSHION_GAP, TABLE.w - R - CUSHION_GAP), (R + CUSHION_GAP, TABLE.l - R - CUSHION_GAP))
 """Where a cue ball's centre may be placed: (x range, y range)."""
 _GAP = 1e-6
 """The nearest legal placement keeps this much (m) between the cue and a ball."""
-# A ball resting outside this outline (the table with its pockets' mouths) is off the table.
-_OUTLINE = (
-    (min(p.center[0] - p.radius for p in TABLE.pockets.values()), max(p.center[0] + p.radius for p in TABLE.pockets.values())),
-    (min(p.center[1] - p.radius for p in TABLE.pockets.values()), max(p.center[1] + p.radius for p in TABLE.pockets.values())),
-)
+_JAWS = tuple((p.center[0], p.center[1], p.radius + 2 * R) for p in TABLE.pockets.values())
+"""A ball resting beyond the cloth (past a cushion's nose line) is in a pocket's jaws,
+on the table, only this near its pocket's centre (x, y, reach); anywhere else beyond
+the cloth it rests on a rail or off the table."""
 
 
 def group_of_ball(ball: str) -> Group | None:
@@ -321,6 +317,9 @@ class Standard:
             else:
                 if first not in self.legal_targets(state):
                     fouls.append(Foul.WRONG_FIRST_CONTACT)
+                if (state.ball_in_hand is BallInHand.KITCHEN and state.xy[BALL_INDEX[first], 1] < HEAD_STRING
+                        and not _crossed_head_string(shot.cue_path)):
+                    fouls.append(Foul.KITCHEN_CONTACT)
                 t0 = shot.first_contact_time or 0.0
                 if not objs and not any(t >= t0 for _, t in shot.cushions):
                     fouls.append(Foul.NO_RAIL)
@@ -349,9 +348,11 @@ class Standard:
                                ball_in_hand=BallInHand.KITCHEN if breaking else BallInHand.ANYWHERE)
             own = opp = ()
         else:
-            final = _spot(shot.final, [b for b in off if b != CUE] + ([EIGHT] if breaking and eight_gone else []))
-            if CUE in off:
-                final = _pocket_cue(final)
+            # WPA: object balls driven off the table stay off (as if pocketed), the 8
+            # on the break is the one ball spotted; a cue ball off the table is in hand.
+            final = _remove(shot.final, [b for b in off if b != EIGHT or not breaking])
+            if breaking and eight_gone:
+                final = _spot(final, [EIGHT])
             mine = groups[me]
             if mine is None and not breaking and not fouls and any(b != EIGHT for b in objs):
                 mine = group_of_ball(next(b for b in objs if b != EIGHT))
@@ -396,17 +397,31 @@ def _obstacles(state: TableState) -> tuple[NDArray[np.intp], NDArray[np.float64]
     return idx, state.xy[idx]
 
 
+def _on_table(x: float, y: float) -> bool:
+    """A resting centre on the cloth, or in a pocket's jaws (see :data:`_JAWS`); NaN: off."""
+    if 0.0 <= x <= TABLE.w and 0.0 <= y <= TABLE.l:
+        return True
+    return any(math.hypot(x - cx, y - cy) <= reach for cx, cy, reach in _JAWS)
+
+
 def _off_table(state: TableState) -> tuple[str, ...]:
-    """Balls not pocketed that rest outside the table's outline (or nowhere)."""
-    (x0, x1), (y0, y1) = _OUTLINE
+    """Balls not pocketed that rest off the table: on a rail, outside it, or nowhere."""
     return tuple(b for b, (x, y), off in zip(BALL_IDS, state.xy.tolist(), state.pocketed.tolist())
-                 if not off and not (x0 <= x <= x1 and y0 <= y <= y1))  # NaN: off
+                 if not off and not _on_table(x, y))
 
 
-def _pocket_cue(state: TableState) -> TableState:
-    i = BALL_INDEX[CUE]
+def _crossed_head_string(path: tuple[tuple[float, float], ...]) -> bool:
+    """The cue ball went past the head string (towards the foot) on ``path``."""
+    return any(y > HEAD_STRING for _, y in path)
+
+
+def _remove(state: TableState, balls: list[str]) -> TableState:
+    """``state`` with ``balls`` taken off the table (their rows pocketed)."""
+    if not balls:
+        return state
     pos, pk = state.xy.copy(), state.pocketed.copy()
-    pos[i], pk[i] = 0.0, True
+    for b in balls:
+        pos[BALL_INDEX[b]], pk[BALL_INDEX[b]] = 0.0, True
     return state.replace(xy=pos, pocketed=pk)
 
 

@@ -9,6 +9,7 @@ hand-written shot events: the judge is pure, it only reads them.
 
 from __future__ import annotations
 
+import attrs
 import numpy as np
 import pytest
 
@@ -222,11 +223,35 @@ def test_own_pot_keeps_the_table_opponent_pot_alone_passes():
     assert o.opponent_pocketed == ("9",) and o.fouls == () and not o.keeps_turn
 
 
-def test_object_ball_off_the_table_is_a_foul_and_spotted():
-    s = state_of({"cue": (0.5, 0.5), "1": (0.5, 0.8), "9": (0.2, 1.6)})
+def test_object_ball_off_the_table_is_a_foul_and_stays_off():
+    """WPA: a jumped object ball is not spotted; it counts as gone from its group."""
+    s = state_of({"cue": (0.5, 0.5), "1": (0.5, 0.8), "2": (0.3, 1.2), "9": (0.2, 1.6)})
     o = RULES.judge(s, events(s, first="1", cushions=[("1", 0.8)], moved={"1": (0.5, -0.5)}))
     assert o.fouls == (Foul.BALL_OFF_TABLE,) and o.next_state.ball_in_hand is BallInHand.ANYWHERE
-    assert o.next_state.position("1") == spot_point(o.next_state, "1")
+    assert not o.next_state.on_table("1") and o.next_state.remaining(Group.SOLID) == ("2",)
+    assert o.end is None and o.next_state.shooter == 1
+
+
+def test_eight_off_the_table_on_the_break_is_spotted():
+    s = break_state()
+    o = RULES.judge(s, events(s, first="1", cushions=[("1", 0.6), ("2", 0.7), ("3", 0.8), ("4", 0.9)],
+                             moved={"8": (-0.2, 1.0)}))
+    assert Foul.BALL_OFF_TABLE in o.fouls and o.end is None
+    assert o.next_state.position("8") == spot_point(o.next_state, "8")
+
+
+@pytest.mark.parametrize("xy, off", [
+    ((-0.04, Y / 2), True),          # on the left rail, far from a pocket (inside the pockets' bounding box)
+    ((0.5, TABLE.l + 0.05), True),   # on the foot rail between the corner pockets
+    ((-0.01, 0.06), False),          # in the left-bottom pocket's jaws
+    ((-0.02, Y), False),             # in the left side pocket's mouth
+    ((0.5, Y), False),               # on the cloth
+    ((float("nan"), Y), True),
+])
+def test_a_ball_resting_on_a_rail_is_off_the_table(xy, off):
+    s = state_of({"cue": (0.5, 0.5), "1": (0.5, 0.8), "9": (0.2, 1.6)})
+    o = RULES.judge(s, events(s, first="1", cushions=[("1", 0.8)], moved={"1": xy}))
+    assert (Foul.BALL_OFF_TABLE in o.fouls) is off
 
 
 def test_cue_ball_off_the_table_is_a_foul_ball_in_hand():
@@ -294,9 +319,11 @@ def test_the_nearest_legal_placement():
 def test_a_ball_placed_touching_a_cushion_passes_through_it():
     # pooltool 0.6: why a placement keeps CUSHION_GAP from the cushions
     for x, escapes in ((R, True), (R + CUSHION_GAP, False)):
-        s = state_of({"cue": (x, 1.2), "1": (0.5, 1.6)})
+        s = state_of({"cue": (x, 1.2), "1": (0.5, 1.6)}, validate=False)
         cue_x = simulate(s, Action(2.0, 180.0)).final.position("cue")[0]
         assert (cue_x < 0) is escapes
+    with pytest.raises(ValueError, match="touches a cushion"):
+        state_of({"cue": (x, 1.2), "1": (0.5, 1.6)} | {"1": (0.5, TABLE.l - R)})
     with pytest.raises(ValueError, match="from every cushion"):
         RULES.prepare(state_of({"cue": (0.5, 0.5), "1": (0.5, 1.6)}, ball_in_hand="anywhere"),
                       {"shot": [2.0, 180.0, 0, 0, 0], "cue": (R, 1.2)}, clip=False)
@@ -432,3 +459,40 @@ def test_the_rack_is_the_classroom_rack_with_an_open_table():
     a = RULES.initial_state(np.random.default_rng(5), {"group": "stripe"})
     b = rack(np.random.default_rng(5))
     assert np.array_equal(a.xy, b.xy) and a.groups == OPEN
+
+
+# -- the kitchen ------------------------------------------------------------------------
+def kitchen_state(layout):
+    s = state_of({"cue": (0.9, 0.05), **layout}, ball_in_hand="kitchen")
+    return s
+
+
+def test_a_ball_in_the_kitchen_hit_first_from_the_kitchen_is_a_foul():
+    """WPA: with ball in hand in the kitchen the cue ball must cross the head string
+    before it touches a ball behind it."""
+    s = kitchen_state({"1": (0.5, 0.45), "9": (0.2, 1.6)})
+    _, o = play(s, {"shot": [2.0, 90.0, 0, 0, 0], "cue": (0.5, 0.2)})
+    assert o.shot.first_contact == "1" and Foul.KITCHEN_CONTACT in o.fouls
+    assert o.next_state.shooter == 1 and o.next_state.ball_in_hand is BallInHand.ANYWHERE
+
+
+def test_a_ball_in_the_kitchen_hit_after_crossing_the_head_string_is_legal():
+    s = kitchen_state({"1": (0.3, 0.15), "9": (0.7, 1.6)})
+    _, o = play(s, {"shot": [4.0, 90.0, 0, 0, 0], "cue": (0.3, 0.45)})  # up to the foot rail and back
+    assert o.shot.first_contact == "1" and any(y > HEAD_STRING for _, y in o.shot.cue_path)
+    assert Foul.KITCHEN_CONTACT not in o.fouls
+
+
+def test_a_ball_past_the_head_string_may_be_hit_from_the_kitchen():
+    s = kitchen_state({"1": (0.5, HEAD_STRING + 0.05), "9": (0.2, 1.6)})
+    _, o = play(s, {"shot": [2.0, 90.0, 0, 0, 0], "cue": (0.5, 0.2)})
+    assert o.shot.first_contact == "1" and Foul.KITCHEN_CONTACT not in o.fouls
+
+
+def test_the_kitchen_rule_reads_the_cue_balls_path():
+    s = kitchen_state({"1": (0.5, 0.45), "9": (0.2, 1.6)})
+    s = RULES.place_cue(s, (0.5, 0.2), clip=False)
+    straight = attrs.evolve(events(s, first="1", cushions=[("1", 0.8)]), cue_path=((0.5, 0.2), (0.5, 0.39)))
+    around = attrs.evolve(straight, cue_path=((0.5, 0.2), (0.5, TABLE.l - R), (0.5, 0.51)))
+    assert Foul.KITCHEN_CONTACT in RULES.judge(s, straight).fouls
+    assert Foul.KITCHEN_CONTACT not in RULES.judge(s, around).fouls
