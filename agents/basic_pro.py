@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from agents.core import BasePolicy
-from agents.geometry import aim_phi, distance, ghost_ball
+from pool_marl.geometry import aim_phi, distance, ghost_ball
 from agents.lookahead import as_action, score_shot
 from agents.placement import choose_break, choose_spot, lookahead_score
 from pool_marl.noise import NoiseModel

@@ -45,14 +45,14 @@ import attrs
 import numpy as np
 
 from agents.core import BasePolicy
-from agents.geometry import aim_phi, distance
+from pool_marl.geometry import aim_phi, distance
 from agents.lookahead import as_action, nearest_pocket
 from agents.placement import choose_spot
 from agents.position import LeaveValue, ShotIdea, shot_ideas
 from pool_marl.noise import NoiseModel
 from pool_marl.observation import decode
 from pool_marl.physics import MAX_EVENTS
-from pool_marl.planning import simulate_and_judge
+from pool_marl.shot import simulate_and_judge
 from pool_marl.rules import EndReason, Ruleset, ShotOutcome
 from pool_marl.table_state import BALL_INDEX, CUE, EIGHT, R, TableState
 

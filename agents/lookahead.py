@@ -14,7 +14,7 @@ import numpy as np
 from pool_marl.action import Action, parse_action
 from pool_marl.noise import NoiseModel
 from pool_marl.physics import MAX_EVENTS
-from pool_marl.planning import simulate_and_judge
+from pool_marl.shot import simulate_and_judge
 from pool_marl.rewards import RewardTable
 from pool_marl.rules import EndReason, Ruleset, ShotOutcome
 from pool_marl.table_state import CUE, EIGHT, POCKETS, TableState

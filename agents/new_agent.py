@@ -11,7 +11,7 @@ import attrs
 import numpy as np
 
 from agents.core import BasePolicy
-from agents.geometry import aim_phi, distance
+from pool_marl.geometry import aim_phi, distance
 from agents.pairs import S_PATH, PairPlan, analyse_pairs, base_speed  # noqa: F401 (S_PATH: re-exported)
 from agents.lookahead import as_action, nearest_pocket, score_shot
 from agents.placement import choose_break, choose_spot, lookahead_score

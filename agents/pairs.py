@@ -6,7 +6,7 @@ from __future__ import annotations
 import attrs
 import numpy as np
 
-from agents.geometry import aim_phi, cut_angle, distance, min_path_distance, pot_lines
+from pool_marl.geometry import aim_phi, cut_angle, distance, min_path_distance, pot_lines
 from pool_marl.table_state import BALL_INDEX, CUE, EIGHT, R, TableState
 
 

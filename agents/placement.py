@@ -12,7 +12,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from agents.geometry import aim_phi, distance
+from pool_marl.geometry import aim_phi, distance
 from agents.lookahead import as_action, score_shot
 from agents.pairs import analyse_pairs, base_speed, best_s_geo, pot_line_table
 from pool_marl.physics import MAX_EVENTS

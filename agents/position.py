@@ -14,7 +14,7 @@ from functools import lru_cache
 import attrs
 import numpy as np
 
-from agents.geometry import aim_phi, cut_angle, distance, ghost_ball, min_path_distance, pot_lines
+from pool_marl.geometry import aim_phi, cut_angle, distance, ghost_ball, min_path_distance, pot_lines
 from pool_marl.noise import TABLE_I
 from pool_marl.rules import Ruleset
 from pool_marl.table_state import BALL_INDEX, CUE, POCKETS, TABLE, R, TableState

@@ -29,8 +29,7 @@ import pooltool as pt
 from pool_marl import eight_ball_v0, fast_simulate
 from pool_marl.physics import build_system
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests" / "pool_marl"))
-from test_fast_simulate import breaks, game_tables, layouts  # noqa: E402  (the test's shot sets)
+from shot_sets import breaks, game_tables, layouts  # the bit-identity test's shot sets
 
 _FIRST_SHOT = """
 import time; t0 = time.perf_counter()

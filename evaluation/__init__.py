@@ -10,7 +10,7 @@ See :func:`play_match`, :func:`run_league`, :class:`pool_marl.settings.GameSetti
 """
 
 from evaluation.config import GameTask, LeagueConfig, MatchConfig, PlayerSpec
-from evaluation.game import GameRecord, derive_seed, play_game
+from evaluation.game import GameRecord, play_game
 from evaluation.interrupt import Interrupted
 from evaluation.league import run_league
 from evaluation.match import play_match
@@ -21,6 +21,6 @@ from pool_marl.settings import GameSettings
 
 __all__ = [
     "GameRecord", "GameSettings", "GameTask", "Interrupted", "LeagueConfig", "LeagueResult", "MatchConfig",
-    "MatchResult", "MatchStats", "PlayerSpec", "Runner", "derive_seed", "load_league", "load_match",
+    "MatchResult", "MatchStats", "PlayerSpec", "Runner", "load_league", "load_match",
     "play_game", "play_match", "run_league",
 ]

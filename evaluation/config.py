@@ -22,7 +22,7 @@ import attrs
 
 import agents
 from evaluation import records as rec_io
-from evaluation.game import derive_seed
+from pool_marl.seeding import derive_seed
 from evaluation.schedule import check_games, slot
 from pool_marl.settings import GameSettings
 

@@ -8,12 +8,12 @@ import traceback
 from collections.abc import Callable
 from typing import Any
 
-import numpy as np
 
 from agents.core import Policy
 from evaluation.deadline import DecisionTimeout, decision, player_may_interrupt
 from pool_marl.records import GameRecord
 from pool_marl.rules import ShotOutcome
+from pool_marl.seeding import derive_seed
 from pool_marl.settings import GameSettings
 from pool_marl.table_state import SEATS, Group
 
@@ -22,11 +22,6 @@ def _error_text(e: BaseException) -> str:
     last = traceback.extract_tb(e.__traceback__)[-1:] if e.__traceback__ else []
     where = f" at {last[0].filename}:{last[0].lineno}" if last else ""
     return f"{type(e).__name__}: {e}{where}"
-
-
-def derive_seed(*keys: int) -> int:
-    """A 32-bit seed from integer keys (e.g. ``(match_seed, game_index)``)."""
-    return int(np.random.SeedSequence([int(k) for k in keys]).generate_state(1)[0])
 
 
 def start_game(

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import attrs
 
-from evaluation.game import derive_seed
+from pool_marl.seeding import derive_seed
 from pool_marl.table_state import SEATS
 
 

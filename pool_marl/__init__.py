@@ -13,6 +13,7 @@ The public API for environments, agents and evaluation:
   ``to_dict`` / ``from_dict``). :data:`SEATS`: the seats' agent names.
 - :func:`decode_observation`: an observation back into a :class:`TableState`.
 - :mod:`pool_marl.rewards`: the agents' per-shot reward tables.
+- :func:`derive_seed`: a seed from seeds (a match's game, a game's seat).
 """
 
 from pool_marl.action import Action
@@ -22,13 +23,14 @@ from pool_marl.observation import encode as encode_observation
 from pool_marl.physics import MAX_EVENTS, ShotEvents, simulate
 from pool_marl.records import GameRecord, ShotRecord
 from pool_marl.rules import EndReason, Foul, Ruleset, ShotOutcome, get_ruleset
+from pool_marl.seeding import derive_seed
 from pool_marl.shot import play_shot, simulate_and_judge
 from pool_marl.table_state import BALL_IDS, POCKETS, SEATS, R, TABLE, Group, TableState, rack
 
 __all__ = [
     "Action", "BALL_IDS", "EndReason", "Foul", "GameRecord", "Group", "MAX_EVENTS", "NoiseModel",
     "POCKETS", "R", "Ruleset", "SEATS", "ShotEvents", "ShotOutcome", "ShotRecord", "TABLE",
-    "TableState", "decode_observation", "encode_observation", "get_ruleset", "play_shot", "rack",
+    "TableState", "decode_observation", "derive_seed", "encode_observation", "get_ruleset", "play_shot", "rack",
     "simulate", "simulate_and_judge",
 ]
 

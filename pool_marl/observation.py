@@ -90,4 +90,5 @@ def decode(obs: NDArray[np.float64]) -> TableState:
     if len(obs) == EXTENDED_SIZE:
         in_hand = None if obs[52] < 0.5 else BallInHand.KITCHEN if obs[53] > 0.5 else BallInHand.ANYWHERE
         break_shot = bool(obs[54] > 0.5)
-    return TableState(balls[:, :2], balls[:, 2] > 0.5, seat, groups, int(obs[51]), in_hand, break_shot)
+    return TableState(balls[:, :2], balls[:, 2] > 0.5, seat, groups, int(obs[51]), in_hand, break_shot,
+                      "standard" if len(obs) == EXTENDED_SIZE else "classroom")

@@ -21,7 +21,7 @@ def play_shot(
     state: TableState,
     action: Any,
     *,
-    rules: str | Ruleset = "classroom",
+    rules: str | Ruleset | None = None,
     rng: np.random.Generator | None = None,
     noise: NoiseModel | bool | float | dict | None = None,
     max_events: int = MAX_EVENTS,
@@ -32,11 +32,16 @@ def play_shot(
     values raise ``ValueError`` unless ``clip``), physics simulates it with noise drawn
     from ``rng``, the ruleset judges it. Never mutates ``state``.
 
+    ``rules`` (a name or a :class:`Ruleset`) judges the shot; without it, the ruleset
+    the state names (``state.rules``: a ruleset's ``initial_state`` and
+    ``decode_observation`` set it). A state of one game is never judged by another's
+    rules: naming neither, or a ruleset other than the state's, raises ``ValueError``.
+
     Returns:
         The judged outcome and, with ``keep_system``, the simulated pooltool ``System``
         with the balls' histories (for drawing the shot; else None, which is cheaper).
     """
-    ruleset = get_ruleset(rules)
+    ruleset = rules_for(state, rules)
     state, strike = ruleset.prepare(state, action, clip=clip)
     if keep_system:
         shot, system = simulate_system(state, strike, rng, noise, max_events=max_events)
@@ -45,15 +50,29 @@ def play_shot(
     return ruleset.judge(state, shot), system
 
 
+def rules_for(state: TableState, rules: str | Ruleset | None) -> Ruleset:
+    """The ruleset that judges a shot from ``state`` (see :func:`play_shot`)."""
+    if rules is None:
+        if state.rules is None:
+            raise ValueError("rules: this state does not say which rules it is played under (it was not made by a "
+                             "ruleset or decode_observation); pass rules='classroom' or rules='standard'")
+        return get_ruleset(state.rules)
+    ruleset = get_ruleset(rules)
+    if state.rules is not None and ruleset.name != state.rules:
+        raise ValueError(f"rules: this state is a {state.rules!r} game, not {ruleset.name!r}")
+    return ruleset
+
+
 def simulate_and_judge(
     state: TableState,
     action: Any,
     *,
-    rules: str | Ruleset = "classroom",
+    rules: str | Ruleset | None = None,
     rng: np.random.Generator | None = None,
     noise: NoiseModel | bool | float | dict | None = None,
     max_events: int = MAX_EVENTS,
 ) -> ShotOutcome:
     """Simulate ``action`` from ``state`` (optionally with noise) and judge it: the
-    planners' call, :func:`play_shot` with the action clipped as ``env()`` does."""
+    planners' call, :func:`play_shot` with the action clipped as ``env()`` does (the
+    rules: ``rules``, else the state's own)."""
     return play_shot(state, action, rules=rules, rng=rng, noise=noise, max_events=max_events)[0]

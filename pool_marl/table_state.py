@@ -95,6 +95,10 @@ class TableState:
             it stopped (pocketed after a scratch); a state prepared for the shot keeps
             the flag with the cue at its placement.
         break_shot: the next shot is the opening break (standard rules).
+        rules: the name of the ruleset whose game this table is in, where known (set
+            by a ruleset's ``initial_state`` and by ``decode_observation``, kept by every
+            shot): what :func:`pool_marl.simulate_and_judge` judges by when it is not
+            told. Not part of equality (two states are equal when table and turn are).
     """
 
     xy: NDArray[np.float64] = attrs.field(
@@ -108,6 +112,7 @@ class TableState:
     shot_count: int = 0
     ball_in_hand: BallInHand | None = attrs.field(default=None, converter=attrs.converters.optional(BallInHand))
     break_shot: bool = False
+    rules: str | None = None
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, TableState):
@@ -198,12 +203,13 @@ class TableState:
         validate: bool = True,
         ball_in_hand: BallInHand | str | None = None,
         break_shot: bool = False,
+        rules: str | None = None,
     ) -> TableState:
         """Build a state from ``{ball_id: (x, y)}``; balls not named are pocketed.
 
         With ``validate`` (the default, for layouts a person wrote) positions must lie
         on the playing surface, at least :data:`CUSHION_GAP` from every cushion, and
-        balls must not overlap. ``validate=False`` takes a
+        balls must not overlap. ``rules`` names the ruleset of the game, if any. ``validate=False`` takes a
         table as pooltool left it (e.g. the ``after`` tables of game records), where a
         ball may have stopped in a pocket's jaws, just past the cushion line.
 
@@ -245,7 +251,7 @@ class TableState:
                         f"layout: balls {BALL_IDS[i]!r} and {BALL_IDS[j]!r} overlap "
                         f"(centres {np.hypot(*(xy[i] - xy[j])):.4f} m apart, < 2R)"
                     )
-        return cls(xy, pocketed, shooter, groups, shot_count, ball_in_hand, break_shot)
+        return cls(xy, pocketed, shooter, groups, shot_count, ball_in_hand, break_shot, rules)
 
     def to_layout(self) -> dict[str, tuple[float, float]]:
         """The inverse of :meth:`from_layout` (ball positions only)."""

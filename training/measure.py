@@ -22,7 +22,7 @@ import numpy as np
 
 import agents
 import evaluation
-from evaluation.game import derive_seed
+from pool_marl.seeding import derive_seed
 from evaluation.stats import wilson
 from pool_marl import decode_observation
 from pool_marl.wrappers import LearnerView, PotTaskEnv

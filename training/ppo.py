@@ -27,7 +27,7 @@ import numpy as np
 
 from pool_marl.curriculum import LinearSchedule
 from pool_marl.wrappers import PotTaskEnv
-from evaluation.game import derive_seed
+from pool_marl.seeding import derive_seed
 from training.learned import SETTINGS, save_checkpoint
 
 HIDDEN = (64, 64)

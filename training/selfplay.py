@@ -30,7 +30,7 @@ import numpy as np
 import agents
 import evaluation
 from evaluation import PlayerSpec, Runner
-from evaluation.game import derive_seed
+from pool_marl.seeding import derive_seed
 from pool_marl.settings import GameSettings
 
 SAMPLING = ("latest", "uniform", "pfsp")

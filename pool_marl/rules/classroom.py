@@ -65,10 +65,10 @@ class Classroom:
         groups = groups_for(options.get("group", options.get("target_ball", "solid")))
         layout = options.get("layout")
         if layout is None:
-            return rack(rng, groups=groups)
+            return rack(rng, groups=groups, rules=self.name)
         if not isinstance(layout, Mapping):
             raise ValueError(f"layout must map ball ids to (x, y), got {type(layout).__name__}")
-        return TableState.from_layout(layout, groups=groups)
+        return TableState.from_layout(layout, groups=groups, rules=self.name)
 
     def action_space(self) -> spaces.Box:
         return spaces.Box(LOW, HIGH, dtype=np.float64)

@@ -94,7 +94,7 @@ class Standard:
         """
         layout = options.get("layout")
         if layout is None:
-            return rack(rng, groups=(None, None), ball_in_hand=BallInHand.KITCHEN, break_shot=True)
+            return rack(rng, groups=(None, None), ball_in_hand=BallInHand.KITCHEN, break_shot=True, rules=self.name)
         if not isinstance(layout, Mapping):
             raise ValueError(f"layout must map ball ids to (x, y), got {type(layout).__name__}")
         in_hand = options.get("ball_in_hand")
@@ -102,7 +102,7 @@ class Standard:
             in_hand = None if in_hand is None else BallInHand(in_hand)
         except ValueError:
             raise ValueError(f"ball_in_hand must be 'anywhere' or 'kitchen', got {in_hand!r}") from None
-        return TableState.from_layout(layout, groups=(None, None), ball_in_hand=in_hand)
+        return TableState.from_layout(layout, groups=(None, None), ball_in_hand=in_hand, rules=self.name)
 
     # -- the action ------------------------------------------------------------------
     def action_space(self) -> spaces.Dict:

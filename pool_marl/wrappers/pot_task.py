@@ -41,7 +41,7 @@ from pool_marl.curriculum import Count, RandomLayout
 from pool_marl.geometry import is_clear
 from pool_marl.noise import NoiseModel
 from pool_marl.physics import MAX_EVENTS
-from pool_marl.planning import simulate_and_judge
+from pool_marl.shot import simulate_and_judge
 from pool_marl.rules import Ruleset, ShotOutcome
 from pool_marl.table_state import BALL_INDEX, CUE, R, Group, TableState
 from pool_marl.wrappers.candidates import CandidateShots

@@ -56,7 +56,7 @@ def in_bounds(action) -> bool:
 
 def outcome(layout, action, group="solid"):
     """The noise-free judged outcome of ``action`` from ``layout``."""
-    return simulate_and_judge(state_of(layout, group), action)
+    return simulate_and_judge(state_of(layout, group), action, rules="classroom")
 
 
 @pytest.fixture

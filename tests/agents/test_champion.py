@@ -3,7 +3,7 @@ import pytest
 
 import agents
 from agents.champion import ChampionAgent, is_rack, load_break
-from agents.geometry import aim_phi
+from pool_marl.geometry import aim_phi
 from agents.position import LeaveValue, pot_probability, race, shot_ideas
 from pool_marl import encode_observation, get_ruleset, rack, simulate_and_judge as outcome_from
 from pool_marl.rules.classroom import groups_for
@@ -51,7 +51,7 @@ def test_the_rack_plays_the_shipped_break_of_its_group():
         a = ChampionAgent(seed=0).act(obs)
         np.testing.assert_array_equal(a, book[group].action)
         s = rack(np.random.default_rng(2), groups=groups_for(group))
-        assert outcome_from(s, a).shot.first_contact in s.remaining(s.groups[0])  # noise-free: legal
+        assert outcome_from(s, a, rules="classroom").shot.first_contact in s.remaining(s.groups[0])  # noise-free: legal
     assert is_rack(rack(np.random.default_rng(5)))
     assert not is_rack(state_of(MID_GAME))
 

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from agents.geometry import aim_phi
+from pool_marl.geometry import aim_phi
 from agents.new_agent import NewAgent, analyse_pairs, base_speed
 from tests.agents.conftest import (
     EARLY_EIGHT, EIGHT_HANGER, MID_GAME, STRAIGHT_IN, assert_repeats_and_leaves_obs, in_bounds, obs_of, outcome, rack_obs,

@@ -132,7 +132,7 @@ class Gated(RandomAgent):
 
 def gate_seeds(match_seed: int, games) -> list[int]:
     """The reset seeds a player has in ``games`` of a match, whatever its seat."""
-    from evaluation.game import derive_seed
+    from pool_marl.seeding import derive_seed
 
     return [derive_seed(derive_seed(match_seed, i), seat + 1) for i in games for seat in (0, 1)]
 

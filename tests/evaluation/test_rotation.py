@@ -7,7 +7,7 @@ from arena_helpers import SERIAL, TINY
 
 import evaluation
 from evaluation import GameSettings
-from evaluation.game import derive_seed
+from pool_marl.seeding import derive_seed
 from evaluation.config import MatchConfig, PlayerSpec
 from evaluation.schedule import rotation
 

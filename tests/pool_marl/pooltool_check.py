@@ -24,7 +24,7 @@ import pooltool as pt
 from pooltool.ruleset import eight_ball as ptr
 from pooltool.ruleset.datatypes import Player, ShotConstraints, ShotInfo
 
-from agents.geometry import aim_phi, ghost_ball
+from pool_marl.geometry import aim_phi, ghost_ball
 from pool_marl import Action, get_ruleset
 from pool_marl.physics import build_system, read_events
 from pool_marl.rewards import EIGHT_LOSSES

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import pool_marl.physics as physics
-from pool_marl import Action, TableState, eight_ball_v0, play_shot, simulate, simulate_and_judge
+from pool_marl import Action, TableState, decode_observation, eight_ball_v0, play_shot, simulate, simulate_and_judge
 from pool_marl.table_state import TABLE
 
 Y = TABLE.l / 2
@@ -45,7 +45,7 @@ def test_simulate_takes_an_action_only():
 
 
 def test_pooltool_failure_is_a_void_shot_but_our_bugs_propagate(monkeypatch):
-    state = TableState.from_layout(SMALL)
+    state = TableState.from_layout(SMALL, rules="classroom")
 
     def boom(*a, **kw):
         raise RuntimeError("pooltool failed")
@@ -64,9 +64,29 @@ def test_pooltool_failure_is_a_void_shot_but_our_bugs_propagate(monkeypatch):
 
 
 def test_play_shot_returns_the_system_for_rendering_only_when_asked():
-    state = TableState.from_layout(SMALL)
+    state = TableState.from_layout(SMALL, rules="classroom")
     outcome, system = play_shot(state, [2.0, 90.0, 0.0, 0.0, 0.0], keep_system=True)
     assert set(system.balls) == set(SMALL) and len(system.events) > 0
     assert all(len(b.history) == len(system.events) for b in system.balls.values())
     assert outcome == simulate_and_judge(state, [2.0, 90.0, 0.0, 0.0, 0.0])
     assert play_shot(state, [2.0, 90.0, 0.0, 0.0, 0.0]) == (outcome, None)
+
+
+def test_a_state_is_judged_by_its_own_games_rules():
+    """A standard-rules table planned without ``rules=`` is judged by the standard
+    rules (never silently by the classroom's); a state that does not say, or a ruleset
+    other than the state's, is refused."""
+    env = eight_ball_v0.env(rules="standard")
+    env.reset(seed=3)
+    state = decode_observation(env.observe("player_0"))
+    assert state.rules == "standard" and env.unwrapped.table_state.rules == "standard"
+    break_ = {"shot": [8.0, 90.0, 0, 0, 0], "cue": (0.5, 0.4)}
+    assert simulate_and_judge(state, break_).was_break
+    assert simulate_and_judge(state, break_).next_state.rules == "standard"
+    with pytest.raises(ValueError, match="is a 'standard' game, not 'classroom'"):
+        simulate_and_judge(state, break_, rules="classroom")
+    with pytest.raises(ValueError, match="does not say which rules"):
+        simulate_and_judge(TableState.from_layout(SMALL), [2.0, 90.0, 0, 0, 0])
+    classroom = eight_ball_v0.env()
+    classroom.reset(seed=3)
+    assert decode_observation(classroom.observe("player_0")).rules == "classroom"
