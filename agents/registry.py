@@ -1,4 +1,10 @@
-"""Make a player by name, by ``module:Class`` path, or from a player directory."""
+"""Make a player by name, by ``module:Class`` path, or from a player directory.
+
+A name or ``module:Class`` path comes from the person running the command; a player
+directory is data (a checkpoint someone sent), so its ``player.json`` may only name a
+checkpoint kind (:func:`checkpoint_kinds`): reading a folder never imports a module the
+folder chose.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +13,7 @@ import importlib
 import inspect
 import json
 from collections.abc import Callable
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -30,13 +37,55 @@ VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
 champion with one ingredient off (its ablation), playable by name from ``pool-arena``."""
 PLAYER_FILE = "player.json"
 """A player directory (e.g. a training checkpoint) holds this file:
-``{"player": "module:Class", "params": {...}}``; the class is built with ``path=<the
-directory>`` and those params."""
+``{"player": "<checkpoint kind>", "params": {...}}``; the kind's class is built with
+``path=<the directory>`` and those params."""
+CHECKPOINT_GROUP = "pool_marl.checkpoints"
+"""The entry-point group of checkpoint kinds: ``name = "module:Class"`` (this project
+declares ``learned`` in ``pyproject.toml``)."""
+CHECKPOINTS: dict[str, str | Callable[..., Policy]] = {}
+"""Checkpoint kinds registered at run time (:func:`register_checkpoint`), beside the
+entry points."""
 
 
 def register(name: str, target: str | Callable[..., Policy]) -> None:
     """Add a short name for a player class (a ``module:Class`` path or the class)."""
     REGISTRY[name] = target  # type: ignore[assignment]
+
+
+def register_checkpoint(name: str, target: str | Callable[..., Policy]) -> None:
+    """Allow ``{"player": name}`` in a ``player.json`` (this process only; other
+    processes see the entry points of :data:`CHECKPOINT_GROUP`)."""
+    CHECKPOINTS[name] = target
+
+
+def checkpoint_kinds() -> dict[str, str | Callable[..., Policy]]:
+    """The player classes a ``player.json`` may name: kind -> ``module:Class`` or class."""
+    kinds: dict[str, str | Callable[..., Policy]] = {
+        ep.name: ep.value for ep in metadata.entry_points(group=CHECKPOINT_GROUP)}
+    kinds.update(CHECKPOINTS)
+    return kinds
+
+
+def _checkpoint_class(kind: Any) -> Callable[..., Policy]:
+    """The class of a checkpoint kind, or of the ``module:Class`` path a kind stands
+    for (the form ``player.json`` files were written in before kinds had names)."""
+    kinds = checkpoint_kinds()
+    if isinstance(kind, str):
+        target = kinds.get(kind)
+        if target is None:
+            target = next((t for t in kinds.values() if t == kind), None)
+        if target is not None:
+            return target if callable(target) else _import(target, kind)
+    raise ValueError(f"'player' is {kind!r}, not a checkpoint kind (one of {sorted(kinds)}); "
+                     "a player directory cannot name other code")
+
+
+def _import(target: str, spec: str) -> Callable[..., Policy]:
+    module, _, attr = target.partition(":")
+    try:
+        return getattr(importlib.import_module(module), attr)
+    except (ImportError, AttributeError) as e:
+        raise ValueError(f"cannot load player {spec!r}: {e}") from e
 
 
 def resolve(spec: str) -> Callable[..., Policy]:
@@ -52,21 +101,29 @@ def resolve(spec: str) -> Callable[..., Policy]:
         return target
     if ":" not in target:
         raise ValueError(f"unknown player {spec!r}: use one of {sorted(REGISTRY) + sorted(VARIANTS)} or 'module:Class'")
-    module, _, attr = target.partition(":")
-    try:
-        obj = getattr(importlib.import_module(module), attr)
-    except (ImportError, AttributeError) as e:
-        raise ValueError(f"cannot load player {spec!r}: {e}") from e
-    return obj
+    return _import(target, spec)
 
 
 def _directory_player(path: Path) -> Callable[..., Policy]:
+    """The checkpoint kind's class with the directory bound; the kind's
+    ``check_checkpoint(path)`` (if it has one) refuses broken files here, before a game."""
+    where = f"player directory {str(path)!r}: {PLAYER_FILE}"
     try:
         meta = json.loads((path / PLAYER_FILE).read_text())
-        cls = resolve(str(meta["player"]))
-        params = dict(meta.get("params") or {})
-    except (OSError, ValueError, KeyError, TypeError) as e:
-        raise ValueError(f"cannot load player directory {str(path)!r}: {PLAYER_FILE}: {e}") from e
+        if not isinstance(meta, dict) or "player" not in meta:
+            raise ValueError('expected {"player": "<checkpoint kind>", "params": {...}}')
+        params = meta.get("params") or {}
+        if not isinstance(params, dict) or "path" in params:
+            raise ValueError("'params' must be an object of constructor arguments other than 'path'")
+        cls = _checkpoint_class(meta["player"])
+    except (OSError, ValueError, RecursionError) as e:
+        raise ValueError(f"cannot load {where}: {e}") from None
+    check = getattr(cls, "check_checkpoint", None)
+    if check is not None:
+        try:
+            check(path)
+        except (OSError, ValueError) as e:
+            raise ValueError(f"broken checkpoint {str(path)!r}: {e}") from None
     return functools.partial(cls, path=str(path), **params)
 
 

@@ -1,7 +1,8 @@
 """A trained network as a plug-in player, and its checkpoint directory.
 
 A checkpoint is a player directory (see :func:`agents.registry.make`): ``player.json``
-names this module's :class:`LearnedPlayer`; ``weights.npz`` holds the policy network
+names the checkpoint kind ``learned`` (this module's :class:`LearnedPlayer`, declared in
+``pyproject.toml``); ``weights.npz`` holds the policy network
 (dense layers, ReLU between them, logits out; with the ``"shots"`` observation the
 network scores each candidate's row of features, one logit a row); ``settings.json`` holds the observation
 and action modes, the training seed and settings; ``ratings.json`` (self-play) the
@@ -28,6 +29,8 @@ from pool_marl.wrappers import CandidateShots, LearnerView
 
 WEIGHTS = "weights.npz"
 SETTINGS = "settings.json"
+KIND = "learned"
+"""The checkpoint kind ``player.json`` names (an entry point of ``pool_marl.checkpoints``)."""
 
 
 def forward(layers: Sequence[tuple[NDArray, NDArray]], x: NDArray) -> NDArray:
@@ -68,14 +71,59 @@ def save_checkpoint(path: str | Path, layers: Sequence[tuple[NDArray, NDArray]],
               for kind, a in (("w", w), ("b", b))}
     np.savez(path / WEIGHTS, **arrays)
     (path / SETTINGS).write_text(json.dumps({"view": view_to_dict(view), **settings}, indent=1, default=str))
-    (path / PLAYER_FILE).write_text(json.dumps({"player": f"{__name__}:LearnedPlayer"}, indent=1))
+    (path / PLAYER_FILE).write_text(json.dumps({"player": KIND}, indent=1))
     return path
 
 
 def load_layers(path: str | Path) -> list[tuple[NDArray, NDArray]]:
-    with np.load(Path(path) / WEIGHTS) as z:
-        n = len([k for k in z.files if k.startswith("w")])
-        return [(z[f"w{k}"], z[f"b{k}"]) for k in range(n)]
+    """The dense layers in ``weights.npz``; ``ValueError`` if the file is missing,
+    cut short or not ``w0, b0, w1, b1 ...`` of float arrays."""
+    file = Path(path) / WEIGHTS
+    try:
+        with np.load(file, allow_pickle=False) as z:
+            n = len([k for k in z.files if k.startswith("w")])
+            if not n or sorted(z.files) != sorted(f"{kind}{k}" for k in range(n) for kind in "wb"):
+                raise ValueError(f"arrays {sorted(z.files)}, expected w0, b0, w1, b1 ...")
+            layers = [(z[f"w{k}"], z[f"b{k}"]) for k in range(n)]
+    except FileNotFoundError:
+        raise ValueError(f"{file}: missing") from None
+    except ValueError as e:
+        raise ValueError(f"{file}: {e}") from None
+    except Exception as e:  # a truncated or foreign file: zipfile / numpy errors
+        raise ValueError(f"{file}: not a weights file ({type(e).__name__}: {e})") from None
+    if any(w.dtype.kind != "f" or b.dtype.kind != "f" for w, b in layers):
+        raise ValueError(f"{file}: the weights are not floating-point arrays")
+    return layers
+
+
+def check_layers(layers: Sequence[tuple[NDArray, NDArray]], view: LearnerView) -> None:
+    """``ValueError`` unless the layers chain (``w: (m, n)``, ``b: (n,)``) from the
+    view's input size to its output size (one logit a candidate row in the ``"shots"``
+    mode, a logit a candidate in the discrete mode, at least five means in a box mode)."""
+    space = view.observation_space()
+    base = space["observation"] if view.actions == "discrete" else space
+    size = int(np.prod(base.shape))
+    n_in = size // view.candidates.n if view.observation == "shots" else size
+    n_out = 1 if view.observation == "shots" else view.candidates.n if view.actions == "discrete" else 5
+    width = n_in
+    for k, (w, b) in enumerate(layers):
+        if w.ndim != 2 or w.shape[0] != width or b.shape != (w.shape[1],):
+            raise ValueError(f"layer {k}: w{k} {w.shape}, b{k} {b.shape}; expected w{k} ({width}, n), b{k} (n,)")
+        width = w.shape[1]
+    if width < n_out or (view.actions == "discrete" and width != n_out):
+        raise ValueError(f"the network has {width} outputs, its {view.observation}/{view.actions} view needs {n_out}")
+
+
+def read_view(path: str | Path) -> tuple[dict[str, Any], LearnerView]:
+    """``settings.json`` and the view it names; ``ValueError`` naming the file if broken."""
+    file = Path(path) / SETTINGS
+    try:
+        meta = json.loads(file.read_text())
+        return meta, view_from_dict(meta["view"])
+    except FileNotFoundError:
+        raise ValueError(f"{file}: missing") from None
+    except (OSError, ValueError, KeyError, TypeError, AttributeError, RecursionError) as e:
+        raise ValueError(f"{file}: not a checkpoint's settings ({type(e).__name__}: {e})") from None
 
 
 class LearnedPlayer(BasePolicy):
@@ -93,15 +141,21 @@ class LearnedPlayer(BasePolicy):
 
     def __init__(self, path: str | Path, seed: int | None = None, *, greedy: bool = True, rules: Any = None):
         self.path = Path(path)
-        meta = json.loads((self.path / SETTINGS).read_text())
-        self.view = view_from_dict(meta["view"])
+        meta, self.view = read_view(self.path)
         if rules is not None and get_ruleset(rules).name != self.view.rules.name:
             raise ValueError(f"rules: {self.path} was trained under {self.view.rules.name!r}, "
                              f"not {get_ruleset(rules).name!r}")
         self.layers = load_layers(self.path)
+        check_layers(self.layers, self.view)
         self.greedy = bool(greedy)
         self.name = str(meta.get("name") or self.path.name)
         super().__init__(seed, rules=self.view.rules)
+
+    @staticmethod
+    def check_checkpoint(path: str | Path) -> None:
+        """``ValueError`` (one line, naming the file) unless ``path`` holds a playable
+        network: readable settings and weights whose shapes fit its view."""
+        check_layers(load_layers(path), read_view(path)[1])
 
     def act(self, observation: np.ndarray) -> np.ndarray:
         from pool_marl import decode_observation

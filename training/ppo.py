@@ -5,7 +5,8 @@ trains a policy on the one-shot potting task (``PotTaskEnv``: 1-7 own balls, 0-7
 other group and the 8, Table I execution noise; ``--noise-ramp`` raises it from 0 over a
 part of the run instead), with a progress bar; every ``--stage`` steps it writes the
 checkpoint (a player directory that ``agents.make`` and ``pool-arena`` load), skrl's
-agent (``--resume`` continues from it), ``curve.csv`` and ``curve.png`` (potting rate
+agent (``--resume`` continues from it: a pickle, loaded only with the sha256 this module
+wrote beside it, or with ``--trust``; see :mod:`training.pickled`), ``curve.csv`` and ``curve.png`` (potting rate
 over training). The masked policy is skrl's ``CategoricalMixin`` whose logits are set to
 -1e9 where the observation's ``action_mask`` is 0 (the mask rides in the flattened
 observation; see :func:`split_mask`). With ``--observation shots`` (the default) the
@@ -29,6 +30,7 @@ from pool_marl.curriculum import LinearSchedule
 from pool_marl.wrappers import PotTaskEnv
 from evaluation.game import derive_seed
 from training.learned import SETTINGS, save_checkpoint
+from training.pickled import TRUST_HELP, check_pickle, read_sidecar, write_sidecar
 
 HIDDEN = (64, 64)
 AGENT_FILE = "skrl_agent.pkl"
@@ -187,16 +189,20 @@ class PPOLearner:
 
     @classmethod
     def for_selfplay(cls, pool: Any, *, balls: int | None, seed: int, noise: bool | float = True,
-                     observation: str = "shots", init: str | Path | None = None, **kwargs: Any) -> PPOLearner:
+                     observation: str = "shots", init: str | Path | None = None, trust: bool = False,
+                     **kwargs: Any) -> PPOLearner:
         """A learner playing full games (``balls`` per group on random tables) against
         ``pool`` (a :class:`training.selfplay.OpponentPool`), shaped reward; ``init``: a
-        checkpoint directory of this module whose networks it starts from."""
+        checkpoint directory of this module whose networks it starts from (its pickled
+        agent is checked by :func:`training.pickled.check_pickle`, ``trust``: not)."""
         from pool_marl.curriculum import RandomLayout
         from pool_marl.wrappers import SingleAgentEnv
 
         env = SingleAgentEnv(pool, observation=observation, actions="discrete", reward="shaped", noise=noise,
                              layouts=None if balls is None else RandomLayout(n=balls))
         env = EpisodeLog(env, on_end=lambda info: pool.record(info["result"]))
+        if init is not None:
+            check_pickle(Path(init) / AGENT_FILE, trust=trust)
         learner = cls(env, seed=seed, **kwargs)
         if init is not None:
             learner.agent.load(str(Path(init) / AGENT_FILE))
@@ -232,15 +238,18 @@ class PPOLearner:
             bar.close()
 
     def save_agent(self, path: Path) -> None:
-        """skrl's agent (both networks' parameters) and the step count, to resume from."""
+        """skrl's agent (both networks' parameters, pickled) and, beside it, the step
+        count and the pickle's sha256, to resume from."""
         self.agent.save(str(path))
-        Path(path).with_suffix(".json").write_text(json.dumps({"timestep": self.timestep}))
+        write_sidecar(path, timestep=self.timestep)
 
-    def restore_agent(self, path: Path) -> None:
+    def restore_agent(self, path: Path, *, trust: bool = False) -> None:
         """Continue from :meth:`save_agent`'s files (Adam's moments start afresh; the
-        environment is reseeded from the seed and the step count)."""
+        environment is reseeded from the seed and the step count); the pickle is
+        checked first (:func:`training.pickled.check_pickle`)."""
+        check_pickle(path, trust=trust)
         self.agent.load(str(path))
-        self.timestep = int(json.loads(Path(path).with_suffix(".json").read_text())["timestep"])
+        self.timestep = int(read_sidecar(path).get("timestep", 0))
         self._obs = None
 
     def layers(self) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -312,10 +321,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--noise-ramp", type=float, default=0.0,
                    help="fraction of the run over which noise goes 0 -> Table I (0: Table I throughout)")
     p.add_argument("--stage", type=int, default=2500, help="save the checkpoint every this many steps")
-    p.add_argument("--resume", action="store_true", help="continue the run saved in --out")
+    p.add_argument("--resume", action="store_true",
+                   help="continue the run saved in --out (unpickles its skrl_agent.pkl: runs code stored in it)")
+    p.add_argument("--trust", action="store_true", help=TRUST_HELP)
     p.add_argument("--out", default="training/checkpoints/ppo_pot")
     p.add_argument("--no-progress", action="store_true")
     a = p.parse_args(argv)
+    if a.resume:
+        try:
+            check_pickle(Path(a.out) / AGENT_FILE, trust=a.trust)
+        except ValueError as e:
+            print(f"training.ppo: {e}", file=sys.stderr)
+            return 2
     require_extra()
     import tqdm
 
@@ -326,14 +343,14 @@ def main(argv: Sequence[str] | None = None) -> int:
                          epochs=a.epochs, mini_batches=a.mini_batches, entropy=a.entropy)
     seconds = 0.0
     if a.resume:
-        learner.restore_agent(out / AGENT_FILE)
+        learner.restore_agent(out / AGENT_FILE, trust=a.trust)
         env.rows = read_curve(out / "curve.csv")[:learner.timestep]
         env.steps = env.unwrapped.episode = len(env.rows)
         seconds = float(json.loads((out / SETTINGS).read_text()).get("train_seconds", 0.0))
     args = sys.argv[1:] if argv is None else list(argv)
     settings = {"task": f"PotTaskEnv({', '.join(f'{k}={v!r}' for k, v in task.items())})",
                 "noise_ramp": a.noise_ramp, "command": "python -m training.ppo " + " ".join(
-                    x for x in args if x != "--resume")}
+                    x for x in args if x not in ("--resume", "--trust"))}
     bar = tqdm.tqdm(total=a.steps, initial=learner.timestep, disable=a.no_progress, file=sys.stderr,
                     desc="PPO steps")
     while learner.timestep < a.steps:

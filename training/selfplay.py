@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, Protocol
@@ -32,6 +33,8 @@ import evaluation
 from evaluation import PlayerSpec, Runner
 from evaluation.game import derive_seed
 from pool_marl.settings import GameSettings
+from training.pickled import TRUST_HELP, check_pickle
+from training.ppo import AGENT_FILE
 
 SAMPLING = ("latest", "uniform", "pfsp")
 
@@ -226,16 +229,24 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--observation", choices=("shots", "canonical"), default="shots",
                    help="the learner's observation (see training.ppo)")
-    p.add_argument("--init", help="a training.ppo checkpoint the learner starts from (e.g. the potting player)")
+    p.add_argument("--init", help="a training.ppo checkpoint the learner starts from (e.g. the potting player); "
+                                  "unpickles its skrl_agent.pkl, which runs code stored in it")
+    p.add_argument("--trust", action="store_true", help=TRUST_HELP)
     p.add_argument("--out", default="runs/selfplay")
     a = p.parse_args(argv)
+    if a.init is not None:
+        try:
+            check_pickle(Path(a.init) / AGENT_FILE, trust=a.trust)
+        except ValueError as e:
+            print(f"training.selfplay: {e}", file=sys.stderr)
+            return 2
     from training.ppo import PPOLearner
 
     settings = SelfPlaySettings(a.generations, a.steps, a.sampling, a.games, a.balls or None, tuple(a.anchors), a.seed,
                                 observation=a.observation, init=a.init)
     pool = OpponentPool(settings.sampling, seed=derive_seed(settings.seed, 7))
     learner = PPOLearner.for_selfplay(pool, balls=settings.balls, seed=settings.seed, noise=settings.noise,
-                                      observation=settings.observation, init=settings.init)
+                                      observation=settings.observation, init=settings.init, trust=a.trust)
     run(settings, learner, pool, a.out)
     return 0
 
