@@ -24,6 +24,7 @@ import agents
 from evaluation import records as rec_io
 from evaluation.game import derive_seed
 from evaluation.schedule import check_games, slot
+from pool_marl.records import SCHEMA_VERSION, check_schema_version
 from pool_marl.settings import GameSettings
 
 MATCH_CONFIG = "match.json"
@@ -100,7 +101,14 @@ class PlayerSpec:
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> PlayerSpec:
-        return cls(d["spec"], dict(d.get("params") or {}), d["label"])
+        """A stored spec; ``ValueError`` unless ``spec`` and ``label`` are strings and
+        ``params`` an object."""
+        if not isinstance(d, dict):
+            raise ValueError(f"a player is an object, got {type(d).__name__}")
+        params = d.get("params") or {}
+        if not (isinstance(d.get("spec"), str) and isinstance(d.get("label"), str) and isinstance(params, dict)):
+            raise ValueError(f"a player is {{spec: str, params: {{}}, label: str}}, got {sorted(d)}")
+        return cls(d["spec"], dict(params), d["label"])
 
 
 @attrs.frozen
@@ -142,15 +150,33 @@ def unique_labels(players: Sequence[PlayerSpec]) -> tuple[PlayerSpec, ...]:
 
 
 def _to_dict(config: MatchConfig | LeagueConfig, kind: str) -> dict[str, Any]:
-    return {"kind": kind, "players": [p.to_dict() for p in config.players], "games": config.games,
+    return {"schema_version": SCHEMA_VERSION, "kind": kind, "players": [p.to_dict() for p in config.players], "games": config.games,
             "seed": config.seed, "settings": config.settings.to_dict()}
 
 
-def _from_dict(d: dict[str, Any]) -> dict[str, Any]:
+def _from_dict(d: dict[str, Any], kind: str) -> dict[str, Any]:
+    """A stored config's fields, checked (its schema: one ``ValueError`` naming the field)."""
+    if not isinstance(d, dict):
+        raise ValueError(f"expected an object, got {type(d).__name__}")
+    check_schema_version(d, kind)
+    if d.get("kind", kind) != kind:
+        raise ValueError(f"kind: {d['kind']!r}, not {kind!r}")
+    players = d.get("players")
+    if not isinstance(players, list) or len(players) < 2 or (kind == "match" and len(players) != 2):
+        raise ValueError(f"players: a {kind} holds {'two' if kind == 'match' else 'two or more'} players")
+    specs = tuple(PlayerSpec.from_dict(p) for p in players)
+    labels = [p.label for p in specs]
+    if len(set(labels)) != len(labels):
+        raise ValueError(f"players: labels {labels} are not distinct")
+    check_games(d.get("games"))
+    seed = d.get("seed")
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ValueError(f"seed: expected an integer >= 0, got {seed!r}")
     # Folders written before the settings type kept its fields at the top level.
     settings = d.get("settings") or {k: d[k] for k in attrs.fields_dict(GameSettings) if k in d}
-    return {"players": tuple(PlayerSpec.from_dict(p) for p in d["players"]), "games": int(d["games"]),
-            "seed": int(d["seed"]), "settings": GameSettings.from_dict(settings)}
+    if not isinstance(settings, dict):
+        raise ValueError(f"settings: expected an object, got {type(settings).__name__}")
+    return {"players": specs, "games": d["games"], "seed": seed, "settings": GameSettings.from_dict(settings)}
 
 
 @attrs.frozen
@@ -178,7 +204,7 @@ class MatchConfig:
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> MatchConfig:
-        return cls(**_from_dict(d))
+        return cls(**_from_dict(d, "match"))
 
     def tasks(self, key: str, skip: set[int] | frozenset[int] = frozenset()) -> Iterator[GameTask]:
         """The games still to play (indices not in ``skip``), built one at a time."""
@@ -228,7 +254,7 @@ class LeagueConfig:
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> LeagueConfig:
-        return cls(**_from_dict(d))
+        return cls(**_from_dict(d, "league"))
 
 
 KINDS: dict[str, tuple[str, type]] = {"match": (MATCH_CONFIG, MatchConfig), "league": (LEAGUE_CONFIG, LeagueConfig)}
@@ -254,7 +280,7 @@ def load_config(path: str | Path, kind: str | None = None) -> MatchConfig | Leag
     name, cls = KINDS[found]
     try:
         return cls.from_dict(json.loads((path / name).read_text()))
-    except (KeyError, TypeError, ValueError) as e:
+    except (KeyError, TypeError, ValueError, RecursionError) as e:
         raise ValueError(f"{path / name}: not a {found} config ({type(e).__name__}: {e})") from None
 
 
@@ -269,9 +295,11 @@ def _check_folder(out: Path, kind: str) -> None:
         raise ValueError(f"out: cannot write into {existing} (permission denied)")
 
 
-def _recorded_past(folder: Path, games: int) -> int:
-    """How many recorded games in ``folder`` lie beyond the first ``games``."""
-    return sum(1 for i in rec_io.unique_by_game(rec_io.read_records(folder / rec_io.RECORDS)) if i >= games)
+def _recorded_past(folder: Path, match: MatchConfig) -> int:
+    """How many recorded games of ``match`` in ``folder`` lie beyond its first ``games``
+    (the records are checked against the match on the way)."""
+    records = rec_io.read_records(folder / rec_io.RECORDS, (match.labels, match.seed))
+    return sum(1 for i in rec_io.unique_by_game(records) if i >= match.games)
 
 
 def _extends(old: list, new: list) -> bool:
@@ -323,8 +351,9 @@ def prepare(kind: str, players: Sequence[str | PlayerSpec], games: int, seed: in
                 f"out: {folder} holds a different run "
                 f"({'; '.join(f'{k}: {a[k]!r} there, {b[k]!r} now' for k in diff)}); "
                 "use another folder, or the same settings to resume")
-        match_dirs = [folder] if kind == "match" else [folder / config.pair_dir(i, j) for i, j in config.pairs()]
-        extra = sum(_recorded_past(d, config.games) for d in match_dirs)
+        matches = ([(folder, config)] if kind == "match" else
+                   [(folder / config.pair_dir(i, j), config.match(i, j)) for i, j in config.pairs()])
+        extra = sum(_recorded_past(d, m) for d, m in matches)
         if extra:
             raise ValueError(f"games: {folder} holds {extra} recorded games beyond the first {config.games} "
                              f"(it was run with --games {stored.games}); use --games {stored.games} or more, "

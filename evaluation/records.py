@@ -5,17 +5,25 @@ the next is written, so a Ctrl-C, a crash or a power loss loses at most the game
 were still being played. A line cut short by a crash is ignored when reading and cut
 off before the next append. Resuming a match reads the records and plays only the game
 indices (``meta["game"]``) not yet present.
+
+Every line read back is checked (:func:`check_match_record`: the game record's schema,
+then the match's ``meta``; :func:`check_belongs`: the match it sits in), so a hand-edited
+or foreign line is one error naming the file and the line, never a traceback or a
+standing computed from an impossible game.
 """
 
 from __future__ import annotations
 
 import json
 import os
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from evaluation.schedule import slot
+from pool_marl.records import GameRecord
 
 try:
     import fcntl
@@ -44,11 +52,75 @@ def _complete_length(path: Path) -> int:
     return path.read_bytes().rfind(b"\n") + 1
 
 
-def read_records(path: str | os.PathLike) -> list[dict[str, Any]]:
-    """All complete records in ``path`` (a ``games.jsonl`` file or its directory).
+MAX_GAMES = 2**31
+"""Game indices lie in ``[0, MAX_GAMES)``."""
+
+
+def check_match_record(d: Any) -> dict[str, Any]:
+    """A match's game record, checked: ``GameRecord``'s schema, and a ``meta`` holding
+    ``game`` (an index in ``[0, MAX_GAMES)``); ``match_seed``, ``breaker_agent`` and
+    ``agents`` are checked when present (records of single games lack them).
+
+    Raises:
+        ValueError: one line naming the field (``record.meta.game: ...``).
+    """
+    GameRecord.from_dict(d)
+    meta = d.get("meta")
+    if not isinstance(meta, dict):
+        raise ValueError("record: missing field 'meta'" if meta is None else "record.meta: expected an object")
+    if "game" not in meta:
+        raise ValueError("record.meta: missing field 'game'")
+    game = meta["game"]
+    if isinstance(game, bool) or not isinstance(game, int) or not 0 <= game < MAX_GAMES:
+        raise ValueError(f"record.meta.game: expected a game index in [0, 2**31), got {_short(game)}")
+    agents = meta.get("agents")
+    if agents is not None and not (isinstance(agents, list) and len(agents) == 2
+                                   and all(isinstance(a, str) for a in agents)):
+        raise ValueError(f"record.meta.agents: expected the match's two labels, got {_short(agents)}")
+    breaker = meta.get("breaker_agent")
+    if breaker is not None and (isinstance(breaker, bool) or breaker not in (0, 1)):
+        raise ValueError(f"record.meta.breaker_agent: expected 0 or 1, got {_short(breaker)}")
+    seed = meta.get("match_seed")
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int)):
+        raise ValueError(f"record.meta.match_seed: expected an integer, got {_short(seed)}")
+    if agents is not None and breaker is not None and d["players"]["player_0"] != agents[breaker]:
+        raise ValueError(f"record: player_0 is {d['players']['player_0']!r}, but meta says agent {breaker} "
+                         f"({agents[breaker]!r}) breaks")
+    return d
+
+
+def check_belongs(d: dict[str, Any], labels: Sequence[str], match_seed: int) -> None:
+    """``ValueError`` unless a checked record is a game of the match of ``labels``
+    (agent 0, agent 1) seeded ``match_seed``: its players, seats, group and seed are
+    the ones the match's schedule gives its game index."""
+    meta = d["meta"]
+    s = slot(match_seed, meta["game"])
+    seats = [labels[s.breaker], labels[1 - s.breaker]]
+    got = [d["players"]["player_0"], d["players"]["player_1"]]
+    if got != seats or meta.get("agents", list(labels)) != list(labels):
+        raise ValueError(f"record: players {got} do not match the match's {list(labels)} "
+                         f"(game {meta['game']} seats {seats})")
+    if meta.get("match_seed", match_seed) != match_seed or d["seed"] != s.seed:
+        raise ValueError(f"record: seed {d['seed']} is not game {meta['game']}'s of the match seeded {match_seed}")
+    if d["groups"]["player_0"] != s.group:
+        raise ValueError(f"record: player_0 owns {d['groups']['player_0']!r}; game {meta['game']} gives it {s.group!r}")
+
+
+def _short(v: Any) -> str:
+    text = repr(v)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def read_records(path: str | os.PathLike, match: tuple[Sequence[str], int] | None = None) -> list[dict[str, Any]]:
+    """All complete records in ``path`` (a ``games.jsonl`` file or its directory), each
+    checked by :func:`check_match_record` (and by :func:`check_belongs` against
+    ``match``: its labels and seed).
 
     A missing file is an empty match. Bytes after the last newline (a write cut short)
-    are ignored; a corrupt complete line raises ``ValueError``.
+    are ignored.
+
+    Raises:
+        ValueError: ``<file>:<line>: <what is wrong>`` for the first bad complete line.
     """
     path = Path(path)
     if path.is_dir():
@@ -61,17 +133,21 @@ def read_records(path: str | os.PathLike) -> list[dict[str, Any]]:
         if not line.strip():
             continue
         try:
-            out.append(json.loads(line))
-        except json.JSONDecodeError as e:
-            raise ValueError(f"{path}:{k + 1}: corrupt record ({e})") from e
+            d = check_match_record(json.loads(line))
+            if match is not None:
+                check_belongs(d, *match)
+        except (ValueError, RecursionError) as e:  # JSONDecodeError is a ValueError
+            what = f"corrupt record ({e})" if isinstance(e, json.JSONDecodeError) else str(e)
+            raise ValueError(f"{path}:{k + 1}: {what}") from None
+        out.append(d)
     return out
 
 
 def unique_by_game(records: Iterable[dict[str, Any]]) -> dict[int, dict[str, Any]]:
-    """Records keyed by game index (``meta["game"]``), the first of any duplicate."""
+    """Checked records keyed by game index (``meta["game"]``), the first of any duplicate."""
     out: dict[int, dict[str, Any]] = {}
     for r in records:
-        out.setdefault(int(r["meta"]["game"]), r)
+        out.setdefault(r["meta"]["game"], r)
     return out
 
 

@@ -157,7 +157,7 @@ def league_result(config: LeagueConfig, matches: dict[tuple[int, int], MatchResu
 
 def match_result(config: MatchConfig, records: Sequence[dict[str, Any]], out: Path | None = None) -> MatchResult:
     """The result of ``config`` over its ``records`` (those of its first ``games`` games)."""
-    recs = sorted((r for r in records if int(r["meta"]["game"]) < config.games), key=lambda r: r["meta"]["game"])
+    recs = sorted((r for r in records if r["meta"]["game"] < config.games), key=lambda r: r["meta"]["game"])
     return MatchResult(config, recs, MatchStats.from_records(recs, config.labels), out)
 
 
@@ -165,7 +165,8 @@ def load_match(out: str | Path) -> MatchResult:
     """The match recorded in a match folder, recomputed from its records."""
     out = Path(out)
     config = load_config(out, "match")
-    return match_result(config, list(rec_io.unique_by_game(rec_io.read_records(out / rec_io.RECORDS)).values()), out)
+    records = rec_io.read_records(out / rec_io.RECORDS, (config.labels, config.seed))
+    return match_result(config, list(rec_io.unique_by_game(records).values()), out)
 
 
 def load_league(out: str | Path) -> LeagueResult:

@@ -4,21 +4,33 @@ A :class:`GameRecord` is one JSON line of a match's records (``games.jsonl``): s
 seats, groups, the initial table and every shot as a :class:`ShotRecord` (the judged
 outcome, the action asked for and the one played, the table after it, the decision
 time). It is enough to replay any game deterministically (:mod:`pool_marl.replay`) or to
-recompute every statistic. ``to_dict`` writes the JSON form; ``from_dict`` reads it back
-(it also reads records written before this module, which are the same JSON) and raises
-``ValueError`` naming the field of a malformed record.
+recompute every statistic. ``to_dict`` writes the JSON form with its
+``schema_version``; ``from_dict`` is the record's schema check: it reads the JSON back
+(a record without ``schema_version`` is version 1, the form every record had before the
+field) and raises ``ValueError`` naming the field of a malformed or impossible record
+(a count that is not an integer, a winner that is not a seat, a forfeit whose winner is
+the forfeiting seat ...).
 """
 
 from __future__ import annotations
 
+import math
+import numbers
 from collections.abc import Mapping
 from typing import Any
 
 import attrs
+import numpy as np
 
 from pool_marl.action import FIELDS, Action
+from pool_marl.rules import RULESETS
 from pool_marl.rules.core import EndReason, ShotOutcome
 from pool_marl.table_state import SEATS, TableState
+
+SCHEMA_VERSION = 1
+"""The version of the record formats this code writes and reads."""
+GROUPS = ("solid", "stripe")
+FORFEIT_KINDS = ("error", "timeout", "invalid_action", "crash")
 
 Layout = dict[str, tuple[float, float]]
 """Ball id -> (x, y) in metres, the balls on the table."""
@@ -27,14 +39,14 @@ _MISSING = object()
 
 
 def _field(d: Mapping[str, Any], key: str, where: str, conv: Any = None, default: Any = _MISSING) -> Any:
-    """``conv(d[key])`` (``default`` if absent and given; None stays None), or a
-    ``ValueError`` naming ``where.key``."""
+    """``conv(d[key])`` (``default`` if absent and given; null only where the default
+    is None), or a ``ValueError`` naming ``where.key``."""
     if key not in d:
         if default is _MISSING:
             raise ValueError(f"{where}: missing field {key!r}")
         return default
     v = d[key]
-    if conv is None or v is None:
+    if conv is None or (v is None and default is None):
         return v
     try:
         return conv(v)
@@ -43,10 +55,117 @@ def _field(d: Mapping[str, Any], key: str, where: str, conv: Any = None, default
         raise ValueError(msg if msg.startswith(f"{where}.") else f"{where}.{key}: {msg}") from None
 
 
+def check_schema_version(d: Mapping[str, Any], where: str) -> None:
+    """``ValueError`` unless ``d`` is of :data:`SCHEMA_VERSION` (absent: version 1)."""
+    v = d.get("schema_version", 1)
+    if isinstance(v, bool) or v != SCHEMA_VERSION:
+        raise ValueError(f"{where}: schema_version {v!r}; this pool_marl reads version {SCHEMA_VERSION} "
+                         "(a newer pool_marl wrote it)")
+
+
+def _short(v: Any) -> str:
+    text = repr(v)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _int(v: Any) -> int:
+    """An integer (not a bool, not a float such as ``1e400``)."""
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Integral):
+        raise ValueError(f"expected an integer, got {_short(v)}")
+    return int(v)
+
+
+def _count(v: Any) -> int:
+    v = _int(v)
+    if not 0 <= v < 2**31:
+        raise ValueError(f"expected a count in [0, 2**31), got {_short(v)}")
+    return v
+
+
+def _seed(v: Any) -> int:
+    v = _int(v)
+    if not 0 <= v < 2**64:
+        raise ValueError(f"expected a seed in [0, 2**64), got {_short(v)}")
+    return v
+
+
+def _bool(v: Any) -> bool:
+    if not isinstance(v, (bool, np.bool_)):
+        raise ValueError(f"expected true or false, got {_short(v)}")
+    return bool(v)
+
+
+def _float(v: Any) -> float:
+    """A finite number."""
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real) or not math.isfinite(v):
+        raise ValueError(f"expected a finite number, got {_short(v)}")
+    return float(v)
+
+
+def _seconds(v: Any) -> float:
+    v = _float(v)
+    if v < 0:
+        raise ValueError(f"expected seconds >= 0, got {v!r}")
+    return v
+
+
+def _str(v: Any) -> str:
+    if not isinstance(v, str):
+        raise ValueError(f"expected a string, got {_short(v)}")
+    return v
+
+
+def _one_of(allowed: tuple[Any, ...]) -> Any:
+    def conv(v: Any) -> Any:
+        if isinstance(v, bool) or v not in allowed:
+            raise ValueError(f"expected one of {list(allowed)}, got {_short(v)}")
+        return v
+    return conv
+
+
+def _list(v: Any) -> list[Any]:
+    if not isinstance(v, list):
+        raise ValueError(f"expected a list, got {_short(v)}")
+    return v
+
+
 def _strs(v: Any) -> tuple[str, ...]:
-    if isinstance(v, (str, bytes)) or not hasattr(v, "__iter__"):
-        raise ValueError(f"expected a list, got {v!r}")
-    return tuple(map(str, v))
+    return tuple(_str(x) for x in _list(v))
+
+
+def _per_seat(conv: Any) -> Any:
+    """A ``{player_0: ..., player_1: ...}`` object with ``conv`` applied to each value."""
+    def per_seat(v: Any) -> dict[str, Any]:
+        v = _mapping(v)
+        if sorted(v) != list(SEATS):
+            raise ValueError(f"expected the seats {list(SEATS)} as keys, got {_short(sorted(v))}")
+        return {seat: conv(v[seat]) for seat in SEATS}
+    return per_seat
+
+
+def _pocketed(v: Any) -> tuple[tuple[str, str], ...]:
+    out = []
+    for x in _list(v):
+        if not isinstance(x, list) or len(x) != 2:
+            raise ValueError(f"expected [ball, pocket] pairs, got {_short(x)}")
+        out.append((_str(x[0]), _str(x[1])))
+    return tuple(out)
+
+
+def _groups(v: Any) -> list[str | None]:
+    """Each seat's group after a shot (standard rules; None while the table is open)."""
+    v = _list(v)
+    if len(v) != 2:
+        raise ValueError(f"expected one group a seat, got {_short(v)}")
+    return [_one_of((None, *GROUPS))(g) for g in v]
+
+
+def _extra(d: dict[str, Any], where: str) -> dict[str, Any]:
+    """A ruleset's extra keys, kept as they are; the ones the statistics read are checked."""
+    _field(d, "groups", where, _groups, None)
+    for key in ("break", "placement_moved", "truncated"):
+        _field(d, key, where, _bool, None)
+    return d
 
 
 def _mapping(v: Any) -> dict[str, Any]:
@@ -58,10 +177,15 @@ def _mapping(v: Any) -> dict[str, Any]:
 def _layout(v: Any) -> Layout:
     if not isinstance(v, Mapping):
         raise ValueError(f"expected {{ball: [x, y]}}, got {type(v).__name__}")
-    try:
-        return {str(b): (float(p[0]), float(p[1])) for b, p in v.items()}
-    except (TypeError, ValueError, IndexError, KeyError) as e:
-        raise ValueError(f"expected {{ball: [x, y]}} ({e})") from None
+    out = {}
+    for b, p in v.items():
+        if not isinstance(p, (list, tuple)) or len(p) != 2:
+            raise ValueError(f"ball {b!r}: expected [x, y], got {_short(p)}")
+        try:
+            out[str(b)] = (_float(p[0]), _float(p[1]))
+        except ValueError as e:
+            raise ValueError(f"ball {b!r}: {e}") from None
+    return out
 
 
 def _layout_json(layout: Mapping[str, tuple[float, float]]) -> dict[str, list[float]]:
@@ -171,34 +295,38 @@ class ShotRecord:
     def from_dict(cls, d: Mapping[str, Any], where: str = "shot") -> ShotRecord:
         """A shot from its JSON form; ``ValueError`` naming the field if malformed."""
         d = _mapping_or_raise(d, where)
+        seat = _one_of((0, 1))
         if "shooter" in d:
-            shooter = _field(d, "shooter", where, int)
+            shooter = _field(d, "shooter", where, seat)
         else:
-            shooter = _field(d, "agent", where, SEATS.index)
+            shooter = _field(d, "agent", where, lambda v: SEATS.index(_one_of(SEATS)(v)))
+        agent = _field(d, "agent", where, _one_of(SEATS), SEATS[shooter])
+        if agent != SEATS[shooter]:
+            raise ValueError(f"{where}: agent {agent!r} is not the shooter's seat {SEATS[shooter]!r}")
         opt = {"default": None}
         action = _field(d, "action", where, _action)
         return cls(
-            agent=_field(d, "agent", where, str, SEATS[shooter % 2]),
+            agent=agent,
             shooter=shooter,
             action=action,
             requested=_field(d, "requested", where, lambda v: action.with_strike(_action(v).to_array()), **opt),
-            first_contact=_field(d, "first_contact", where, str, **opt),
-            pocketed=_field(d, "pocketed", where, lambda v: tuple((str(b), str(p)) for b, p in v), ()),
+            first_contact=_field(d, "first_contact", where, _str, **opt),
+            pocketed=_field(d, "pocketed", where, _pocketed, ()),
             own_pocketed=_field(d, "own_pocketed", where, _strs, ()),
             opponent_pocketed=_field(d, "opponent_pocketed", where, _strs, ()),
             cushion_balls=_field(d, "cushion_balls", where, _strs, ()),
             fouls=_field(d, "fouls", where, _strs, ()),
-            keeps_turn=_field(d, "keeps_turn", where, bool, False),
-            end=_field(d, "end", where, str, **opt),
-            winner=_field(d, "winner", where, int, **opt),
-            shot_count=_field(d, "shot_count", where, int, 0),
-            n_events=_field(d, "n_events", where, int, 0),
-            capped=_field(d, "capped", where, bool, False),
-            error=_field(d, "error", where, str, **opt),
-            decision_time=_field(d, "decision_time", where, float, **opt),
+            keeps_turn=_field(d, "keeps_turn", where, _bool, False),
+            end=_field(d, "end", where, _one_of(tuple(EndReason)), **opt),
+            winner=_field(d, "winner", where, seat, **opt),
+            shot_count=_field(d, "shot_count", where, _count, 0),
+            n_events=_field(d, "n_events", where, _count, 0),
+            capped=_field(d, "capped", where, _bool, False),
+            error=_field(d, "error", where, _str, **opt),
+            decision_time=_field(d, "decision_time", where, _seconds, **opt),
             after=_field(d, "after", where, _layout),
             rest=_field(d, "rest", where, _layout, **opt),
-            extra={k: v for k, v in d.items() if k not in _SHOT_KEYS},
+            extra=_extra({k: v for k, v in d.items() if k not in _SHOT_KEYS}, where),
         )
 
 
@@ -234,8 +362,9 @@ class Forfeit:
     @classmethod
     def from_dict(cls, d: Mapping[str, Any], where: str = "forfeit") -> Forfeit:
         d = _mapping_or_raise(d, where)
-        return cls(_field(d, "seat", where, str), _field(d, "reason", where, str), _field(d, "kind", where, str),
-                   _field(d, "shot", where, int), _field(d, "shots_lost", where, bool, False))
+        return cls(_field(d, "seat", where, _one_of(SEATS)), _field(d, "reason", where, _str),
+                   _field(d, "kind", where, _one_of(FORFEIT_KINDS)), _field(d, "shot", where, _count),
+                   _field(d, "shots_lost", where, _bool, False))
 
 
 @attrs.define
@@ -298,6 +427,7 @@ class GameRecord:
 
     def to_dict(self) -> dict[str, Any]:
         return {
+            "schema_version": SCHEMA_VERSION,
             "seed": self.seed,
             "players": dict(self.players),
             "groups": dict(self.groups),
@@ -313,33 +443,40 @@ class GameRecord:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> GameRecord:
-        """A record from its JSON form; ``ValueError`` naming the field if malformed."""
+        """A record from its JSON form: its schema check. ``ValueError`` naming the
+        field of a malformed record, or of an impossible one (a forfeit won by the seat
+        that forfeited, a winner without an end, both seats with one group)."""
         if isinstance(d, GameRecord):
             return d
         where = "record"
         d = _mapping_or_raise(d, where)
+        check_schema_version(d, where)
 
         def shots(v: Any) -> list[ShotRecord]:
-            if not isinstance(v, list):
-                raise ValueError(f"expected a list, got {type(v).__name__}")
-            return [ShotRecord.from_dict(s, f"{where}.shots[{k}]") for k, s in enumerate(v)]
+            return [ShotRecord.from_dict(s, f"{where}.shots[{k}]") for k, s in enumerate(_list(v))]
 
-        def names(v: Any) -> dict[str, str]:
-            return {str(k): str(x) for k, x in _mapping(v).items()}
-
-        return cls(
-            seed=_field(d, "seed", where, int),
-            players=_field(d, "players", where, names),
-            groups=_field(d, "groups", where, names),
-            rules=_field(d, "rules", where, str),
-            noise=_field(d, "noise", where, bool),
+        r = cls(
+            seed=_field(d, "seed", where, _seed),
+            players=_field(d, "players", where, _per_seat(_str)),
+            groups=_field(d, "groups", where, _per_seat(_one_of(GROUPS))),
+            rules=_field(d, "rules", where, _one_of(tuple(RULESETS))),
+            noise=_field(d, "noise", where, _bool),
             initial=_field(d, "initial", where, _layout),
             shots=_field(d, "shots", where, shots, []),
-            winner=_field(d, "winner", where, str, None),
-            end=_field(d, "end", where, str, None),
+            winner=_field(d, "winner", where, _one_of(SEATS), None),
+            end=_field(d, "end", where, _one_of(tuple(EndReason)), None),
             forfeit=_field(d, "forfeit", where, lambda v: Forfeit.from_dict(v, f"{where}.forfeit"), None),
             meta=_field(d, "meta", where, _mapping, {}) or {},
         )
+        if r.groups["player_0"] == r.groups["player_1"]:
+            raise ValueError(f"{where}.groups: both seats own {r.groups['player_0']!r}")
+        if r.winner is not None and r.end is None:
+            raise ValueError(f"{where}: winner {r.winner!r} without an end")
+        if (r.forfeit is not None) != (r.end == EndReason.FORFEIT):
+            raise ValueError(f"{where}: end {r.end!r} {'with' if r.forfeit else 'without'} a forfeit")
+        if r.forfeit is not None and r.winner != SEATS[1 - SEATS.index(r.forfeit.seat)]:
+            raise ValueError(f"{where}: {r.forfeit.seat} forfeited, so the winner is the other seat, not {r.winner!r}")
+        return r
 
 
 def _mapping_or_raise(d: Any, where: str) -> Mapping[str, Any]:

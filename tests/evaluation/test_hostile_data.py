@@ -1,18 +1,23 @@
 """Data cannot run code or crash the tools: a player directory names only a checkpoint
 kind, a broken checkpoint is refused before the first game, a pickled learner state
-loads only with the digest written beside it."""
+loads only with the digest written beside it, and a hostile record or config in a
+results folder is one line naming the file (and the line), exit code 2."""
 
 from __future__ import annotations
 
 import json
 import os
+import re
+import shutil
 import stat
 from pathlib import Path
 
 import numpy as np
 import pytest
+from arena_helpers import SERIAL, SMALL, SMALL_SETTINGS
 
 import agents
+import evaluation
 from evaluation.cli import main
 from pool_marl.wrappers import LearnerView
 from training import pickled, ppo, selfplay
@@ -173,3 +178,128 @@ def test_training_refuses_a_foreign_pickle_in_one_line(tmp_path, capsys, command
     err = capsys.readouterr().err.strip()
     assert rc == 2 and err.count("\n") == 0 and "executes code" in err and "--trust" in err
     assert not (tmp_path / "sp").exists()
+
+
+# -- records read back -----------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def played(tmp_path_factory):
+    """A finished 4-game match folder (random vs random on a small table)."""
+    out = tmp_path_factory.mktemp("played") / "m"
+    evaluation.play_match("random", "random", games=4, seed=5, settings=SMALL_SETTINGS, runner=SERIAL, out=out,
+                          progress=False)
+    return out
+
+
+def _copy(played: Path, tmp_path: Path) -> Path:
+    out = tmp_path / "m"
+    shutil.copytree(played, out)
+    return out
+
+
+def _edit_line(line: int, edit):
+    """Edit record ``line`` (1-based) of games.jsonl: ``edit(text) -> text``."""
+    def apply(folder: Path) -> None:
+        lines = (folder / "games.jsonl").read_text().splitlines()
+        lines[line - 1] = edit(lines[line - 1])
+        (folder / "games.jsonl").write_text("\n".join(lines) + "\n")
+    return apply
+
+
+def _edit_record(line: int, edit):
+    def text(t: str) -> str:
+        d = json.loads(t)
+        edit(d)
+        return json.dumps(d)
+    return _edit_line(line, text)
+
+
+def _game(value: str):
+    return _edit_line(2, lambda t: t.replace('"game":1,', f'"game":{value},', 1))
+
+
+def _other_labels(d):
+    """The record of another match (its labels consistent within the record)."""
+    rename = {"random#1": "basic", "random#2": "new"}
+    d["players"] = {seat: rename[label] for seat, label in d["players"].items()}
+    d["meta"]["agents"] = [rename[label] for label in d["meta"]["agents"]]
+
+
+def _match_json(edit):
+    def apply(folder: Path) -> None:
+        d = json.loads((folder / "match.json").read_text())
+        edit(d)
+        (folder / "match.json").write_text(json.dumps(d))
+    return apply
+
+
+RECORD_CASES = {
+    # a hostile edit of a match folder: (edit, what the one-line error says)
+    "meta.game 1e400": (_game("1e400"), "games.jsonl:2: record.meta.game: expected a game index"),
+    "meta.game null": (_game("null"), "games.jsonl:2: record.meta.game: expected a game index"),
+    "meta.game -5": (_game("-5"), "games.jsonl:2: record.meta.game: expected a game index"),
+    "meta.game 10**30": (_game(str(10**30)), "games.jsonl:2: record.meta.game: expected a game index"),
+    "meta.game 1.5": (_game("1.5"), "games.jsonl:2: record.meta.game: expected a game index"),
+    "winner not a seat": (_edit_record(3, lambda d: d.update(winner="player_7")), "games.jsonl:3: record.winner"),
+    "labels not match.json's": (_edit_record(1, _other_labels), "games.jsonl:1: record: players"),
+    "another match's seed": (_edit_record(1, lambda d: d.update(seed=d["seed"] + 1)), "games.jsonl:1: record: seed"),
+    "a line 42": (_edit_line(2, lambda t: "42"), "games.jsonl:2: record: expected an object"),
+    "meta missing": (_edit_record(4, lambda d: d.pop("meta")), "games.jsonl:4: record: missing field 'meta'"),
+    "shots 5": (_edit_record(1, lambda d: d.update(shots=5)), "games.jsonl:1: record.shots: expected a list"),
+    "a shot's fouls a number": (_edit_record(1, lambda d: d["shots"][0].update(fouls=3)),
+                                r"games.jsonl:1: record.shots\[0\].fouls"),
+    "deep nesting": (_edit_line(1, lambda t: "[" * 100_000 + "]" * 100_000), "games.jsonl:1:"),
+    "match.json games a string": (_match_json(lambda d: d.update(games="4")), "match.json: not a match config"),
+    "match.json games 1e400": (_match_json(lambda d: d.update(games=float("inf"))), "match.json: not a match"),
+    "match.json seed null": (_match_json(lambda d: d.update(seed=None)), "match.json: not a match config"),
+    "match.json three players": (_match_json(lambda d: d["players"].append(d["players"][0])), "match.json: not a"),
+    "match.json same labels": (_match_json(lambda d: d["players"][1].update(label=d["players"][0]["label"])),
+                               "match.json: not a match config"),
+    "match.json a player 42": (_match_json(lambda d: d["players"].__setitem__(0, 42)), "match.json: not a match"),
+    "match.json newer schema": (_match_json(lambda d: d.update(schema_version=9)), "schema_version 9"),
+    "match.json a list": (lambda f: (f / "match.json").write_text("[]"), "match.json: not a match config"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(RECORD_CASES))
+def test_a_hostile_match_folder_is_one_line_naming_file_and_line(played, tmp_path, capsys, case):
+    edit, msg = RECORD_CASES[case]
+    folder = _copy(played, tmp_path)
+    assert main(["report", str(folder)]) == 0
+    capsys.readouterr()
+    edit(folder)
+    assert main(["report", str(folder)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and re.search(msg, err), err
+
+
+def test_resuming_on_hostile_records_plays_nothing(played, tmp_path, capsys):
+    folder = _copy(played, tmp_path)
+    _game("-5")(folder)
+    before = (folder / "games.jsonl").read_bytes()
+    rc = main(["match", "random", "random", "--games", "8", "--seed", "5", "--workers", "1",
+               "--layout", json.dumps({k: list(v) for k, v in SMALL.items()}), "--out", str(folder)])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and "games.jsonl:2: record.meta.game" in err
+    assert (folder / "games.jsonl").read_bytes() == before
+
+
+def test_a_replay_of_a_hostile_record_is_one_line(played, tmp_path, capsys):
+    folder = _copy(played, tmp_path)
+    _edit_record(1, lambda d: d.update(winner=0))(folder)
+    assert main(["replay", str(folder), "--game", "0", "--out", str(tmp_path / "g.html")]) == 2
+    assert "games.jsonl:1: record.winner" in capsys.readouterr().err
+
+
+def test_a_hostile_league_json_is_one_line(tmp_path, capsys):
+    (tmp_path / "league.json").write_text(json.dumps({"kind": "league", "players": [{"spec": "random"}],
+                                                      "games": 4, "seed": 0, "settings": {}}))
+    assert main(["report", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "league.json: not a league config" in err
+
+
+def test_written_records_and_configs_carry_the_schema_version(played):
+    assert json.loads((played / "match.json").read_text())["schema_version"] == 1
+    assert all(json.loads(line)["schema_version"] == 1 for line in (played / "games.jsonl").read_text().splitlines())

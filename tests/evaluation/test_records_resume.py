@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 from arena_helpers import SERIAL, SMALL, SMALL_SETTINGS, strip_times
@@ -12,24 +13,32 @@ from evaluation import GameSettings, Runner
 from evaluation.records import RECORDS, RecordWriter, read_records
 
 
+OLD = Path(__file__).parents[1] / "pool_marl" / "data" / "games_v1.jsonl"
+
+
+def _record(game: int) -> dict:
+    """A valid game record with index ``game``."""
+    return {**json.loads(OLD.read_text().splitlines()[0]), "meta": {"game": game}}
+
+
 def test_truncated_last_line_is_ignored_and_repaired(tmp_path):
     path = tmp_path / RECORDS
     with RecordWriter(path) as w:
-        w.write({"meta": {"game": 0}})
-        w.write({"meta": {"game": 1}})
+        w.write(_record(0))
+        w.write(_record(1))
     with open(path, "a") as f:
         f.write('{"meta": {"game": 2}, "shots": [{"ag')  # a write cut short by a crash
     assert [r["meta"]["game"] for r in read_records(path)] == [0, 1]
     with RecordWriter(path) as w:
-        w.write({"meta": {"game": 2}})
+        w.write(_record(2))
     assert [r["meta"]["game"] for r in read_records(path)] == [0, 1, 2]
     assert all(json.loads(line) for line in path.read_text().splitlines())
 
 
 def test_corrupt_middle_line_raises(tmp_path):
     path = tmp_path / RECORDS
-    path.write_text('{"meta": {"game": 0}}\nnot json\n{"meta": {"game": 1}}\n')
-    with pytest.raises(ValueError, match="corrupt"):
+    path.write_text(json.dumps(_record(0)) + "\nnot json\n" + json.dumps(_record(1)) + "\n")
+    with pytest.raises(ValueError, match=":2: corrupt"):
         read_records(path)
 
 

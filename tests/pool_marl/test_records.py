@@ -27,7 +27,7 @@ def test_old_records_read_back_unchanged():
     for d in _old():
         r = GameRecord.from_dict(d)
         assert isinstance(r.shots[0], ShotRecord)
-        assert json.loads(json.dumps(r.to_dict())) == d
+        assert json.loads(json.dumps(r.to_dict())) == {"schema_version": 1, **d}  # version-less is version 1
     forfeit = GameRecord.from_dict(_old()[1]).forfeit
     assert forfeit.seat == "player_0" and forfeit.kind == "error" and forfeit.shot == 5
 
@@ -74,6 +74,76 @@ def test_malformed_records_name_the_field(edit, msg):
     edit(d)
     with pytest.raises(ValueError, match=msg):
         GameRecord.from_dict(d)
+
+
+def _set(path: str, value):
+    """An edit setting ``path`` (``a.b[2].c``) of a record to ``value``."""
+    def edit(d):
+        keys = [int(k) if k.isdigit() else k for k in path.replace("[", ".").replace("]", "").split(".")]
+        for k in keys[:-1]:
+            d = d[k]
+        d[keys[-1]] = value
+    return edit
+
+
+def _forfeit_won_by_the_forfeiter(d):
+    d.update(forfeit={"seat": "player_0", "reason": "boom", "kind": "error", "shot": 0}, end="forfeit",
+             winner="player_0")
+
+
+HOSTILE = {
+    # a hostile record: (edit, the field the one-line error names)
+    "seed 1e400": (_set("seed", json.loads("1e400")), "record.seed: expected an integer, got inf"),
+    "seed null": (_set("seed", None), "record.seed: expected an integer, got None"),
+    "seed -5": (_set("seed", -5), "record.seed: expected a seed"),
+    "seed 10**30": (_set("seed", 10**30), "record.seed: expected a seed"),
+    "seed true": (_set("seed", True), "record.seed: expected an integer"),
+    "winner not a seat": (_set("winner", "player_2"), "record.winner: expected one of"),
+    "winner a number": (_set("winner", 1), "record.winner: expected one of"),
+    "shots 5": (_set("shots", 5), "record.shots: expected a list, got 5"),
+    "a shot that is 42": (_set("shots[0]", 42), r"record.shots\[0\]: expected an object"),
+    "players without a seat": (_set("players", {"player_0": "a"}), "record.players: expected the seats"),
+    "players null": (_set("players", None), "record.players: expected an object"),
+    "a label that is a list": (_set("players.player_1", ["x"]), "record.players: expected a string"),
+    "noise a string": (_set("noise", "false"), "record.noise: expected true or false"),
+    "unknown rules": (_set("rules", "snooker"), "record.rules: expected one of"),
+    "both groups solid": (_set("groups.player_1", "solid"), "record.groups: both seats own 'solid'"),
+    "end unknown": (_set("end", "bored"), "record.end: expected one of"),
+    "winner without an end": (lambda d: d.update(winner="player_0", end=None), "without an end"),
+    "forfeit won by the forfeiter": (_forfeit_won_by_the_forfeiter, "the winner is the other seat"),
+    "end forfeit without a forfeit": (lambda d: d.update(end="forfeit", forfeit=None), "without a forfeit"),
+    "forfeit kind unknown": (_set("forfeit", {"seat": "player_1", "reason": "x", "kind": "tired", "shot": 0}),
+                             "record.forfeit.kind"),
+    "shooter 2": (_set("shots[1].shooter", 2), r"record.shots\[1\].shooter: expected one of \[0, 1\]"),
+    "agent not the shooter": (_set("shots[0].agent", "player_1"), r"record.shots\[0\]: agent 'player_1'"),
+    "shot winner 7": (_set("shots[0].winner", 7), r"record.shots\[0\].winner"),
+    "shot_count 1e400": (_set("shots[0].shot_count", json.loads("1e400")), r"record.shots\[0\].shot_count"),
+    "n_events -1": (_set("shots[0].n_events", -1), r"record.shots\[0\].n_events: expected a count"),
+    "decision_time negative": (_set("shots[0].decision_time", -1.0), r"record.shots\[0\].decision_time"),
+    "decision_time a string": (_set("shots[0].decision_time", "fast"), r"record.shots\[0\].decision_time"),
+    "fouls a string": (_set("shots[0].fouls", "scratch"), r"record.shots\[0\].fouls: expected a list"),
+    "keeps_turn a string": (_set("shots[0].keeps_turn", "no"), r"record.shots\[0\].keeps_turn"),
+    "a position nan": (_set("initial.cue", [float("nan"), 0.5]), "record.initial: ball 'cue': expected a finite"),
+    "groups after a shot garbled": (_set("shots[0].groups", "solid"), r"record.shots\[0\].groups"),
+    "meta a list": (_set("meta", [1]), "record.meta: expected an object"),
+    "a newer schema": (_set("schema_version", 2), "record: schema_version 2"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(HOSTILE))
+def test_hostile_records_are_one_error_naming_the_field(case):
+    edit, msg = HOSTILE[case]
+    d = copy.deepcopy(_old()[0])
+    edit(d)
+    with pytest.raises(ValueError, match=msg) as e:
+        GameRecord.from_dict(d)
+    assert "\n" not in str(e.value)
+
+
+def test_a_record_that_is_not_an_object_is_one_error():
+    for v in (42, [1], "x", None):
+        with pytest.raises(ValueError, match="record: expected an object"):
+            GameRecord.from_dict(v)
 
 
 def test_replay_reads_records_through_from_dict():
