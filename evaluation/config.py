@@ -150,8 +150,8 @@ def unique_labels(players: Sequence[PlayerSpec]) -> tuple[PlayerSpec, ...]:
 
 
 def _to_dict(config: MatchConfig | LeagueConfig, kind: str) -> dict[str, Any]:
-    return {"schema_version": SCHEMA_VERSION, "kind": kind, "players": [p.to_dict() for p in config.players], "games": config.games,
-            "seed": config.seed, "settings": config.settings.to_dict()}
+    return {"schema_version": SCHEMA_VERSION, "kind": kind, "players": [p.to_dict() for p in config.players],
+            "games": config.games, "seed": config.seed, "settings": config.settings.to_dict()}
 
 
 def _from_dict(d: dict[str, Any], kind: str) -> dict[str, Any]:
