@@ -7,6 +7,7 @@
     pool-arena report results/            # the tables again, from the records
     pool-arena report results/ --html     # an HTML report (the rendering part)
     pool-arena replay results/ --game 3 --out game3.html
+    pool-arena migrate results/           # a folder of an older pool_marl, in the current format
 
 Re-running a ``match`` or ``league`` command on the same ``--out`` resumes it. Every
 setting is checked before anything is written; a wrong one (or a folder that cannot
@@ -30,6 +31,7 @@ from evaluation.game import SEATS, play_game
 from evaluation.interrupt import Interrupted, first_only
 from evaluation.league import run_league
 from evaluation.match import play_match
+from evaluation.migrate import migrate
 from evaluation.records import read_records, unique_by_game
 from evaluation.report import league_markdown, match_markdown, report_text
 from evaluation.runner import BACKENDS, Runner
@@ -131,6 +133,9 @@ def _parser() -> argparse.ArgumentParser:
     rp.add_argument("records", help="a games.jsonl file or a match directory")
     rp.add_argument("--game", type=int, required=True, help="game index (meta.game)")
     rp.add_argument("--out", default=None, help="output HTML (default game<K>.html)")
+    mg = sub.add_parser("migrate", help="rewrite a results folder of an older pool_marl in the current format "
+                                        "(each rewritten file kept as NAME.bak)")
+    mg.add_argument("results", help="a match or league output directory")
     return ap
 
 
@@ -234,6 +239,11 @@ def _run(args: argparse.Namespace) -> int:
         path = args.out or f"game{args.game}.html"
         write(games[args.game], path)
         print(f"replay: {path}")
+        return 0
+    if args.command == "migrate":
+        changed = migrate(args.results)
+        print("\n".join(f"migrated: {p} (the old one: {p.name}.bak)" for p in changed)
+              or f"{args.results}: already in the current format")
         return 0
     raise AssertionError(args.command)
 

@@ -24,7 +24,7 @@ import agents
 from evaluation import records as rec_io
 from evaluation.game import derive_seed
 from evaluation.schedule import check_games, slot
-from pool_marl.records import SCHEMA_VERSION, check_schema_version
+from pool_marl.records import OLD_FORM, SCHEMA_VERSION, check_schema_version
 from pool_marl.settings import GameSettings
 
 MATCH_CONFIG = "match.json"
@@ -154,6 +154,15 @@ def _to_dict(config: MatchConfig | LeagueConfig, kind: str) -> dict[str, Any]:
             "games": config.games, "seed": config.seed, "settings": config.settings.to_dict()}
 
 
+def upgrade_config(d: Any) -> Any:
+    """A stored config's JSON in the current form: the settings that configs older than
+    schema version 1 kept at the top level move under ``settings``."""
+    if not isinstance(d, dict) or "settings" in d:
+        return d
+    fields = attrs.fields_dict(GameSettings)
+    return {**{k: v for k, v in d.items() if k not in fields}, "settings": {k: d[k] for k in fields if k in d}}
+
+
 def _from_dict(d: dict[str, Any], kind: str) -> dict[str, Any]:
     """A stored config's fields, checked (its schema: one ``ValueError`` naming the field)."""
     if not isinstance(d, dict):
@@ -172,8 +181,9 @@ def _from_dict(d: dict[str, Any], kind: str) -> dict[str, Any]:
     seed = d.get("seed")
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ValueError(f"seed: expected an integer >= 0, got {seed!r}")
-    # Folders written before the settings type kept its fields at the top level.
-    settings = d.get("settings") or {k: d[k] for k in attrs.fields_dict(GameSettings) if k in d}
+    if "settings" not in d and set(d) & set(attrs.fields_dict(GameSettings)):
+        raise ValueError(f"settings at the top level ({OLD_FORM})")
+    settings = d.get("settings")
     if not isinstance(settings, dict):
         raise ValueError(f"settings: expected an object, got {type(settings).__name__}")
     return {"players": specs, "games": d["games"], "seed": seed, "settings": GameSettings.from_dict(settings)}

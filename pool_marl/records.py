@@ -29,6 +29,7 @@ from pool_marl.table_state import SEATS, TableState
 
 SCHEMA_VERSION = 1
 """The version of the record formats this code writes and reads."""
+OLD_FORM = "a form written by an older pool_marl: `pool-arena migrate DIR` rewrites it in the current one"
 GROUPS = ("solid", "stripe")
 FORFEIT_KINDS = ("error", "timeout", "invalid_action", "crash")
 
@@ -296,10 +297,9 @@ class ShotRecord:
         """A shot from its JSON form; ``ValueError`` naming the field if malformed."""
         d = _mapping_or_raise(d, where)
         seat = _one_of((0, 1))
-        if "shooter" in d:
-            shooter = _field(d, "shooter", where, seat)
-        else:
-            shooter = _field(d, "agent", where, lambda v: SEATS.index(_one_of(SEATS)(v)))
+        if "shooter" not in d and "agent" in d:
+            raise ValueError(f"{where}: no 'shooter', only 'agent' ({OLD_FORM})")
+        shooter = _field(d, "shooter", where, seat)
         agent = _field(d, "agent", where, _one_of(SEATS), SEATS[shooter])
         if agent != SEATS[shooter]:
             raise ValueError(f"{where}: agent {agent!r} is not the shooter's seat {SEATS[shooter]!r}")
@@ -477,6 +477,17 @@ class GameRecord:
         if r.forfeit is not None and r.winner != SEATS[1 - SEATS.index(r.forfeit.seat)]:
             raise ValueError(f"{where}: {r.forfeit.seat} forfeited, so the winner is the other seat, not {r.winner!r}")
         return r
+
+
+def upgrade_record(d: Any) -> Any:
+    """A game record's JSON in the current form: shots that named only their ``agent``
+    (records older than :data:`SCHEMA_VERSION` 1) get their ``shooter``. Anything it
+    does not recognise is left as it is, for :meth:`GameRecord.from_dict` to judge."""
+    if not isinstance(d, dict) or not isinstance(d.get("shots"), list):
+        return d
+    shots = [{**s, "shooter": SEATS.index(s["agent"])}
+             if isinstance(s, dict) and "shooter" not in s and s.get("agent") in SEATS else s for s in d["shots"]]
+    return {**d, "shots": shots}
 
 
 def _mapping_or_raise(d: Any, where: str) -> Mapping[str, Any]:
