@@ -18,7 +18,7 @@ import attrs
 import numpy as np
 
 from evaluation import records as rec_io
-from evaluation.config import LeagueConfig, MatchConfig, folder_kind, load_config
+from evaluation.config import LEAGUE_CONFIG, MATCH_CONFIG, LeagueConfig, MatchConfig, folder_kind, load_config
 from evaluation.stats import Z95, MatchStats, Tally, agent_stats, result_of, seat_of
 
 ELO = 400 / math.log(10)
@@ -173,6 +173,16 @@ def load_league(out: str | Path) -> LeagueResult:
     """The league recorded in a league folder, recomputed from its records."""
     out = Path(out)
     config = load_config(out, "league")
-    matches = {(i, j): load_match(out / config.pair_dir(i, j)) for i, j in config.pairs()
-               if folder_kind(out / config.pair_dir(i, j)) == "match"}
+    matches = {}
+    for i, j in config.pairs():
+        pair = out / config.pair_dir(i, j)
+        if folder_kind(pair) != "match":
+            continue
+        m = load_match(pair)
+        want = config.match(i, j)
+        if (m.config.labels, m.config.seed, m.config.settings) != (want.labels, want.seed, want.settings):
+            raise ValueError(f"{pair / MATCH_CONFIG}: not the match {LEAGUE_CONFIG} gives this pair "
+                             f"({list(m.config.labels)} seed {m.config.seed}, expected {list(want.labels)} "
+                             f"seed {want.seed}, or other settings)")
+        matches[(i, j)] = m
     return league_result(config, matches, out)

@@ -303,3 +303,18 @@ def test_a_hostile_league_json_is_one_line(tmp_path, capsys):
 def test_written_records_and_configs_carry_the_schema_version(played):
     assert json.loads((played / "match.json").read_text())["schema_version"] == 1
     assert all(json.loads(line)["schema_version"] == 1 for line in (played / "games.jsonl").read_text().splitlines())
+
+
+def test_a_league_pair_folder_of_another_match_is_one_line(tmp_path, capsys):
+    out = tmp_path / "lg"
+    evaluation.run_league(["random", "random", "random"], games=4, seed=2, settings=SMALL_SETTINGS, runner=SERIAL,
+                          out=out, progress=False)
+    assert main(["report", str(out)]) == 0
+    capsys.readouterr()
+    pair = out / "random#1-vs-random#2"
+    cfg = json.loads((pair / "match.json").read_text())
+    cfg["settings"]["decision_timeout"] = 7.0  # the pair's folder claims a match the league did not play
+    (pair / "match.json").write_text(json.dumps(cfg))
+    assert main(["report", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "random#1-vs-random#2/match.json: not the match league.json gives" in err
