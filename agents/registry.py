@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from agents.core import Policy
+from pool_marl.records import check_schema_version
 
 REGISTRY: dict[str, str] = {
     "random": "agents.random_agent:RandomAgent",
@@ -37,8 +38,8 @@ VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
 champion with one ingredient off (its ablation), playable by name from ``pool-arena``."""
 PLAYER_FILE = "player.json"
 """A player directory (e.g. a training checkpoint) holds this file:
-``{"player": "<checkpoint kind>", "params": {...}}``; the kind's class is built with
-``path=<the directory>`` and those params."""
+``{"schema_version": 1, "player": "<checkpoint kind>", "params": {...}}`` (no version:
+version 1); the kind's class is built with ``path=<the directory>`` and those params."""
 CHECKPOINT_GROUP = "pool_marl.checkpoints"
 """The entry-point group of checkpoint kinds: ``name = "module:Class"`` (this project
 declares ``learned`` in ``pyproject.toml``)."""
@@ -112,6 +113,7 @@ def _directory_player(path: Path) -> Callable[..., Policy]:
         meta = json.loads((path / PLAYER_FILE).read_text())
         if not isinstance(meta, dict) or "player" not in meta:
             raise ValueError('expected {"player": "<checkpoint kind>", "params": {...}}')
+        check_schema_version(meta, "player.json")
         params = meta.get("params") or {}
         if not isinstance(params, dict) or "path" in params:
             raise ValueError("'params' must be an object of constructor arguments other than 'path'")

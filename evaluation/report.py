@@ -12,6 +12,7 @@ from evaluation.config import LEAGUE_CONFIG, MATCH_CONFIG, folder_kind
 from evaluation.markdown import md_code, md_text
 from evaluation.plot import plot_curve, plot_ratings
 from evaluation.results import LeagueResult, MatchResult, load_league, load_match
+from pool_marl.records import SCHEMA_VERSION
 
 SUMMARY_MD = "summary.md"
 SUMMARY_JSON = "summary.json"
@@ -61,8 +62,8 @@ def write_match_summary(out: Path, result: MatchResult) -> None:
     c = result.config
     has_plot = plot_curve(result.stats.curve, out / PLOT, label=c.labels[0], opponent=c.labels[1])
     (out / SUMMARY_MD).write_text(match_markdown(result, plot=PLOT if has_plot else None), encoding="utf-8")
-    rec_io.write_json(out / SUMMARY_JSON, {"config": c.to_dict(), "complete": result.complete,
-                                           "stats": result.stats.to_dict()})
+    rec_io.write_json(out / SUMMARY_JSON, {"schema_version": SCHEMA_VERSION, "config": c.to_dict(),
+                                           "complete": result.complete, "stats": result.stats.to_dict()})
 
 
 def league_markdown(result: LeagueResult, *, plot: str | None = None) -> str:
@@ -100,7 +101,7 @@ def write_league_summary(out: Path, result: LeagueResult) -> None:
         write_match_summary(out / result.config.pair_dir(i, j), m)
     has_plot = plot_ratings(result.ratings, out / RATINGS_PLOT, title=f"League: {', '.join(result.config.labels)}")
     (out / SUMMARY_MD).write_text(league_markdown(result, plot=RATINGS_PLOT if has_plot else None), encoding="utf-8")
-    rec_io.write_json(out / SUMMARY_JSON, result.to_dict())
+    rec_io.write_json(out / SUMMARY_JSON, {"schema_version": SCHEMA_VERSION, **result.to_dict()})
 
 
 def report_text(path: str | Path) -> str:

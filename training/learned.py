@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 
 from agents.core import BasePolicy
 from agents.registry import PLAYER_FILE
+from pool_marl.records import SCHEMA_VERSION
 from pool_marl.rules import get_ruleset
 from pool_marl.wrappers import CandidateShots, LearnerView
 
@@ -71,7 +72,7 @@ def save_checkpoint(path: str | Path, layers: Sequence[tuple[NDArray, NDArray]],
               for kind, a in (("w", w), ("b", b))}
     np.savez(path / WEIGHTS, **arrays)
     (path / SETTINGS).write_text(json.dumps({"view": view_to_dict(view), **settings}, indent=1, default=str))
-    (path / PLAYER_FILE).write_text(json.dumps({"player": KIND}, indent=1))
+    (path / PLAYER_FILE).write_text(json.dumps({"schema_version": SCHEMA_VERSION, "player": KIND}, indent=1))
     return path
 
 

@@ -73,7 +73,8 @@ def test_a_self_referencing_player_directory_is_one_error(tmp_path):
 
 
 @pytest.mark.parametrize("meta", [[1, 2], {"params": {}}, {"player": "learned", "params": [1]},
-                                  {"player": "learned", "params": {"path": "/"}}], ids=str)
+                                  {"player": "learned", "params": {"path": "/"}},
+                                  {"player": "learned", "schema_version": 2}], ids=str)
 def test_a_malformed_player_json_is_one_error(tmp_path, meta):
     d = _player_dir(tmp_path, meta)
     with pytest.raises(ValueError, match="player.json"):
@@ -96,6 +97,7 @@ def test_shipped_checkpoints_load_by_their_kind(path):
 
 def test_the_old_module_class_form_of_a_shipped_kind_still_loads(tmp_path):
     d = _checkpoint(tmp_path)
+    assert json.loads((d / "player.json").read_text()) == {"schema_version": 1, "player": "learned"}
     (d / "player.json").write_text(json.dumps({"player": "training.learned:LearnedPlayer"}))
     assert isinstance(agents.make(str(d), seed=0), LearnedPlayer)
 
@@ -301,7 +303,8 @@ def test_a_hostile_league_json_is_one_line(tmp_path, capsys):
 
 
 def test_written_records_and_configs_carry_the_schema_version(played):
-    assert json.loads((played / "match.json").read_text())["schema_version"] == 1
+    for name in ("match.json", "summary.json"):
+        assert json.loads((played / name).read_text())["schema_version"] == 1
     assert all(json.loads(line)["schema_version"] == 1 for line in (played / "games.jsonl").read_text().splitlines())
 
 
