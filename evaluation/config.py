@@ -308,7 +308,7 @@ def _check_folder(out: Path, kind: str) -> None:
 def _recorded_past(folder: Path, match: MatchConfig) -> int:
     """How many recorded games of ``match`` in ``folder`` lie beyond its first ``games``
     (the records are checked against the match on the way)."""
-    records = rec_io.read_records(folder / rec_io.RECORDS, (match.labels, match.seed))
+    records = rec_io.read_records(folder / rec_io.RECORDS, match)
     return sum(1 for i in rec_io.unique_by_game(records) if i >= match.games)
 
 

@@ -43,7 +43,7 @@ class MatchSession:
         if self.out is not None:
             self._writer = rec_io.RecordWriter(self.out / rec_io.RECORDS)  # first: another run there stops us
             rec_io.write_json(self.out / MATCH_CONFIG, config.to_dict())
-            recorded = rec_io.read_records(self.out / rec_io.RECORDS, (config.labels, config.seed))
+            recorded = rec_io.read_records(self.out / rec_io.RECORDS, config)
             done = rec_io.unique_by_game(recorded)
             self.records = {i: r for i, r in done.items() if i < config.games}
         self._tally = Tally()  # agent 0's, for the progress line (kept up as games finish)

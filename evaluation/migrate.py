@@ -44,7 +44,7 @@ def _records_text(path: Path, match: MatchConfig) -> str:
             continue
         try:
             d = rec_io.check_match_record(upgrade_record(json.loads(line)))
-            rec_io.check_belongs(d, match.labels, match.seed)
+            rec_io.check_belongs(d, match)
             out.append(rec_io.dumps(GameRecord.from_dict(d).to_dict()))
         except (ValueError, RecursionError) as e:
             raise ValueError(f"{path}:{k + 1}: cannot migrate ({e})") from None

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -89,21 +89,23 @@ def check_match_record(d: Any) -> dict[str, Any]:
     return d
 
 
-def check_belongs(d: dict[str, Any], labels: Sequence[str], match_seed: int) -> None:
-    """``ValueError`` unless a checked record is a game of the match of ``labels``
-    (agent 0, agent 1) seeded ``match_seed``: its players, seats, group and seed are
-    the ones the match's schedule gives its game index."""
-    meta = d["meta"]
-    s = slot(match_seed, meta["game"])
+def check_belongs(d: dict[str, Any], match: Any) -> None:
+    """``ValueError`` unless a checked record is a game of ``match`` (a
+    :class:`~evaluation.config.MatchConfig`): its players, seats, group and seed are
+    the ones the match's schedule gives its game index, its rules the match's."""
+    labels, meta = match.labels, d["meta"]
+    s = slot(match.seed, meta["game"])
     seats = [labels[s.breaker], labels[1 - s.breaker]]
     got = [d["players"]["player_0"], d["players"]["player_1"]]
     if got != seats or meta.get("agents", list(labels)) != list(labels):
         raise ValueError(f"record: players {got} do not match the match's {list(labels)} "
                          f"(game {meta['game']} seats {seats})")
-    if meta.get("match_seed", match_seed) != match_seed or d["seed"] != s.seed:
-        raise ValueError(f"record: seed {d['seed']} is not game {meta['game']}'s of the match seeded {match_seed}")
+    if meta.get("match_seed", match.seed) != match.seed or d["seed"] != s.seed:
+        raise ValueError(f"record: seed {d['seed']} is not game {meta['game']}'s of the match seeded {match.seed}")
     if d["groups"]["player_0"] != s.group:
         raise ValueError(f"record: player_0 owns {d['groups']['player_0']!r}; game {meta['game']} gives it {s.group!r}")
+    if d["rules"] != match.settings.rules:
+        raise ValueError(f"record: rules {d['rules']!r}, the match plays {match.settings.rules!r}")
 
 
 def _short(v: Any) -> str:
@@ -111,10 +113,10 @@ def _short(v: Any) -> str:
     return text if len(text) <= 40 else text[:37] + "..."
 
 
-def read_records(path: str | os.PathLike, match: tuple[Sequence[str], int] | None = None) -> list[dict[str, Any]]:
+def read_records(path: str | os.PathLike, match: Any = None) -> list[dict[str, Any]]:
     """All complete records in ``path`` (a ``games.jsonl`` file or its directory), each
     checked by :func:`check_match_record` (and by :func:`check_belongs` against
-    ``match``: its labels and seed).
+    ``match``, the folder's MatchConfig, if given).
 
     A missing file is an empty match. Bytes after the last newline (a write cut short)
     are ignored.
@@ -135,7 +137,7 @@ def read_records(path: str | os.PathLike, match: tuple[Sequence[str], int] | Non
         try:
             d = check_match_record(json.loads(line))
             if match is not None:
-                check_belongs(d, *match)
+                check_belongs(d, match)
         except (ValueError, RecursionError) as e:  # JSONDecodeError is a ValueError
             what = f"corrupt record ({e})" if isinstance(e, json.JSONDecodeError) else str(e)
             raise ValueError(f"{path}:{k + 1}: {what}") from None

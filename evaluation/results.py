@@ -165,7 +165,7 @@ def load_match(out: str | Path) -> MatchResult:
     """The match recorded in a match folder, recomputed from its records."""
     out = Path(out)
     config = load_config(out, "match")
-    records = rec_io.read_records(out / rec_io.RECORDS, (config.labels, config.seed))
+    records = rec_io.read_records(out / rec_io.RECORDS, config)
     return match_result(config, list(rec_io.unique_by_game(records).values()), out)
 
 

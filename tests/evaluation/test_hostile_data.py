@@ -246,6 +246,7 @@ RECORD_CASES = {
     "winner not a seat": (_edit_record(3, lambda d: d.update(winner="player_7")), "games.jsonl:3: record.winner"),
     "labels not match.json's": (_edit_record(1, _other_labels), "games.jsonl:1: record: players"),
     "another match's seed": (_edit_record(1, lambda d: d.update(seed=d["seed"] + 1)), "games.jsonl:1: record: seed"),
+    "another ruleset": (_edit_record(2, lambda d: d.update(rules="standard")), "games.jsonl:2: record: rules"),
     "a line 42": (_edit_line(2, lambda t: "42"), "games.jsonl:2: record: expected an object"),
     "meta missing": (_edit_record(4, lambda d: d.pop("meta")), "games.jsonl:4: record: missing field 'meta'"),
     "shots 5": (_edit_record(1, lambda d: d.update(shots=5)), "games.jsonl:1: record.shots: expected a list"),
