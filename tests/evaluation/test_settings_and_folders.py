@@ -139,11 +139,15 @@ def test_settings_travel_with_every_game():
     assert all(r["meta"]["max_events"] == 300 and r["noise"] is False for r in res.records)
 
 
-def test_old_flat_match_json_still_loads(tmp_path):
+def test_old_flat_match_json_is_refused_and_migrates(tmp_path):
+    from evaluation.config import upgrade_config
+
     old = {"kind": "match", "players": [{"spec": "random", "params": {}, "label": "a"},
                                         {"spec": "random", "params": {}, "label": "b"}],
            "games": 4, "seed": 2, "noise": False, "rules": "classroom", "decision_timeout": 60.0, "layout": None}
-    assert MatchConfig.from_dict(old).settings == GameSettings(noise=False, decision_timeout=60.0)
+    with pytest.raises(ValueError, match="settings at the top level.*pool-arena migrate DIR"):
+        MatchConfig.from_dict(old)
+    assert MatchConfig.from_dict(upgrade_config(old)).settings == GameSettings(noise=False, decision_timeout=60.0)
 
 
 def test_a_folder_in_use_by_another_run_is_one_line_and_untouched(tmp_path, capsys):
