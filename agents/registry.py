@@ -77,7 +77,8 @@ def _checkpoint_class(kind: Any) -> Callable[..., Policy]:
             target = next((t for t in kinds.values() if t == kind), None)
         if target is not None:
             return target if callable(target) else _import(target, kind)
-    raise ValueError(f"'player' is {kind!r}, not a checkpoint kind (one of {sorted(kinds)}); "
+    known = f"one of {sorted(kinds)}" if kinds else "none is installed: reinstall the project, e.g. `uv sync`"
+    raise ValueError(f"'player' is {kind!r}, not a checkpoint kind ({known}); "
                      "a player directory cannot name other code")
 
 

@@ -102,6 +102,36 @@ def test_the_old_module_class_form_of_a_shipped_kind_still_loads(tmp_path):
     assert isinstance(agents.make(str(d), seed=0), LearnedPlayer)
 
 
+class _Kind:
+    """A checkpoint kind registered at run time: its check refuses a folder without ``ok``."""
+
+    def __init__(self, path, seed=None, scale=1.0):
+        self.path, self.scale = path, scale
+
+    def act(self, observation):
+        return np.array([self.scale, 0.0, 0.0, 0.0, 0.0])
+
+    @staticmethod
+    def check_checkpoint(path):
+        if not (Path(path) / "ok").exists():
+            raise ValueError("no ok file")
+
+
+def test_a_kind_registered_at_run_time_is_allowed_and_checked(tmp_path):
+    d = _player_dir(tmp_path, {"player": "test_kind", "params": {"scale": 2.0}})
+    with pytest.raises(ValueError, match="not a checkpoint kind"):
+        agents.make(str(d))
+    agents.registry.register_checkpoint("test_kind", _Kind)
+    try:
+        with pytest.raises(ValueError, match="broken checkpoint.*no ok file"):
+            agents.make(str(d))
+        (d / "ok").write_text("")
+        p = agents.make(str(d), seed=0)
+        assert isinstance(p, _Kind) and p.scale == 2.0 and p.path == str(d)
+    finally:
+        agents.registry.CHECKPOINTS.pop("test_kind")
+
+
 def _truncate(d: Path) -> None:
     data = (d / "weights.npz").read_bytes()
     (d / "weights.npz").write_bytes(data[: len(data) // 2])
