@@ -22,7 +22,7 @@ from pathlib import Path
 import gymnasium
 import numpy as np
 
-import pool_marl  # noqa: F401  (registers the ids)
+import agents  # noqa: F401  (registers the ids with opponents)
 from training.collector import AsyncCollector, UniformPolicy
 
 TABLES = {

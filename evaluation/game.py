@@ -11,6 +11,7 @@ from typing import Any
 
 from agents.core import Policy
 from evaluation.deadline import DecisionTimeout, decision, player_may_interrupt
+from pool_marl import eight_ball_v0
 from pool_marl.records import GameRecord
 from pool_marl.rules import ShotOutcome
 from pool_marl.seeding import derive_seed
@@ -33,7 +34,7 @@ def start_game(
     names: tuple[str, str],
 ) -> tuple[Any, GameRecord]:
     """The reset environment of a game and its record before the first shot."""
-    env = settings.make_env()
+    env = eight_ball_v0.env(**settings.env_kwargs())
     env.reset(seed=seed, options=settings.reset_options(group))
     raw = env.unwrapped
     g0 = Group(group)

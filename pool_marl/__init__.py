@@ -37,18 +37,14 @@ __all__ = [
 
 def _register() -> None:
     """Register ``pool_marl/eight_ball-v0`` where PettingZoo has a registry (1.27+), and
-    the Gymnasium adapters (ids naming opponents point at :mod:`agents.opponents`,
-    imported only by ``gymnasium.make``)."""
+    the Gymnasium adapter without an opponent, ``pool_marl/PotTask-v0`` (the ids whose
+    opponent is a named player are registered by :mod:`agents`, the layer that has
+    players)."""
     import gymnasium
 
-    gym_ids = {
-        "pool_marl/EightBall-v0": ("agents.opponents:eight_ball_env", {}),
-        "pool_marl/EightBall3-v0": ("agents.opponents:eight_ball_env", {"balls": 3}),
-        "pool_marl/PotTask-v0": ("pool_marl.wrappers.pot_task:PotTaskEnv", {}),
-    }
-    for env_id, (entry_point, kwargs) in gym_ids.items():
-        if env_id not in gymnasium.registry:
-            gymnasium.register(env_id, entry_point=entry_point, kwargs=kwargs, disable_env_checker=True)
+    if "pool_marl/PotTask-v0" not in gymnasium.registry:
+        gymnasium.register("pool_marl/PotTask-v0", entry_point="pool_marl.wrappers.pot_task:PotTaskEnv",
+                           disable_env_checker=True)
     try:
         from pettingzoo import register
     except ImportError:

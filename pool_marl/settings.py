@@ -4,7 +4,7 @@ Everything that decides how a game is played besides the players and the seed: t
 execution noise, the ruleset, an optional starting layout, the per-decision time limit
 and the per-shot event cap. The command line and the Python API build one
 :class:`GameSettings`; the evaluator's match and league configs and every game task
-carry it, and :meth:`GameSettings.make_env` builds the environment from it.
+carry it, and :meth:`GameSettings.env_kwargs` gives the environment's arguments.
 
 >>> GameSettings(noise=0.5, layout={"cue": (0.5, 0.5), "8": (0.7, 1.6)}).rules
 'classroom'
@@ -21,7 +21,6 @@ from typing import Any
 
 import attrs
 
-from pool_marl import eight_ball_v0
 from pool_marl.noise import NoiseModel
 from pool_marl.physics import MAX_EVENTS
 from pool_marl.rules import RULESETS
@@ -122,9 +121,10 @@ class GameSettings:
         if self.layout is not None:
             TableState.from_layout(self.layout)  # its errors name the ball: layout['1']: ...
 
-    def make_env(self, **kwargs: Any) -> Any:
-        """``eight_ball_v0.env`` with these settings (``kwargs`` as for the env)."""
-        return eight_ball_v0.env(noise=self.noise, rules=self.rules, max_events=self.max_events, **kwargs)
+    def env_kwargs(self) -> dict[str, Any]:
+        """The environment's keyword arguments for these settings
+        (``eight_ball_v0.env(**settings.env_kwargs())``)."""
+        return {"noise": self.noise, "rules": self.rules, "max_events": self.max_events}
 
     def reset_options(self, group: str) -> dict[str, Any]:
         """The environment's ``reset`` options for a game where ``player_0`` owns ``group``."""

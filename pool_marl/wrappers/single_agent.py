@@ -6,7 +6,7 @@ learner: each `step` plays the learner's shot, then every opponent shot until it
 learner's turn again or the game is over.
 
 ```python
-import gymnasium, pool_marl
+import gymnasium, agents
 env = gymnasium.make("pool_marl/EightBall-v0", opponent="basic_pro", observation="canonical")
 obs, info = env.reset(seed=7)
 obs, reward, terminated, truncated, info = env.step(env.action_space.sample())

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
+import agents  # noqa: F401  (registers the Gymnasium ids with opponents)
 import pool_marl
 from pool_marl import TableState, eight_ball_v0
 from pool_marl.action import HIGH, LOW
@@ -58,8 +59,11 @@ def test_pot_task_passes_check_env(kw):
 
 
 def test_import_does_not_import_agents():
-    code = "import sys, gymnasium, pool_marl; assert 'pool_marl/EightBall-v0' in gymnasium.registry; " \
-           "assert 'agents' not in sys.modules, 'pool_marl imported agents'"
+    """The base layer registers what it has; the ids with opponents come with agents."""
+    code = "import sys, gymnasium, pool_marl; assert 'pool_marl/PotTask-v0' in gymnasium.registry; " \
+           "assert 'pool_marl/EightBall-v0' not in gymnasium.registry; " \
+           "assert 'agents' not in sys.modules, 'pool_marl imported agents'; " \
+           "env = gymnasium.make('agents:pool_marl/EightBall-v0', opponent='random'); assert 'agents' in sys.modules"
     subprocess.run([sys.executable, "-c", code], check=True)
 
 

@@ -24,7 +24,7 @@ from tianshou.utils.net.common import Net  # noqa: E402
 from tianshou.utils.net.continuous import ContinuousActorProbabilistic, ContinuousCritic  # noqa: E402
 from tianshou.utils.torch_utils import policy_within_training_step  # noqa: E402
 
-import pool_marl  # noqa: E402,F401  (registers the Gymnasium ids)
+import agents  # noqa: E402,F401  (registers the Gymnasium ids with opponents)
 
 STEPS = 256
 
