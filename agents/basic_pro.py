@@ -81,9 +81,9 @@ class BasicAgentPro(BasePolicy):
 
     def act(self, observation: np.ndarray) -> np.ndarray:
         state = decode(observation)
-        if state.break_shot:  # standard rules: a placement in the kitchen and a power break
+        if self.rules.constraints(state).is_break:  # a placement where the rules allow and a power break
             return self.finish(*choose_break(state, self.rules, BASIC_PRO, max_events=self.max_events))
-        # Ball in hand (standard rules): the spot its own look-ahead likes best.
+        # Ball in hand (if the rules give it): the spot its own look-ahead likes best.
         state = choose_spot(state, self.rules, lambda s: lookahead_score(s, self.rules, BASIC_PRO,
                                                                          max_events=self.max_events))
         targets = self.rules.legal_targets(state)

@@ -219,7 +219,7 @@ class ChampionAgent(BasePolicy):
         self.spent = 0.0
         book = self._book(state)
         if book is not None:
-            if state.ball_in_hand is not None:
+            if self.rules.constraints(state).ball_in_hand is not None:
                 state = self.rules.place_cue(state, book.cue or state.position(CUE), clip=True)
             return self.finish(state, book.action)
         state = choose_spot(state, self.rules, self._spot_value)  # ball in hand: the spot
@@ -234,7 +234,7 @@ class ChampionAgent(BasePolicy):
     def _book(self, state: TableState) -> Break | None:
         """The shipped break for this table, if it is the rack: the ruleset's opening
         break (standard), or the classroom rack of the breaker's group."""
-        if state.break_shot:
+        if self.rules.constraints(state).is_break:
             return self.breaks.get(self.rules.name)
         group = state.groups[state.shooter]
         return self.breaks.get(str(group)) if group is not None and is_rack(state) else None

@@ -96,9 +96,9 @@ class NewAgent(BasePolicy):
 
     def act(self, observation: np.ndarray) -> np.ndarray:
         state = decode(observation)
-        if state.break_shot:  # standard rules: a placement in the kitchen and a power break
+        if self.rules.constraints(state).is_break:  # a placement where the rules allow and a power break
             return self.finish(*choose_break(state, self.rules, NEW_AGENT, max_events=self.max_events))
-        # Ball in hand (standard rules): the spot its own look-ahead likes best.
+        # Ball in hand (if the rules give it): the spot its own look-ahead likes best.
         state = choose_spot(state, self.rules, self._spot_score)
         targets = self.rules.legal_targets(state)
         plans = analyse_pairs(state, targets)

@@ -1,6 +1,7 @@
 """Where to put the cue ball under ball in hand (searched, not fixed), and the break.
 
-The ruleset says which spots are legal (``placement_grid``, ``place_cue``); the player
+The ruleset says whether and where the cue ball may be placed (``constraints``,
+``placement_grid``, ``place_cue``); the player
 says how good a spot is: a geometric pre-score of every spot (how easy its best pots
 look), then its own look-ahead (simulated and judged by the one judge, scored with its
 own reward table) on the few best.
@@ -18,7 +19,7 @@ from agents.pairs import analyse_pairs, base_speed, best_s_geo, pot_line_table
 from pool_marl.physics import MAX_EVENTS
 from pool_marl.rewards import RewardTable
 from pool_marl.rules import Ruleset
-from pool_marl.table_state import BALL_INDEX, CUE, EIGHT, HEAD_STRING, TABLE, TableState
+from pool_marl.table_state import BALL_INDEX, CUE, EIGHT, TABLE, TableState
 
 
 def geometric_score(state: TableState, rules: Ruleset) -> float:
@@ -50,7 +51,7 @@ def choose_spot(
     grid is pre-scored by :func:`geometric_score`; the ``n_look`` best are scored by
     ``look`` (the player's look-ahead) and the best of those is returned (ties: the
     better pre-score). ``state`` without ball in hand is returned as it is."""
-    if state.ball_in_hand is None:
+    if rules.constraints(state).ball_in_hand is None:
         return state
     placed = [rules.place_cue(state, xy, clip=False) for xy in rules.placement_grid(state, nx, ny)]
     ranked = sorted(placed, key=lambda s: -geometric_score(s, rules))[:n_look]
@@ -70,14 +71,18 @@ def choose_break(
     spots: int = 3,
     max_events: int = MAX_EVENTS,
 ) -> tuple[TableState, np.ndarray]:
-    """The break: ``spots`` placements along the head string (the legal spots nearest
-    them, the ruleset says), each with a centre-ball stroke at the object ball nearest
-    the cue at every :data:`BREAK_SPEEDS` speed; the one the player's look-ahead
-    (noise-free, its reward table, the one judge) scores best. Returns the placed state
-    and the five numbers."""
+    """The break, played with ball in hand: ``spots`` placements along the far edge of
+    the area the ruleset allows (``constraints(state).area``: the kitchen's head
+    string; the legal spots nearest them, the ruleset says), each with a centre-ball
+    stroke at the object ball nearest the cue at every :data:`BREAK_SPEEDS` speed; the
+    one the player's look-ahead (noise-free, its reward table, the one judge) scores
+    best. Returns the placed state and the five numbers."""
+    area = rules.constraints(state).area
+    if area is None:
+        raise ValueError("choose_break: the breaker has no ball in hand under these rules")
     best, best_score = (state, np.array([BREAK_SPEEDS[-1], 90.0, 0, 0, 0])), -np.inf
     for x in np.linspace(TABLE.w / 2 - 0.25, TABLE.w / 2 + 0.25, spots):
-        placed = rules.place_cue(state, (float(x), HEAD_STRING), clip=True)
+        placed = rules.place_cue(state, (float(x), area.y1), clip=True)
         cue = placed.xy[BALL_INDEX[CUE]]
         apex = min((b for b in placed.balls_on_table() if b != CUE),
                    key=lambda b: distance(cue, placed.xy[BALL_INDEX[b]]))

@@ -201,7 +201,7 @@ class LeaveValue:
     def chance(self, state: TableState) -> float:
         """The mover's best shot's estimated chance; under ball in hand the best over
         the ruleset's coarse grid of legal spots (:data:`SPOT_GRID`)."""
-        if state.ball_in_hand is None:
+        if self.rules.constraints(state).ball_in_hand is None:
             return best_chance(state, self.rules.legal_targets(state))
         placed = (self.rules.place_cue(state, xy, clip=False) for xy in self.rules.placement_grid(state, *SPOT_GRID))
         return max((best_chance(s, self.rules.legal_targets(s)) for s in placed), default=0.0)

@@ -22,7 +22,7 @@ class RandomAgent(BasePolicy):
         if not self.dict_action:
             return strike
         state = decode(observation)
-        if state.ball_in_hand is not None:
+        if self.rules.constraints(state).ball_in_hand is not None:
             xy = self.rng.uniform((0.0, 0.0), (TABLE.w, TABLE.l))
             state = self.rules.place_cue(state, xy, clip=True)
         return self.finish(state, strike, POCKET_IDS[int(self.rng.integers(len(POCKET_IDS)))])

@@ -48,10 +48,9 @@ import numpy as np
 
 from agents.champion import BREAK_FILE, LOSSES, ChampionAgent
 from agents.lookahead import as_action
-from pool_marl import get_ruleset, rack, simulate_and_judge
+from pool_marl import get_ruleset, simulate_and_judge
 from pool_marl.noise import NoiseModel
 from pool_marl.rules import Ruleset
-from pool_marl.rules.classroom import groups_for
 from pool_marl.table_state import CUE
 
 SPEEDS = (4.0, 5.5, 7.0, 8.0)
@@ -136,10 +135,9 @@ class Tally:
 
 
 def new_rack(rules: Ruleset, group: str, rng: np.random.Generator):
-    """A seeded rack: the classroom breaker owning ``group``, or the ruleset's own start."""
-    if rules.name == "classroom":
-        return rack(rng, groups=groups_for(group))
-    return rules.initial_state(rng, {})
+    """A seeded rack: the ruleset's start (under the classroom rules the breaker owns
+    ``group``; the standard rules decide groups by play)."""
+    return rules.initial_state(rng, {"group": group})
 
 
 def search(group: str, args, rng: np.random.Generator) -> dict:

@@ -17,8 +17,9 @@ def describe_shot(o: ShotOutcome) -> str:
         f"V0={a.V0:4.2f} phi={a.phi:6.2f} theta={a.theta:5.2f} a={a.a:+.3f} b={a.b:+.3f}",
         f"first={o.shot.first_contact or '-':>3}",
     ]
-    if o.placed is not None:
-        parts.append(f"cue placed ({o.placed[0]:.3f},{o.placed[1]:.3f})")
+    placed = o.to_info().get("placed")  # the ruleset's key (ball in hand)
+    if placed is not None:
+        parts.append(f"cue placed ({placed[0]:.3f},{placed[1]:.3f})")
     if o.shot.action.pocket is not None:
         parts.append(f"8 called {o.shot.action.pocket}")
     if o.shot.pocketed:

@@ -238,7 +238,7 @@ class raw_env(AECEnv):
         self.possible_agents = list(SEATS)
         self.agents = []
         self.action_spaces = {a: self.rules.action_space() for a in self.possible_agents}
-        self._extended = bool(getattr(self.rules, "extended_observation", False))
+        self._extended = bool(self.rules.extended_observation)
         obs_space = obs_codec.observation_space(self.rules.max_shots, self._extended)
         self.observation_spaces = {a: obs_space for a in self.possible_agents}
         self.state_: TableState | None = None

@@ -8,7 +8,7 @@
 from __future__ import annotations
 
 from pool_marl.rules.classroom import Classroom
-from pool_marl.rules.core import EndReason, Foul, Ruleset, ShotOutcome
+from pool_marl.rules.core import Area, EndReason, Foul, Ruleset, ShotConstraints, ShotDetails, ShotOutcome
 from pool_marl.rules.standard import Standard
 
 RULESETS: dict[str, type] = {"classroom": Classroom, "standard": Standard}
@@ -30,4 +30,5 @@ def get_ruleset(rules: str | Ruleset = "classroom", **kwargs) -> Ruleset:
         raise ValueError(f"unknown ruleset {rules!r}; known: {sorted(RULESETS)}") from None
 
 
-__all__ = ["Classroom", "Standard", "EndReason", "Foul", "Ruleset", "ShotOutcome", "RULESETS", "get_ruleset"]
+__all__ = ["Classroom", "Standard", "Area", "EndReason", "Foul", "Ruleset", "ShotConstraints", "ShotDetails",
+           "ShotOutcome", "RULESETS", "get_ruleset"]

@@ -35,10 +35,11 @@ from gymnasium import spaces
 from pool_marl.action import HIGH, LOW, Action, check_bounds, parse_action
 from pool_marl.action import clip as clip_action
 from pool_marl.physics import ShotEvents
-from pool_marl.rules.core import EndReason, Foul, ShotOutcome
+from pool_marl.rules.core import EndReason, Foul, ShotConstraints, ShotOutcome
 from pool_marl.table_state import CUE, EIGHT, Group, TableState, rack
 
 MAX_SHOTS = 60
+NO_BALL_IN_HAND = "the shooter does not have ball in hand (the classroom rules have none)"
 
 
 def groups_for(group: str | Group) -> tuple[Group, Group]:
@@ -60,6 +61,7 @@ class Classroom:
 
     max_shots: int = MAX_SHOTS
     name: str = "classroom"
+    extended_observation: bool = False
 
     def initial_state(self, rng: np.random.Generator, options: Mapping[str, Any]) -> TableState:
         groups = groups_for(options.get("group", options.get("target_ball", "solid")))
@@ -81,11 +83,28 @@ class Classroom:
             check_bounds(arr)
         return state, Action.from_array(arr)
 
+    def constraints(self, state: TableState) -> ShotConstraints:
+        """No ball in hand, no call, no break rule: only :meth:`legal_targets`."""
+        return ShotConstraints(None, None, self.legal_targets(state))
+
     def legal_targets(self, state: TableState) -> tuple[str, ...]:
         """The shooter's remaining group balls; only the 8 once they are cleared."""
         if state.is_cleared(state.shooter):
             return (EIGHT,)
         return state.remaining(state.groups[state.shooter])
+
+    # -- placement: the cue ball is never in hand ----------------------------------------
+    def placement_problem(self, state: TableState, xy: tuple[float, float]) -> str | None:
+        return NO_BALL_IN_HAND
+
+    def nearest_placement(self, state: TableState, xy: tuple[float, float]) -> tuple[float, float]:
+        raise ValueError(f"action['cue']: {NO_BALL_IN_HAND}")
+
+    def place_cue(self, state: TableState, xy: Any, *, clip: bool) -> TableState:
+        raise ValueError(f"action['cue']: {NO_BALL_IN_HAND}")
+
+    def placement_grid(self, state: TableState, nx: int = 5, ny: int = 9) -> list[tuple[float, float]]:
+        return []
 
     def judge(self, state: TableState, shot: ShotEvents) -> ShotOutcome:
         me = state.shooter

@@ -1,4 +1,6 @@
-"""What every ruleset shares: the judged outcome of a shot and the Ruleset protocol."""
+"""What every ruleset shares: what the next shot allows (:class:`ShotConstraints`), the
+judged outcome of a shot (:class:`ShotOutcome`, with the ruleset's own account of it in
+:class:`ShotDetails`) and the :class:`Ruleset` protocol."""
 
 from __future__ import annotations
 
@@ -12,7 +14,7 @@ from gymnasium import spaces
 
 from pool_marl.action import Action
 from pool_marl.physics import ShotEvents
-from pool_marl.table_state import CUE, EIGHT, TableState
+from pool_marl.table_state import CUE, EIGHT, BallInHand, TableState
 
 
 class Foul(StrEnum):
@@ -49,6 +51,53 @@ class EndReason(StrEnum):
 
 
 @attrs.frozen
+class Area:
+    """A rectangle of cue-ball centres: ``x0 <= x <= x1`` and ``y0 <= y <= y1`` (m)."""
+
+    x0: float = attrs.field(converter=float)
+    x1: float = attrs.field(converter=float)
+    y0: float = attrs.field(converter=float)
+    y1: float = attrs.field(converter=float)
+
+    def contains(self, xy: tuple[float, float]) -> bool:
+        return self.x0 <= xy[0] <= self.x1 and self.y0 <= xy[1] <= self.y1
+
+
+@attrs.frozen
+class ShotConstraints:
+    """What the next shot allows, as its ruleset says (:meth:`Ruleset.constraints`).
+
+    Attributes:
+        ball_in_hand: where the shooter may place the cue ball (``anywhere`` /
+            ``kitchen``), or None: it shoots from where the cue ball stands.
+        area: the rectangle the cue ball's centre may be placed in under ball in hand
+            (balls in it are still in the way: :meth:`Ruleset.placement_problem`), else None.
+        targets: the balls the shooter may legally contact first (what a planner aims at).
+        call_required: the shot must name a pocket (``Action.pocket``).
+        pockets: the pockets it may name (empty when no call is required).
+        is_break: the shot is the opening break.
+    """
+
+    ball_in_hand: BallInHand | None
+    area: Area | None
+    targets: tuple[str, ...]
+    call_required: bool = False
+    pockets: tuple[str, ...] = ()
+    is_break: bool = False
+
+
+@runtime_checkable
+class ShotDetails(Protocol):
+    """A ruleset's own account of a judged shot, beyond :class:`ShotOutcome`'s shared
+    fields (e.g. the standard rules' placement and break): the keys it adds to the
+    shot's info and record."""
+
+    def info(self, outcome: ShotOutcome) -> dict[str, Any]:
+        """The ruleset's keys of ``outcome``'s info (plain JSON types)."""
+        ...
+
+
+@attrs.frozen
 class ShotOutcome:
     """A judged shot. The one answer to "what did this shot mean?", used by the
     environment, every agent's look-ahead and the evaluator.
@@ -65,10 +114,8 @@ class ShotOutcome:
         end: why the game ended, or None if it goes on.
         winner: the winning seat, or None (game goes on, or a draw).
         truncated: the game was cut off without a result (standard rules' shot limit).
-        was_break: the shot was the opening break (standard rules).
-        placed: where the cue ball was placed under ball in hand, else None.
-        extended: judged by a ruleset with ball in hand, an open table and a called 8
-            (``standard``): :meth:`to_info` adds their keys.
+        details: the ruleset's own account of the shot (:class:`ShotDetails`, e.g.
+            the standard rules' ``StandardShot``), or None; :meth:`to_info` adds its keys.
     """
 
     shooter: int
@@ -81,9 +128,7 @@ class ShotOutcome:
     end: EndReason | None = None
     winner: int | None = None
     truncated: bool = False
-    was_break: bool = False
-    placed: tuple[float, float] | None = None
-    extended: bool = False
+    details: ShotDetails | None = None
 
     @property
     def foul(self) -> Foul | None:
@@ -111,13 +156,10 @@ class ShotOutcome:
         return EIGHT in self.shot.pocketed_ids
 
     def to_info(self) -> dict[str, Any]:
-        """The outcome in plain comparable types, for ``infos`` and JSON records.
-
-        An ``extended`` outcome (``standard`` rules) adds ``placed`` (the cue ball as
-        placed, or None), ``placement_moved`` (``env()`` moved an illegal placement to
-        the nearest legal point; the asked one is ``action["cue"]``), ``called`` (the called pocket, or None), ``groups`` (each
-        seat's group after the shot, None while open), ``ball_in_hand`` (what the next
-        shooter has, or None), ``break`` (the shot was a break) and ``truncated``.
+        """The outcome in plain comparable types, for ``infos`` and JSON records: the
+        shared keys, then the ruleset's (:attr:`details`; under ``standard`` rules
+        ``placed``, ``placement_moved``, ``called``, ``groups``, ``ball_in_hand``,
+        ``break``, ``truncated``: ``pool_marl.rules.standard.judge.StandardShot``).
         """
         info = {
             "shooter": self.shooter,
@@ -137,34 +179,29 @@ class ShotOutcome:
             "capped": self.shot.capped,
             "error": self.shot.error,
         }
-        if self.extended:
-            nxt = self.next_state
-            info.update(
-                placed=None if self.placed is None else [float(v) for v in self.placed],
-                placement_moved=self.placed is not None and self.shot.action.cue is not None
-                and tuple(self.shot.action.cue) != tuple(self.placed),
-                called=self.shot.action.pocket,
-                **{"break": self.was_break},
-                groups=[None if g is None else str(g) for g in nxt.groups],
-                ball_in_hand=None if nxt.ball_in_hand is None else str(nxt.ball_in_hand),
-                truncated=self.truncated,
-            )
+        if self.details is not None:
+            info.update(self.details.info(self))
         return info
 
 
 @runtime_checkable
 class Ruleset(Protocol):
-    """A game of 8-ball: how it starts, what a shooter may aim at, and the judge.
+    """A game of 8-ball: how it starts, what the next shot allows, where the cue ball
+    may be placed, and the judge.
 
-    The environment talks to the rules only through this protocol, so a new ruleset
-    (e.g. ``standard``, with an open table, ball in hand and a called pocket in a
-    ``Dict`` action) plugs in without touching it. A ruleset whose states use
-    ``ball_in_hand`` / ``break_shot`` sets ``extended_observation = True`` (the
-    observation then carries them).
+    The environment, the players and the evaluator talk to the rules only through this
+    protocol (:func:`pool_marl.rules.get_ruleset` checks it), so a new ruleset plugs in
+    without touching them. ``extended_observation``: the ruleset's states use
+    ``ball_in_hand`` / ``break_shot`` (the observation then carries them).
+
+    Placement (``placement_problem``, ``nearest_placement``, ``place_cue``,
+    ``placement_grid``) is about the state's ball in hand: without it no placement is
+    legal (a reason, an empty grid, ``ValueError`` naming ``action['cue']``).
     """
 
     name: str
     max_shots: int
+    extended_observation: bool
 
     def initial_state(self, rng: np.random.Generator, options: Mapping[str, Any]) -> TableState:
         """The table at the start of a game (rack or ``options['layout']``)."""
@@ -180,8 +217,32 @@ class Ruleset(Protocol):
         out-of-range values raise unless ``clip``."""
         ...
 
+    def constraints(self, state: TableState) -> ShotConstraints:
+        """What the next shot from ``state`` allows: ball in hand and where, the legal
+        first contacts, whether (and which) pocket must be called, the break."""
+        ...
+
     def legal_targets(self, state: TableState) -> tuple[str, ...]:
-        """Balls the shooter may legally contact first (what a planner aims at)."""
+        """Balls the shooter may legally contact first (``constraints(state).targets``)."""
+        ...
+
+    def placement_problem(self, state: TableState, xy: tuple[float, float]) -> str | None:
+        """Why the cue ball may not be placed at ``xy``, or None if it may."""
+        ...
+
+    def nearest_placement(self, state: TableState, xy: tuple[float, float]) -> tuple[float, float]:
+        """The legal placement nearest ``xy`` (``xy`` itself if legal); ``ValueError``
+        if there is none."""
+        ...
+
+    def place_cue(self, state: TableState, xy: Any, *, clip: bool) -> TableState:
+        """``state`` with the cue ball placed at ``xy`` (moved to the nearest legal
+        point if ``clip``, else ``ValueError`` naming ``action['cue']``)."""
+        ...
+
+    def placement_grid(self, state: TableState, nx: int = 5, ny: int = 9) -> list[tuple[float, float]]:
+        """Legal placements spread over the ball-in-hand area on an ``nx`` x ``ny``
+        grid (the spots a planner searches); empty without ball in hand."""
         ...
 
     def judge(self, state: TableState, shot: ShotEvents) -> ShotOutcome:

@@ -67,7 +67,7 @@ class LearnerView:
     @property
     def _extended(self) -> bool:
         """The ruleset's raw observation carries the standard rules' extra values."""
-        return bool(getattr(self.rules, "extended_observation", False))
+        return bool(self.rules.extended_observation)
 
     # -- spaces ----------------------------------------------------------------------
     def observation_space(self) -> spaces.Space:

@@ -51,7 +51,7 @@ def test_places_legally_under_ball_in_hand_after_a_scratch(name):
 def test_calls_the_pocket_its_planned_eight_drops_in(name):
     s = TableState.from_layout({k: v for k, v in EIGHT_HANGER.items() if k != "1"},
                                groups=(Group.SOLID, Group.STRIPE))
-    assert RULES.on_eight(s)
+    assert RULES.constraints(s).call_required
     wins = 0
     for seed in range(3):
         action = player(name, seed).act(obs(s))
@@ -78,7 +78,7 @@ def test_new_agent_places_where_its_look_ahead_pots():
                                groups=(Group.SOLID, Group.STRIPE), ball_in_hand="anywhere")
     action = agents.make("new", seed=0, rules="standard").act(obs(s))
     o = simulate_and_judge(s, action, rules=RULES)
-    assert o.own_pocketed == ("2",) and o.placed == action.cue
+    assert o.own_pocketed == ("2",) and o.details.placed == action.cue
 
 
 @pytest.mark.parametrize("name", ["basic_pro", "new", "champion"])
@@ -148,4 +148,4 @@ def test_champion_ball_in_hand_at_full_budget_places_legally_and_pots():
     placed, _ = legal(s, action)
     assert RULES.placement_problem(s, action.cue) is None
     o = simulate_and_judge(s, action, rules=RULES)
-    assert o.placed == action.cue and o.own_pocketed == ("2",)
+    assert o.details.placed == action.cue and o.own_pocketed == ("2",)

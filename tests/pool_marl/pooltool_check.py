@@ -92,14 +92,14 @@ def cases(n: int, seed: int = 0) -> list[Case]:
             a = Action(float(rng.uniform(1.0, 5.0)), aim_phi(s.xy[BALL_INDEX[CUE]], ghost))
         else:
             a = Action(*(float(v) for v in rng.uniform([0.5, 0, 0, -0.5, -0.5], [8, 360, 60, 0.5, 0.5])))
-        out.append(Case(s, attrs.evolve(a, pocket=pocket if RULES.on_eight(s) else None), target, pocket))
+        out.append(Case(s, attrs.evolve(a, pocket=pocket if RULES.constraints(s).call_required else None), target, pocket))
     return out
 
 
 def _hittable(state: TableState) -> tuple[str, ...]:
     if state.break_shot or state.groups[state.shooter] is None:
         return ptr.BallGroup.UNDECIDED.balls
-    return ptr.BallGroup.EIGHT.balls if RULES.on_eight(state) else state.groups[state.shooter].balls
+    return ptr.BallGroup.EIGHT.balls if RULES.constraints(state).call_required else state.groups[state.shooter].balls
 
 
 def _ours_group(state: TableState, seat: int) -> ptr.BallGroup:

@@ -42,7 +42,7 @@ def digest(games: int = 3) -> str:
                 out, state = env.unwrapped.last_outcome, env.unwrapped.table_state
                 ev = out.shot
                 h.update(repr((ev.action, ev.n_events, ev.first_contact, ev.first_contact_time, ev.cushions,
-                               ev.pocketed, out.fouls, out.end, out.winner, out.placed)).encode())
+                               ev.pocketed, out.fouls, out.end, out.winner, out.to_info().get("placed"))).encode())
                 h.update(np.ascontiguousarray(state.xy).tobytes() + state.pocketed.tobytes())
             env.close()
     return h.hexdigest()

@@ -14,8 +14,9 @@ import numpy as np
 import pytest
 
 from pool_marl import Action, EndReason, Foul, ShotEvents, TableState, get_ruleset, simulate
-from pool_marl.rules.standard import CUSHION_GAP, MAX_SHOTS, spot_point
-from pool_marl.table_state import FOOT_SPOT, HEAD_STRING, TABLE, BallInHand, Group, R, rack
+from pool_marl.rules.standard import MAX_SHOTS
+from pool_marl.rules.standard.judge import spot_point
+from pool_marl.table_state import CUSHION_GAP, FOOT_SPOT, HEAD_STRING, TABLE, BallInHand, Group, R, rack
 
 Y = TABLE.l / 2
 RULES = get_ruleset("standard")
@@ -67,7 +68,7 @@ def test_game_starts_with_the_break_open_table_and_cue_in_hand_in_the_kitchen():
 def test_legal_break_by_a_pot_keeps_the_table_open():
     s = break_state()
     o = RULES.judge(s, events(s, first="1", pocketed=[("3", "rt")], cushions=[("3", 0.7)]))
-    assert o.fouls == () and o.keeps_turn and o.was_break
+    assert o.fouls == () and o.keeps_turn and o.details.was_break
     n = o.next_state
     assert n.groups == OPEN and n.ball_in_hand is None and not n.break_shot and not n.on_table("3")
     assert o.own_pocketed == ("3",) and o.opponent_pocketed == ()
@@ -274,7 +275,7 @@ def test_ball_in_hand_places_the_cue_anywhere_even_after_a_scratch():
     s = state_of({"cue": (0.2, 0.2), "1": (0.3, Y), "9": (0.5, 1.6)}, ball_in_hand="anywhere")
     s = s.with_balls(np.where(np.arange(16)[:, None] == 0, 0.0, s.xy), s.pocketed | (np.arange(16) == 0))  # cue down
     placed, o = play(s, {"shot": [2.0, 180.0, 0, 0, 0], "cue": (0.7, Y)})
-    assert placed.position("cue") == (0.7, Y) and o.placed == (0.7, Y)
+    assert placed.position("cue") == (0.7, Y) and o.details.placed == (0.7, Y)
     assert o.own_pocketed == ("1",) and o.keeps_turn and o.next_state.ball_in_hand is None
 
 
@@ -356,7 +357,7 @@ EIGHT_SHOT = {"cue": (0.7, Y), "8": (0.3, Y), "9": (0.2, 0.3)}  # solids cleared
 
 def test_the_called_eight_wins():
     s = state_of(EIGHT_SHOT)
-    assert RULES.on_eight(s) and RULES.legal_targets(s) == ("8",)
+    assert RULES.constraints(s).call_required and RULES.legal_targets(s) == ("8",)
     _, o = play(s, {"shot": [2.0, 180.0, 0, 0, 0], "pocket": "lc"})
     assert o.end is EndReason.EIGHT_LEGAL and o.winner == 0 and o.to_info()["called"] == "lc"
 

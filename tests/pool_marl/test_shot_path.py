@@ -81,7 +81,7 @@ def test_a_state_is_judged_by_its_own_games_rules():
     state = decode_observation(env.observe("player_0"))
     assert state.rules == "standard" and env.unwrapped.table_state.rules == "standard"
     break_ = {"shot": [8.0, 90.0, 0, 0, 0], "cue": (0.5, 0.4)}
-    assert simulate_and_judge(state, break_).was_break
+    assert simulate_and_judge(state, break_).details.was_break
     assert simulate_and_judge(state, break_).next_state.rules == "standard"
     with pytest.raises(ValueError, match="is a 'standard' game, not 'classroom'"):
         simulate_and_judge(state, break_, rules="classroom")
