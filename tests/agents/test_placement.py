@@ -14,7 +14,7 @@ import pytest
 
 import agents
 from agents.pairs import analyse_pairs
-from agents.placement import choose_spot, geometric_score, lookahead_score
+from agents.placement import BREAK_SPEEDS, choose_break, choose_spot, geometric_score, lookahead_score
 from pool_marl import Action, encode_observation, get_ruleset, simulate
 from pool_marl.rewards import BASIC, BASIC_PRO, NEW_AGENT
 from pool_marl.table_state import BALL_IDS, BALL_INDEX, CUE, POCKET_IDS, TABLE, BallInHand, Group, R, TableState
@@ -144,3 +144,11 @@ def test_basic_decision_is_legal_and_reproducible():
     d = decision(5, "basic")
     assert_legal(5, d)
     assert decision(5, "basic") == d
+
+
+def test_the_break_search_places_along_the_rulesets_area_and_needs_ball_in_hand():
+    s = RULES.initial_state(np.random.default_rng(0), {})
+    placed, strike = choose_break(s, RULES, NEW_AGENT, spots=1)
+    assert placed.position(CUE)[1] == RULES.constraints(s).area.y1 and strike[0] in BREAK_SPEEDS
+    with pytest.raises(ValueError, match="no ball in hand"):
+        choose_break(attrs.evolve(s, ball_in_hand=None), RULES, NEW_AGENT)

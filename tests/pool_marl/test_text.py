@@ -7,8 +7,8 @@ from pathlib import Path
 
 import attrs
 
-from pool_marl import TableState, get_ruleset
-from pool_marl.text import describe_table
+from pool_marl import TableState, get_ruleset, simulate_and_judge
+from pool_marl.text import describe_shot, describe_table
 
 ROOT = Path(__file__).resolve().parents[2]
 LAYOUT = {"cue": (0.5, 0.6), "1": (0.25, 1.5), "9": (0.75, 1.5), "8": (0.5, 1.75)}
@@ -47,3 +47,13 @@ def test_seat_names_are_defined_once():
                     "player_0", "player_1"]:
                 found.append(str(path.relative_to(ROOT)))
     assert found == ["pool_marl/table_state.py"]
+
+
+def test_describe_shot_names_the_placement_the_ruleset_reports():
+    rules = get_ruleset("standard")
+    s = rules.initial_state(None, {"layout": LAYOUT, "ball_in_hand": "anywhere"})
+    o = simulate_and_judge(s, {"shot": [0.3, 0.0, 0.0, 0.0, 0.0], "cue": (0.4, 0.5)}, rules=rules)
+    assert "cue placed (0.400,0.500)" in describe_shot(o)
+    classroom = get_ruleset("classroom")
+    o = simulate_and_judge(classroom.initial_state(None, {"layout": LAYOUT}), [0.3, 0.0, 0.0, 0.0, 0.0], rules=classroom)
+    assert "placed" not in describe_shot(o)
