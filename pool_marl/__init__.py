@@ -6,7 +6,8 @@ The public API for environments, agents and evaluation:
 - :class:`TableState`, :func:`rack`: the table at rest; :class:`Action`: one strike.
 - :func:`simulate`: the physics of one shot from a state -> :class:`ShotEvents`.
 - :func:`get_ruleset` -> a :class:`Ruleset` whose ``judge(state, shot)`` gives the
-  :class:`ShotOutcome`; the one judge of a shot.
+  :class:`ShotOutcome`; the one judge of a shot. ``constraints(state)`` -> a
+  :class:`ShotConstraints`: what the next shot allows (ball in hand, targets, a call).
 - :func:`play_shot` (prepare -> simulate -> judge): the one shot path, used by the
   environment and, as :func:`simulate_and_judge`, by every planner.
 - :class:`GameRecord` / :class:`ShotRecord`: the record of a played game (JSON via
@@ -22,14 +23,14 @@ from pool_marl.observation import decode as decode_observation
 from pool_marl.observation import encode as encode_observation
 from pool_marl.physics import MAX_EVENTS, ShotEvents, simulate
 from pool_marl.records import GameRecord, ShotRecord
-from pool_marl.rules import EndReason, Foul, Ruleset, ShotOutcome, get_ruleset
+from pool_marl.rules import EndReason, Foul, Ruleset, ShotConstraints, ShotOutcome, get_ruleset
 from pool_marl.seeding import derive_seed
 from pool_marl.shot import play_shot, simulate_and_judge
 from pool_marl.table_state import BALL_IDS, POCKETS, SEATS, R, TABLE, Group, TableState, rack
 
 __all__ = [
     "Action", "BALL_IDS", "EndReason", "Foul", "GameRecord", "Group", "MAX_EVENTS", "NoiseModel",
-    "POCKETS", "R", "Ruleset", "SEATS", "ShotEvents", "ShotOutcome", "ShotRecord", "TABLE",
+    "POCKETS", "R", "Ruleset", "SEATS", "ShotConstraints", "ShotEvents", "ShotOutcome", "ShotRecord", "TABLE",
     "TableState", "decode_observation", "derive_seed", "encode_observation", "get_ruleset", "play_shot", "rack",
     "simulate", "simulate_and_judge",
 ]

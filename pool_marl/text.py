@@ -39,8 +39,9 @@ def describe_table(state: TableState, last: ShotOutcome | None = None,
     """A one-screen summary of the table (each seat's legal targets as ``rules`` says)
     and the last shot."""
     ruleset = get_ruleset(rules)
-    hand = "" if state.ball_in_hand is None else f", cue ball in hand ({state.ball_in_hand})"
-    lines = [f"shot {state.shot_count}, {SEATS[state.shooter]} to {'break' if state.break_shot else 'shoot'}{hand}"]
+    allowed = ruleset.constraints(state)
+    hand = "" if allowed.ball_in_hand is None else f", cue ball in hand ({allowed.ball_in_hand})"
+    lines = [f"shot {state.shot_count}, {SEATS[state.shooter]} to {'break' if allowed.is_break else 'shoot'}{hand}"]
     for seat in (0, 1):
         g = state.groups[seat]
         targets = ruleset.legal_targets(attrs.evolve(state, shooter=seat))
