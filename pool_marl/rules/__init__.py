@@ -12,18 +12,25 @@ from pool_marl.rules.core import Area, EndReason, Foul, Ruleset, ShotConstraints
 from pool_marl.rules.standard import Standard
 
 RULESETS: dict[str, type] = {"classroom": Classroom, "standard": Standard}
+PROTOCOL: frozenset[str] = frozenset(
+    {n for n in vars(Ruleset) if not n.startswith("_")} | set(Ruleset.__annotations__))
+"""The names a ruleset has: the :class:`Ruleset` protocol's attributes and methods."""
 _CHECKED: set[type] = set()  # types that passed ``isinstance(x, Ruleset)``
 
 
 def get_ruleset(rules: str | Ruleset = "classroom", **kwargs) -> Ruleset:
     """A ruleset by name (``"classroom"``, ``"standard"``), or ``rules`` itself if
-    already one."""
+    already one; ``ValueError`` naming what an object lacks of the protocol."""
     kind = type(rules)
     if kind in _CHECKED:  # a runtime protocol check costs about a judge: once a type
         return rules
     if isinstance(rules, Ruleset):
         _CHECKED.add(kind)
         return rules
+    if not isinstance(rules, str):
+        missing = sorted(n for n in PROTOCOL if not hasattr(rules, n))
+        raise ValueError(f"rules: a {kind.__name__} is not a Ruleset (missing {', '.join(missing)}; "
+                         "see pool_marl.rules.core.Ruleset)")
     try:
         return RULESETS[rules](**kwargs)
     except KeyError:

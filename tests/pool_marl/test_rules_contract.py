@@ -10,19 +10,19 @@ import ast
 import inspect
 from pathlib import Path
 
+import attrs
 import numpy as np
 import pytest
 
 from pool_marl import simulate_and_judge
-from pool_marl.rules import RULESETS, Ruleset, ShotConstraints, get_ruleset
+from pool_marl.rules import PROTOCOL, RULESETS, Ruleset, ShotConstraints, ShotOutcome, get_ruleset
 from pool_marl.rules import classroom
 from pool_marl.rules.standard import action as std_action
 from pool_marl.rules.standard import judge as std_judge
 from pool_marl.rules.standard import placement as std_placement
-from pool_marl.table_state import CUE, HEAD_STRING, POCKET_IDS, BallInHand, Group, R, TableState
+from pool_marl.table_state import CUE, HEAD_STRING, POCKET_IDS, BallInHand, Group, TableState
 
 ROOT = Path(__file__).resolve().parents[2]
-PROTOCOL = {n for n in vars(Ruleset) if not n.startswith("_")} | set(Ruleset.__annotations__)
 LAYOUT = {"cue": (0.5, 0.3), "1": (0.3, 1.5), "9": (0.7, 1.5), "8": (0.5, 1.8)}
 SHARED_KEYS = ["shooter", "action", "requested", "first_contact", "pocketed", "own_pocketed", "opponent_pocketed",
                "cushion_balls", "fouls", "keeps_turn", "end", "winner", "shot_count", "n_events", "capped", "error"]
@@ -175,3 +175,18 @@ def test_no_module_outside_the_rules_calls_a_ruleset_only_name():
             if uses:
                 found[str(path.relative_to(ROOT))] = uses
     assert not found, f"calls past the Ruleset protocol: {found}"
+
+
+def test_an_object_short_of_the_protocol_is_refused_by_name():
+    @attrs.frozen
+    class OldRules:  # a ruleset written before constraints and placement were in the protocol
+        name: str = "old"
+        max_shots: int = 10
+
+    with pytest.raises(ValueError, match=r"OldRules is not a Ruleset \(missing action_space, constraints"):
+        get_ruleset(OldRules())
+
+
+def test_the_shared_outcome_holds_no_rulesets_keys():
+    """Only the shot limit's ``truncated`` is shared (the environment reads it)."""
+    assert set(attrs.fields_dict(ShotOutcome)) & {*STANDARD_KEYS, "was_break", "extended"} == {"truncated"}
