@@ -1,8 +1,12 @@
-"""Rulesets: one module a game, behind the :class:`Ruleset` protocol.
+"""Rulesets: one module (or package) a game, behind the :class:`Ruleset` protocol.
 
 >>> from pool_marl.rules import get_ruleset
 >>> get_ruleset("classroom").max_shots
 60
+>>> import numpy as np
+>>> rules = get_ruleset("standard")
+>>> rules.constraints(rules.initial_state(np.random.default_rng(0), {})).ball_in_hand
+<BallInHand.KITCHEN: 'kitchen'>
 """
 
 from __future__ import annotations
