@@ -17,8 +17,9 @@ def describe_shot(o: ShotOutcome) -> str:
         f"V0={a.V0:4.2f} phi={a.phi:6.2f} theta={a.theta:5.2f} a={a.a:+.3f} b={a.b:+.3f}",
         f"first={o.shot.first_contact or '-':>3}",
     ]
-    if o.placed is not None:
-        parts.append(f"cue placed ({o.placed[0]:.3f},{o.placed[1]:.3f})")
+    placed = o.to_info().get("placed")  # the ruleset's key (ball in hand)
+    if placed is not None:
+        parts.append(f"cue placed ({placed[0]:.3f},{placed[1]:.3f})")
     if o.shot.action.pocket is not None:
         parts.append(f"8 called {o.shot.action.pocket}")
     if o.shot.pocketed:
@@ -38,8 +39,9 @@ def describe_table(state: TableState, last: ShotOutcome | None = None,
     """A one-screen summary of the table (each seat's legal targets as ``rules`` says)
     and the last shot."""
     ruleset = get_ruleset(rules)
-    hand = "" if state.ball_in_hand is None else f", cue ball in hand ({state.ball_in_hand})"
-    lines = [f"shot {state.shot_count}, {SEATS[state.shooter]} to {'break' if state.break_shot else 'shoot'}{hand}"]
+    allowed = ruleset.constraints(state)
+    hand = "" if allowed.ball_in_hand is None else f", cue ball in hand ({allowed.ball_in_hand})"
+    lines = [f"shot {state.shot_count}, {SEATS[state.shooter]} to {'break' if allowed.is_break else 'shoot'}{hand}"]
     for seat in (0, 1):
         g = state.groups[seat]
         targets = ruleset.legal_targets(attrs.evolve(state, shooter=seat))
