@@ -33,6 +33,7 @@ from evaluation.match import play_match
 from evaluation.records import read_records, unique_by_game
 from evaluation.report import league_markdown, match_markdown, report_text
 from evaluation.runner import BACKENDS, Runner
+from evaluation.sandbox import MODES, Isolation
 from pool_marl.physics import MAX_EVENTS
 from pool_marl.rules import ShotOutcome
 from pool_marl.settings import DECISION_TIMEOUT, GameSettings
@@ -89,6 +90,15 @@ def _common(p: argparse.ArgumentParser, games: int, out: str) -> None:
                    help='start every game from this layout (JSON {"cue": [x, y], ...} or a file) instead of a rack')
     p.add_argument("--max-events", type=int, default=MAX_EVENTS,
                    help=f"pooltool events a shot may take before it is judged where it stands (default {MAX_EVENTS})")
+    p.add_argument("--time-per-game", type=_timeout, default=None,
+                   help="seconds of decisions each player has for a whole game, as a chess clock (default: none)")
+    p.add_argument("--isolation", choices=MODES, default="auto",
+                   help="where players run: auto (default: each in a process of its own behind the engine protocol, "
+                        "in its own PID/network/mount namespaces where the system allows), namespaces (required), "
+                        "process (own process only) or none (Python players in the referee's process: "
+                        "trust them; exec: players still run apart)")
+    p.add_argument("--player-memory", type=int, default=None, metavar="MB",
+                   help="address-space cap of each player process in MB (default: none)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar / progress lines")
 
 
@@ -150,8 +160,12 @@ def _run_options(args: argparse.Namespace) -> dict[str, Any]:
     """What ``play_match`` / ``run_league`` take besides the players; every check here
     or in their own :func:`evaluation.config.prepare` runs before anything is written."""
     settings = GameSettings(noise=args.noise, rules=args.rules, layout=args.layout,
-                            decision_timeout=args.decision_timeout, max_events=args.max_events)
-    runner = Runner(workers=args.workers, backend=args.backend or "process", ray_address=args.ray_address)
+                            decision_timeout=args.decision_timeout, max_events=args.max_events,
+                            time_per_game=args.time_per_game)
+    isolation = Isolation(args.isolation, memory_mb=args.player_memory)
+    isolation.check()
+    runner = Runner(workers=args.workers, backend=args.backend or "process", ray_address=args.ray_address,
+                    isolation=isolation)
     return dict(games=args.games, seed=args.seed, out=args.out, settings=settings, runner=runner,
                 progress=not args.no_progress)
 

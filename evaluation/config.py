@@ -23,6 +23,8 @@ import attrs
 import agents
 from evaluation import records as rec_io
 from evaluation.game import derive_seed
+from evaluation.protocol import EXEC, exec_command
+from evaluation.sandbox import Isolation
 from evaluation.schedule import check_games, slot
 from pool_marl.settings import GameSettings
 
@@ -49,8 +51,9 @@ class PlayerSpec:
     or an in-memory player object.
 
     Attributes:
-        spec: a registry name (``"random"``, ``"new"``), a ``module:Class`` path or a
-            player directory; ``"object"`` for an in-memory player.
+        spec: a registry name (``"random"``, ``"new"``), a ``module:Class`` path, a
+            player directory, ``exec:COMMAND`` (any program speaking the engine
+            protocol, ``docs/protocol.md``); ``"object"`` for an in-memory player.
         params: keyword arguments for the player's constructor.
         label: the name in records and tables (default: ``spec``; an object's ``name``).
         obj: the in-memory player (an object with ``act``, or a callable
@@ -78,8 +81,19 @@ class PlayerSpec:
         raise TypeError(f"players: expected a name, a 'module:Class' path, a PlayerSpec or an object with "
                         f"act(observation), got {type(player).__name__}")
 
+    @property
+    def is_exec(self) -> bool:
+        """Whether this player is a command (``exec:...``), always in a process of its own."""
+        return self.obj is None and self.spec.startswith(EXEC)
+
+    def command(self) -> list[str]:
+        """The command of an ``exec:`` player (``ValueError`` if it cannot be run)."""
+        return exec_command(self.spec)
+
     def target(self) -> str:
         """The ``module:Class`` path, so worker processes need no runtime registration."""
+        if self.is_exec:
+            raise ValueError(f"players: {self.label!r} is a command, it has no module path")
         if self.obj is not None:
             raise ValueError(f"players: {self.label!r} is an in-memory object, it has no path")
         t = agents.REGISTRY.get(self.spec, self.spec)
@@ -115,6 +129,8 @@ class GameTask:
         group: ``player_0``'s group.
         settings: how the game is played.
         meta: extras stored in the record (``game`` is always set to ``index``).
+        isolation: how the players run (``exec:`` players always in a process of their own).
+        log_dir: where a player process' stderr of this game is kept (None: not kept).
     """
 
     key: str
@@ -124,6 +140,8 @@ class GameTask:
     group: str
     settings: GameSettings = attrs.field(factory=GameSettings)
     meta: dict[str, Any] = attrs.field(factory=dict)
+    isolation: Isolation = attrs.field(factory=lambda: Isolation("none"))
+    log_dir: str | None = None
 
     @property
     def labels(self) -> tuple[str, str]:
@@ -301,7 +319,9 @@ def prepare(kind: str, players: Sequence[str | PlayerSpec], games: int, seed: in
     check_games(games)
     specs = unique_labels([PlayerSpec.of(p) for p in players])
     for p in specs:
-        if p.obj is None:
+        if p.is_exec:
+            p.command()  # a missing program fails here
+        elif p.obj is None:
             agents.resolve(p.target())  # an unknown player fails here, before any game starts
     _, cls = KINDS[kind]
     folder = None if out is None else Path(out)

@@ -74,6 +74,16 @@ class _Guard:
 
 
 _guard: _Guard | None = None
+_now: tuple[int, int, float | None] | None = None  # (seat, shot, monotonic expiry) of the running decision
+
+
+def current() -> tuple[int, int, float | None] | None:
+    """``(seat, shot, seconds left or None)`` of the decision running now, or None
+    (what a referee-side proxy of a player bounds its own waiting by)."""
+    if _now is None:
+        return None
+    seat, shot, expires = _now
+    return seat, shot, None if expires is None else expires - time.monotonic()
 
 
 def player_may_interrupt() -> bool:
@@ -102,7 +112,9 @@ def decision(seat: int, shot: int, seconds: float | None) -> Iterator[None]:
     Raises :class:`DecisionTimeout` inside the block when the alarm fires. Outside the
     main thread there is no alarm: the caller compares the elapsed time afterwards.
     """
+    global _now
     guard = _guard
+    _now = (seat, shot, time.monotonic() + seconds if seconds else None)
     alarm = bool(seconds) and threading.current_thread() is threading.main_thread()
     if guard is not None:
         guard.board.begin(seat, shot, seconds)
@@ -117,6 +129,7 @@ def decision(seat: int, shot: int, seconds: float | None) -> Iterator[None]:
     try:
         yield
     finally:
+        _now = None
         if alarm:
             signal.setitimer(signal.ITIMER_REAL, 0)
             signal.signal(signal.SIGALRM, previous)

@@ -24,6 +24,15 @@ def _error_text(e: BaseException) -> str:
     return f"{type(e).__name__}: {e}{where}"
 
 
+class PlayerFailure(Exception):
+    """A player's failure as its proxy saw it (see :mod:`evaluation.remote`): the
+    forfeit ``kind`` (``error``, ``crash``, ``invalid_action``) and its one-line reason."""
+
+    def __init__(self, kind: str, reason: str):
+        super().__init__(reason)
+        self.kind, self.reason = kind, reason
+
+
 def derive_seed(*keys: int) -> int:
     """A 32-bit seed from integer keys (e.g. ``(match_seed, game_index)``)."""
     return int(np.random.SeedSequence([int(k) for k in keys]).generate_state(1)[0])
@@ -58,6 +67,8 @@ def failure_of(e: BaseException, seconds: float, limit: float | None) -> tuple[s
     """(kind, reason) of a decision that raised ``e`` after ``seconds``."""
     if isinstance(e, DecisionTimeout):
         return "timeout", f"decision took {seconds:.3g} s, over the {limit:g} s limit"
+    if isinstance(e, PlayerFailure):
+        return e.kind, e.reason
     if isinstance(e, KeyboardInterrupt) and not player_may_interrupt():
         raise e  # the user's Ctrl-C: it ends the run, not the game
     if isinstance(e, (SystemExit, KeyboardInterrupt)):
@@ -87,10 +98,12 @@ def play_game(
     too where only a player can raise it, see
     :func:`evaluation.deadline.player_may_interrupt`), runs past
     ``settings.decision_timeout`` (the reason gives the time it really took; see
-    :mod:`evaluation.deadline`), or returns an action the environment refuses.
+    :mod:`evaluation.deadline`), runs out of its game clock (``settings.time_per_game``,
+    the sum of its ``act`` times), or returns an action the environment refuses.
     """
     settings = settings or GameSettings()
-    limit = settings.decision_timeout
+    limit, clock = settings.decision_timeout, settings.time_per_game
+    used = [0.0, 0.0]
     env, record = start_game(seed, settings, group=group, meta=meta,
                              names=names or tuple(getattr(p, "name", type(p).__name__) for p in policies))
     raw = env.unwrapped
@@ -111,16 +124,24 @@ def play_game(
             continue
         seat = SEATS.index(agent)
         failure: tuple[str, str] | None = None
+        left = None if clock is None else clock - used[seat]
+        by_clock = left is not None and (limit is None or left < limit)
+        bound = left if by_clock else limit
         t0 = time.perf_counter()
         try:
-            with decision(seat, len(record.shots), limit):
+            with decision(seat, len(record.shots), bound):
                 t0 = time.perf_counter()  # the decision itself, not the guard's set-up
                 action = policies[seat].act(obs.copy())
                 dt = time.perf_counter() - t0
         except BaseException as e:  # noqa: BLE001
             dt = time.perf_counter() - t0
-            failure = failure_of(e, dt, limit)
-        if failure is None and limit and dt > limit:
+            failure = failure_of(e, dt, bound)
+        used[seat] += dt
+        timed_out = failure is not None and failure[0] == "timeout"
+        if clock is not None and (used[seat] >= clock and failure is None or timed_out and by_clock):
+            failure = ("timeout", f"game clock: decisions took {used[seat]:.3g} s in all, "
+                                  f"over the {clock:g} s per game")
+        elif failure is None and limit and dt > limit:
             failure = ("timeout", f"decision took {dt:.3g} s, over the {limit:g} s limit")
         if failure is None:
             try:

@@ -14,6 +14,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+import attrs
+
 from evaluation import records as rec_io
 from evaluation.config import MATCH_CONFIG, GameTask, MatchConfig, PlayerSpec, prepare
 from evaluation.interrupt import Interrupted, deferred, first_only
@@ -53,8 +55,11 @@ class MatchSession:
         self._tally = self._tally.add(result_of(record, seat_of(record, self.config.labels[0])))
 
     def pending(self) -> Any:
-        """The games still to play, built lazily."""
-        return self.config.tasks(self.key, skip=frozenset(self.records))
+        """The games still to play, built lazily (player processes' logs go to ``OUT/logs``)."""
+        tasks = self.config.tasks(self.key, skip=frozenset(self.records))
+        if self.out is None:
+            return tasks
+        return (attrs.evolve(t, log_dir=str(self.out / "logs")) for t in tasks)
 
     def add(self, record: dict[str, Any]) -> None:
         i = int(record["meta"]["game"])

@@ -18,6 +18,14 @@ Backends (:class:`Runner`):
 - ``serial``: in this process, for debugging: the alarm bounds decisions, but a player
   calling ``os._exit`` or stuck in native code takes the run down with it.
 
+Where the players run (:class:`~evaluation.sandbox.Isolation`, ``Runner(isolation=...)``):
+``none`` (the default of this Python API) builds Python players in the worker, next to
+the environment and the judge: a trust choice, for one's own players and training.
+Any other mode (``auto``, the ``pool-arena`` default) runs every player in a process of
+its own behind the engine protocol (:mod:`evaluation.remote`), so nothing a player
+does can reach the judge, the records or the other game; ``exec:`` players always run
+so. In-memory player objects always play in the worker.
+
 Tasks are taken from their iterator only as workers free up, so a huge match starts
 at once.
 """
@@ -25,6 +33,7 @@ at once.
 from __future__ import annotations
 
 import contextlib
+import json
 import multiprocessing
 import multiprocessing.connection
 import os
@@ -40,10 +49,12 @@ from typing import Any
 
 import attrs
 
-from evaluation import deadline
-from evaluation.config import GameTask
+from evaluation import deadline, sandbox
+from evaluation.config import GameTask, PlayerSpec
 from evaluation.deadline import Board, decision, guard_worker
 from evaluation.game import SEATS, failure_of, forfeit, play_game, start_game
+from evaluation.remote import RemotePlayer, write_log
+from evaluation.sandbox import Isolation
 
 BACKENDS = ("serial", "process", "ray")
 
@@ -56,6 +67,10 @@ def _workers(value: int | None) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or value < 1:
         raise ValueError(f"workers: expected a whole number >= 1, got {value!r}")
     return value
+
+
+def _isolation(value: str | Isolation) -> Isolation:
+    return value if isinstance(value, Isolation) else Isolation(value)
 
 
 def _backend(value: str) -> str:
@@ -72,15 +87,20 @@ class Runner:
         workers: parallel games (default: the number of cores).
         backend: ``process`` (default), ``ray`` or ``serial``.
         ray_address: a Ray cluster (default: ``$RAY_ADDRESS``, else a local instance).
+        isolation: where players run (see the module docstring): a mode of
+            :data:`evaluation.sandbox.MODES` or an :class:`Isolation` (with a memory cap).
     """
 
     workers: int = attrs.field(default=None, converter=_workers)
     backend: str = attrs.field(default="process", converter=_backend)
     ray_address: str | None = None
+    isolation: Isolation = attrs.field(default="none", converter=_isolation)
 
     def run(self, tasks: Iterable[GameTask], on_record: OnRecord) -> None:
         """Play every task, calling ``on_record(task, record)`` in this process as each
         game finishes (in completion order)."""
+        self.isolation.check()
+        tasks = (attrs.evolve(t, isolation=self.isolation) for t in tasks)
         if self.backend == "serial":
             for t in tasks:
                 on_record(t, run_task(t))
@@ -107,30 +127,61 @@ def _sendable(tasks: Iterable[GameTask]) -> Iterator[GameTask]:
         yield t
 
 
+def host_command(spec: PlayerSpec, rules: str) -> list[str]:
+    """The command that runs a Python player behind the engine protocol."""
+    return [sys.executable, "-m", "evaluation.player_host", spec.target(), "--params", json.dumps(spec.params),
+            "--rules", rules]
+
+
+def _build(spec: PlayerSpec, seat: int, task: GameTask) -> Any:
+    """The player of ``seat``: a started :class:`RemotePlayer`, or an in-process one."""
+    if spec.is_exec or (task.isolation.isolated and spec.obj is None):
+        argv = spec.command() if spec.is_exec else host_command(spec, task.settings.rules)
+        protect = [] if task.log_dir is None else [str(Path(task.log_dir).parent)]
+        player = RemotePlayer(argv, seat, task.settings, task.isolation, spec.label, protect)
+        try:
+            player.start()
+        except BaseException:
+            player.close()
+            raise
+        return player
+    with decision(seat, 0, task.settings.decision_timeout):
+        return spec.build(task.settings.rules)
+
+
 def run_task(task: GameTask) -> dict[str, Any]:
     """Play the task's game with freshly built players; the record as a dict.
 
-    Building a player counts as its first decision: if it raises or runs out of time,
-    the player forfeits. ``meta["timing"]`` holds the game's wall and CPU seconds and
+    Building a player counts as its first decision: if it raises or runs out of time
+    (a player process: its start, within ``task.isolation.startup_timeout``), the
+    player forfeits. A player process ends with its game; what it wrote to stderr goes
+    to ``task.log_dir``. ``meta["timing"]`` holds the game's wall and CPU seconds and
     the worker's pid (the only fields, with the decision times, that differ between
     runs of the same game).
     """
     t0, c0 = time.perf_counter(), time.process_time()
     meta = {**task.meta, "game": task.index}
-    policies = []
-    for seat, spec in enumerate(task.players):
-        tb = time.perf_counter()
-        try:
-            with decision(seat, 0, task.settings.decision_timeout):
-                policies.append(spec.build(task.settings.rules))
-        except BaseException as e:  # noqa: BLE001 - the player's failure, not the run's
-            kind, reason = failure_of(e, time.perf_counter() - tb, task.settings.decision_timeout)
-            _, record = start_game(task.seed, task.settings, group=task.group, meta=meta, names=task.labels)
-            forfeit(record, seat, kind, f"build: {reason}")
-            break
-    else:
-        record = play_game(tuple(policies), task.seed, task.settings, group=task.group, meta=meta,  # type: ignore[arg-type]
-                           names=task.labels)
+    policies: list[Any] = []
+    record = None
+    try:
+        for seat, spec in enumerate(task.players):
+            tb = time.perf_counter()
+            try:
+                policies.append(_build(spec, seat, task))
+            except BaseException as e:  # noqa: BLE001 - the player's failure, not the run's
+                kind, reason = failure_of(e, time.perf_counter() - tb, task.settings.decision_timeout)
+                _, record = start_game(task.seed, task.settings, group=task.group, meta=meta, names=task.labels)
+                forfeit(record, seat, kind, f"build: {reason}")
+                break
+        else:
+            record = play_game(tuple(policies), task.seed, task.settings, group=task.group, meta=meta,  # type: ignore[arg-type]
+                               names=task.labels)
+    finally:
+        for seat, p in enumerate(policies):
+            if isinstance(p, RemotePlayer):
+                p.close(record)
+                if task.log_dir is not None:
+                    write_log(task.log_dir, task.index, SEATS[seat], p.name, p.log())
     record.meta["timing"] = {"wall_s": time.perf_counter() - t0, "cpu_s": time.process_time() - c0,
                              "pid": os.getpid()}
     return record.to_dict()
@@ -166,6 +217,7 @@ def lost_record(task: GameTask, board: dict[str, Any], exitcode: int | None, sta
 def _worker_main(conn: Any, cells: Any, stall_path: str, grace: float) -> None:
     """A guarded worker: play the tasks it is sent until told to stop."""
     guard_worker(Board(cells), open(stall_path, "w"), grace)  # noqa: SIM115 - open for the process' life
+    sandbox.become_subreaper()  # a player's orphans come back here, to be ended with its game
     while True:
         try:
             task = conn.recv()
@@ -178,6 +230,7 @@ def _worker_main(conn: Any, cells: Any, stall_path: str, grace: float) -> None:
             out: tuple[str, Any] = ("record", run_task(task))
         except BaseException:  # noqa: BLE001 - a bug of ours: say it, do not forfeit
             out = ("bug", traceback.format_exc())
+        sandbox.kill_children()  # every child of a worker is a player's: none outlives its game
         conn.send(out)
 
 

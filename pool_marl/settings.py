@@ -82,6 +82,18 @@ def _timeout(value: Any) -> float | None:
     return v
 
 
+def _clock(value: Any) -> float | None:
+    if value is None:
+        return None
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"time_per_game: expected seconds > 0 or None, got {value!r}") from None
+    if not math.isfinite(v) or v <= 0:
+        raise ValueError(f"time_per_game: {v!r} is not a number of seconds > 0 (None: no clock)")
+    return v
+
+
 def _max_events(value: Any) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or value != int(value) or value < 1:
         raise ValueError(f"max_events: expected a whole number >= 1, got {value!r}")
@@ -101,6 +113,9 @@ class GameSettings:
         decision_timeout: seconds a decision may take before its player forfeits
             (None: no limit); enforced by the evaluator, not by the environment.
         max_events: pooltool's event cap per shot (as for the environment).
+        time_per_game: seconds of decisions each player has for a whole game (a chess
+            clock; None: none); a player whose decisions add up to more forfeits.
+            Enforced by the evaluator, as ``decision_timeout``.
 
     Raises:
         ValueError: one line naming the field, e.g. ``noise: nan is not a scale >= 0``.
@@ -111,6 +126,7 @@ class GameSettings:
     layout: Layout | None = attrs.field(default=None, converter=_layout)
     decision_timeout: float | None = attrs.field(default=DECISION_TIMEOUT, converter=_timeout)
     max_events: int = attrs.field(default=MAX_EVENTS, converter=_max_events)
+    time_per_game: float | None = attrs.field(default=None, converter=_clock)
 
     def __attrs_post_init__(self) -> None:
         if not isinstance(self.rules, str) or self.rules not in RULESETS:
