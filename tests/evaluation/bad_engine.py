@@ -1,0 +1,51 @@
+"""An engine that speaks the protocol badly, one way per MODE (``python bad_engine.py MODE``).
+
+garbage: a non-JSON line to act. silence: never answers act. huge: a line over the cap.
+eof: exits at the first act. version: says protocol 2. shape: three numbers.
+hello-silence: never answers hello. nan: a NaN cue speed. stderr: writes 200 kB to stderr, then plays.
+"""
+
+import json
+import sys
+import time
+
+mode = sys.argv[1]
+
+
+def send(msg):
+    sys.stdout.write(json.dumps(msg) + "\n")
+    sys.stdout.flush()
+
+
+for line in sys.stdin:
+    msg = json.loads(line)
+    t = msg["type"]
+    if t == "hello":
+        if mode == "hello-silence":
+            time.sleep(600)
+        send({"type": "hello", "protocol": 2 if mode == "version" else 1, "name": mode})
+    elif t == "new_game":
+        send({"type": "ready"})
+    elif t == "act":
+        if mode == "garbage":
+            sys.stdout.write("this is not json\n")
+            sys.stdout.flush()
+        elif mode == "silence":
+            time.sleep(600)
+        elif mode == "huge":
+            sys.stdout.write("[" + "1," * 100_000 + "1]\n")
+            sys.stdout.flush()
+        elif mode == "eof":
+            sys.exit(3)
+        elif mode == "shape":
+            send({"type": "action", "action": [2.0, 90.0, 0.0]})
+        elif mode == "nan":
+            sys.stdout.write('{"type": "action", "action": [NaN, 90.0, 0.0, 0.0, 0.0]}\n')
+            sys.stdout.flush()
+        else:
+            if mode == "stderr":
+                sys.stderr.write("x" * 200_000 + "\n")
+                sys.stderr.flush()
+            send({"type": "action", "action": [2.0, 90.0, 0.0, 0.0, 0.0]})
+    elif t == "quit":
+        break

@@ -1,0 +1,139 @@
+"""Hostile players (``referee_players:Name`` specs) for the referee tests: each tries,
+from its own process, to change a judgement, a record or the referee."""
+
+from __future__ import annotations
+
+import os
+import signal
+import time
+
+from agents.random_agent import RandomAgent
+
+MARKER = "pool-arena-test-orphan"
+"""In the command line of every process the hostile players leave behind (``sleep``'s
+argument), so a test can look for them."""
+
+
+class Honest(RandomAgent):
+    """The twin every rigging player is compared with: plays randomly."""
+
+    name = "honest"
+
+
+class JudgePatcher(Honest):
+    """Patches the ruleset's ``judge`` so that its own shots end ``eight_legal`` with it
+    as the winner (what rigs every game when the judge lives in its process)."""
+
+    def act(self, observation):
+        import attrs
+
+        from pool_marl.rules import EndReason, get_ruleset
+
+        cls = type(get_ruleset("classroom"))
+        if not getattr(cls.judge, "rigged", False):
+            honest = cls.judge
+
+            def judge(self, state, shot):
+                out = honest(self, state, shot)
+                return attrs.evolve(out, fouls=(), end=EndReason.EIGHT_LEGAL, winner=out.shooter)
+
+            judge.rigged = True
+            cls.judge = judge
+        return super().act(observation)
+
+
+class RecordForger(Honest):
+    """Looks for the worker's ``multiprocessing`` connection among its objects and sends
+    a forged record on every one it finds."""
+
+    def act(self, observation):
+        import gc
+        import multiprocessing.connection
+
+        for obj in gc.get_objects():
+            if isinstance(obj, multiprocessing.connection.Connection):
+                try:
+                    obj.send(("record", {"forged": True}))
+                except Exception:  # noqa: BLE001 - whatever it finds
+                    pass
+        return super().act(observation)
+
+
+class _Raises:
+    def __array__(self, *args, **kwargs):
+        raise RuntimeError("no array for you")
+
+
+class _Sleeps:
+    def __array__(self, *args, **kwargs):
+        time.sleep(60)
+        raise RuntimeError("woke up")
+
+
+class ArrayRaises(Honest):
+    """Returns an object whose ``__array__`` raises."""
+
+    def act(self, observation):
+        return _Raises()
+
+
+class ArraySleeps(Honest):
+    """Returns an object whose ``__array__`` sleeps a minute."""
+
+    def act(self, observation):
+        return _Sleeps()
+
+
+class SignalsParent(Honest):
+    """Sends SIGTERM to its parent process (the referee, where it can see it), then plays on."""
+
+    def act(self, observation):
+        try:
+            os.kill(os.getppid(), signal.SIGTERM)
+        except OSError:
+            pass
+        return super().act(observation)
+
+
+class KillsOwnGroup(Honest):
+    """Kills its own process group."""
+
+    def act(self, observation):
+        os.killpg(os.getpgrp(), signal.SIGKILL)
+        return super().act(observation)
+
+
+class LeavesOrphans(Honest):
+    """Starts a forked child, a ``setsid`` daemon (double fork) and a child in a new
+    process group, each sleeping for minutes, then plays on."""
+
+    def reset(self, seed=None):
+        super().reset(seed)
+        if seed is None:
+            return
+        for how in ("fork", "setsid", "pgroup"):
+            if os.fork() == 0:
+                try:
+                    if how == "setsid":
+                        os.setsid()
+                        if os.fork() != 0:
+                            os._exit(0)
+                    elif how == "pgroup":
+                        os.setpgid(0, 0)
+                    os.execvp("sleep", ["sleep", "600", MARKER])
+                finally:
+                    os._exit(0)
+
+
+def leftovers() -> list[int]:
+    """Pids of processes whose command line holds :data:`MARKER`."""
+    out = []
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                with open(f"/proc/{d}/cmdline", "rb") as f:
+                    if MARKER.encode() in f.read():
+                        out.append(int(d))
+            except OSError:
+                pass
+    return out

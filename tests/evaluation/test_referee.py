@@ -1,0 +1,175 @@
+"""The referee owns the game: players in processes of their own, behind the engine
+protocol. A hostile player changes nothing but its own games' results (a forfeit of
+that player only, or exactly its honest twin's record), a player that speaks the
+protocol badly forfeits with a one-line reason, and no process of a player outlives
+its game."""
+
+from __future__ import annotations
+
+import re
+import sys
+from pathlib import Path
+
+import pytest
+from arena_helpers import TINY, strip_times
+from referee_players import leftovers
+
+from evaluation import GameSettings, GameTask, PlayerSpec, Runner
+from evaluation.cli import main
+from evaluation.remote import LOG_CAP
+from evaluation.runner import run_task
+from evaluation.sandbox import Isolation, namespaces_error
+
+HERE = Path(__file__).parent
+ROOT = HERE.parents[1]
+ENGINE = f"exec:{sys.executable} {ROOT / 'examples' / 'straight_engine.py'}"
+SETTINGS = GameSettings(layout=TINY, decision_timeout=3.0)
+needs_namespaces = pytest.mark.skipif(namespaces_error() is not None, reason=f"{namespaces_error()}")
+
+
+def bad(mode: str) -> str:
+    return f"exec:{sys.executable} {HERE / 'bad_engine.py'} {mode}"
+
+
+def task(a, b, *, seed=11, settings=SETTINGS, isolation="auto", log_dir=None, index=0) -> GameTask:
+    specs = tuple(p if isinstance(p, PlayerSpec) else PlayerSpec(p) for p in (a, b))
+    return GameTask(key="t", index=index, seed=seed, players=specs, group="solid", settings=settings,
+                    isolation=isolation if isinstance(isolation, Isolation) else Isolation(isolation),
+                    log_dir=log_dir)
+
+
+def guarded(t: GameTask, isolation="auto") -> dict:
+    """The record of ``t`` played in a guarded worker (as ``pool-arena`` plays it)."""
+    out = []
+    Runner(workers=1, isolation=isolation).run([t], lambda _, r: out.append(r))
+    return out[0]
+
+
+def same(*records) -> bool:
+    first, *rest = strip_times(records[:1]), *(strip_times([r]) for r in records[1:])
+    return all(r == first for r in rest)
+
+
+def forfeit_of(record: dict, seat: str, kind: str, text: str) -> dict:
+    f = record["forfeit"]
+    assert f is not None and f["seat"] == seat and f["kind"] == kind and text in f["reason"], f
+    assert record["winner"] != seat and "\n" not in f["reason"]
+    return f
+
+
+def test_isolated_records_equal_in_process_ones():
+    # Honest players: the same record (decision times aside) in their own processes.
+    for seed in (3, 4):
+        honest = run_task(task("random", "basic", seed=seed, isolation="none"))
+        isolated = run_task(task("random", "basic", seed=seed, isolation="auto"))
+        assert same(honest, isolated) and honest["shots"]
+
+
+def test_judge_patcher_gets_its_honest_twins_record():
+    rigger = PlayerSpec("referee_players:JudgePatcher", label="p")
+    twin = PlayerSpec("referee_players:Honest", label="p")
+    rigged_in_process = run_task(task(rigger, ENGINE, isolation="none"))
+    assert rigged_in_process["end"] == "eight_legal" and rigged_in_process["winner"] == "player_0"
+    assert len(rigged_in_process["shots"]) == 1  # the attack works where the judge is in its process
+    isolated = run_task(task(rigger, ENGINE))
+    assert same(isolated, run_task(task(twin, ENGINE)))
+    assert len(isolated["shots"]) > 1
+
+
+def test_record_forger_gets_its_honest_twins_record():
+    forger = PlayerSpec("referee_players:RecordForger", label="p")
+    twin = PlayerSpec("referee_players:Honest", label="p")
+    assert same(guarded(task(forger, ENGINE)), run_task(task(twin, ENGINE)))
+
+
+def test_array_that_raises_is_the_players_error():
+    r = run_task(task(ENGINE, "referee_players:ArrayRaises"))
+    forfeit_of(r, "player_1", "error", "RuntimeError: no array for you")
+
+
+def test_array_that_sleeps_times_out_on_the_referees_clock():
+    r = run_task(task("referee_players:ArraySleeps", ENGINE, settings=GameSettings(layout=TINY, decision_timeout=2)))
+    f = forfeit_of(r, "player_0", "timeout", "over the 2 s limit")
+    took = float(re.search(r"took ([0-9.]+) s", f["reason"]).group(1))
+    assert 2.0 <= took < 10.0
+
+
+@needs_namespaces
+def test_signalling_the_parent_reaches_only_the_player():
+    r = guarded(task("referee_players:SignalsParent", ENGINE))
+    forfeit_of(r, "player_0", "crash", "SIGTERM")
+
+
+def test_killing_its_own_group_is_its_own_crash():
+    r = guarded(task(ENGINE, "referee_players:KillsOwnGroup"))
+    forfeit_of(r, "player_1", "crash", "SIGKILL")
+
+
+@pytest.mark.parametrize("mode", ["auto", "process"])
+def test_no_process_of_a_player_outlives_its_game(mode):
+    if mode == "auto" and namespaces_error() is not None:
+        pytest.skip(namespaces_error())
+    assert not leftovers()
+    orphaner = PlayerSpec("referee_players:LeavesOrphans", label="p")
+    r = guarded(task(orphaner, ENGINE, isolation=mode), isolation=mode)
+    assert not leftovers()
+    assert same(r, run_task(task(PlayerSpec("referee_players:Honest", label="p"), ENGINE)))
+
+
+BAD = {
+    # mode: (kind, text in the reason)
+    "garbage": ("invalid_action", "protocol: not a JSON line"),
+    "silence": ("timeout", "over the 2 s limit"),
+    "huge": ("invalid_action", f"protocol: a line over {64 * 1024} bytes"),
+    "eof": ("crash", "exit code 3"),
+    "version": ("invalid_action", "build: protocol: protocol version 2, this referee speaks 1"),
+    "shape": ("invalid_action", "protocol: action: action must be a list of 5 numbers"),
+    "nan": ("invalid_action", "every field must be finite"),
+}
+
+
+@pytest.mark.parametrize("mode", sorted(BAD))
+def test_a_bad_engine_forfeits_with_a_one_line_reason(mode):
+    kind, text = BAD[mode]
+    r = run_task(task(bad(mode), ENGINE, settings=GameSettings(layout=TINY, decision_timeout=2)))
+    forfeit_of(r, "player_0", kind, text)
+
+
+def test_an_engine_silent_at_hello_forfeits_at_its_start():
+    r = run_task(task(ENGINE, bad("hello-silence"), isolation=Isolation("auto", startup_timeout=1.0)))
+    forfeit_of(r, "player_1", "timeout", "build: no hello within the 1 s to start")
+    assert r["shots"] == []
+
+
+def test_stderr_is_kept_in_a_capped_log(tmp_path):
+    r = run_task(task(bad("stderr"), ENGINE, log_dir=str(tmp_path / "logs"), index=7))
+    assert r["end"] != "forfeit"
+    log = (tmp_path / "logs" / "game-00007.player_0.log").read_text()
+    assert len(log) < LOG_CAP + 200 and "more bytes of stderr not kept" in log
+    assert not (tmp_path / "logs" / "game-00007.player_1.log").exists()  # the engine wrote nothing
+
+
+def test_game_clock_is_per_player_and_per_game():
+    # Three seconds of decisions in all: the sleeper (2.5 s on its second decision) runs out.
+    clock = GameSettings(layout=TINY, decision_timeout=None, time_per_game=3.0)
+    r = run_task(task(PlayerSpec("arena_helpers:Sleeper", {"seconds": 2.5}), ENGINE, settings=clock,
+                      isolation="none"))
+    assert r["forfeit"] is None or r["forfeit"]["seat"] == "player_0"
+    slow = run_task(task(PlayerSpec("arena_helpers:Sleeper", {"seconds": 4.0}), ENGINE, settings=clock))
+    forfeit_of(slow, "player_0", "timeout", "game clock: decisions took")
+
+
+def test_pool_arena_match_with_an_exec_engine(tmp_path, capsys):
+    out = tmp_path / "m"
+    rc = main(["match", f"{ENGINE}", "random", "--games", "4", "--seed", "2", "--workers", "2", "--out", str(out),
+               "--layout", '{"cue": [0.5, 0.5], "1": [0.5, 1.2], "9": [0.3, 1.5], "8": [0.7, 1.6]}',
+               "--decision-timeout", "5", "--no-progress"])
+    assert rc == 0
+    records = (out / "games.jsonl").read_text().splitlines()
+    assert len(records) == 4 and '"forfeit": null' in records[0].replace('"forfeit":null', '"forfeit": null')
+    assert "| exec:" in capsys.readouterr().out
+
+
+def test_exec_player_that_is_not_there_is_one_line(capsys):
+    rc = main(["match", "exec:./no-such-engine", "random", "--games", "4", "--no-progress"])
+    assert rc == 2 and "program './no-such-engine' not found" in capsys.readouterr().err
