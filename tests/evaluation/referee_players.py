@@ -137,3 +137,15 @@ def leftovers() -> list[int]:
             except OSError:
                 pass
     return out
+
+
+class SlowEveryShot(Honest):
+    """Takes ``seconds`` over every decision."""
+
+    def __init__(self, seed=None, seconds: float = 1.1, **kwargs):
+        self.seconds = seconds
+        super().__init__(seed, **kwargs)
+
+    def act(self, observation):
+        time.sleep(self.seconds)
+        return super().act(observation)

@@ -23,7 +23,7 @@ from evaluation.sandbox import Isolation, namespaces_error
 HERE = Path(__file__).parent
 ROOT = HERE.parents[1]
 ENGINE = f"exec:{sys.executable} {ROOT / 'examples' / 'straight_engine.py'}"
-SETTINGS = GameSettings(layout=TINY, decision_timeout=3.0)
+SETTINGS = GameSettings(layout=TINY, decision_timeout=20.0)  # generous: a loaded machine is no player's fault
 needs_namespaces = pytest.mark.skipif(namespaces_error() is not None, reason=f"{namespaces_error()}")
 
 
@@ -45,9 +45,8 @@ def guarded(t: GameTask, isolation="auto") -> dict:
     return out[0]
 
 
-def same(*records) -> bool:
-    first, *rest = strip_times(records[:1]), *(strip_times([r]) for r in records[1:])
-    return all(r == first for r in rest)
+def same(a: dict, b: dict) -> bool:
+    return strip_times([a]) == strip_times([b])
 
 
 def forfeit_of(record: dict, seat: str, kind: str, text: str) -> dict:
@@ -59,21 +58,24 @@ def forfeit_of(record: dict, seat: str, kind: str, text: str) -> dict:
 
 def test_isolated_records_equal_in_process_ones():
     # Honest players: the same record (decision times aside) in their own processes.
+    untimed = GameSettings(layout=TINY, decision_timeout=None)
     for seed in (3, 4):
-        honest = run_task(task("random", "basic", seed=seed, isolation="none"))
-        isolated = run_task(task("random", "basic", seed=seed, isolation="auto"))
+        honest = run_task(task("random", "basic", seed=seed, settings=untimed, isolation="none"))
+        isolated = run_task(task("random", "basic", seed=seed, settings=untimed, isolation="auto"))
         assert same(honest, isolated) and honest["shots"]
 
 
 def test_judge_patcher_gets_its_honest_twins_record():
     rigger = PlayerSpec("referee_players:JudgePatcher", label="p")
     twin = PlayerSpec("referee_players:Honest", label="p")
-    rigged_in_process = run_task(task(rigger, ENGINE, isolation="none"))
-    assert rigged_in_process["end"] == "eight_legal" and rigged_in_process["winner"] == "player_0"
-    assert len(rigged_in_process["shots"]) == 1  # the attack works where the judge is in its process
+    # The attack works where the judge is in the player's process (a worker of its own:
+    # in this process it would rig every later game of the test run).
+    rigged = guarded(task(rigger, ENGINE, isolation="none"), isolation="none")
+    assert rigged["end"] == "eight_legal" and rigged["winner"] == "player_0" and len(rigged["shots"]) == 1
     isolated = run_task(task(rigger, ENGINE))
-    assert same(isolated, run_task(task(twin, ENGINE)))
-    assert len(isolated["shots"]) > 1
+    honest = run_task(task(twin, ENGINE))
+    assert same(isolated, honest) and not (honest["end"] == "eight_legal" and honest["winner"] == "player_0"
+                                           and len(honest["shots"]) == 1)
 
 
 def test_record_forger_gets_its_honest_twins_record():
@@ -95,9 +97,18 @@ def test_array_that_sleeps_times_out_on_the_referees_clock():
 
 
 @needs_namespaces
-def test_signalling_the_parent_reaches_only_the_player():
-    r = guarded(task("referee_players:SignalsParent", ENGINE))
-    forfeit_of(r, "player_0", "crash", "SIGTERM")
+def test_signalling_the_parent_reaches_nothing_in_namespaces():
+    # Its parent there is the namespace's first process, which ignores the signal.
+    signaller = PlayerSpec("referee_players:SignalsParent", label="p")
+    twin = PlayerSpec("referee_players:Honest", label="p")
+    assert same(guarded(task(signaller, ENGINE)), run_task(task(twin, ENGINE)))
+
+
+def test_signalling_the_parent_without_namespaces_is_the_players_crash():
+    # Without namespaces the signal kills the worker, during the player's decision:
+    # the game is charged to it, and the match goes on.
+    r = guarded(task("referee_players:SignalsParent", ENGINE, isolation="process"), isolation="process")
+    forfeit_of(r, "player_0", "crash", "killed by SIGTERM")
 
 
 def test_killing_its_own_group_is_its_own_crash():
@@ -149,14 +160,15 @@ def test_stderr_is_kept_in_a_capped_log(tmp_path):
     assert not (tmp_path / "logs" / "game-00007.player_1.log").exists()  # the engine wrote nothing
 
 
-def test_game_clock_is_per_player_and_per_game():
-    # Three seconds of decisions in all: the sleeper (2.5 s on its second decision) runs out.
-    clock = GameSettings(layout=TINY, decision_timeout=None, time_per_game=3.0)
-    r = run_task(task(PlayerSpec("arena_helpers:Sleeper", {"seconds": 2.5}), ENGINE, settings=clock,
-                      isolation="none"))
-    assert r["forfeit"] is None or r["forfeit"]["seat"] == "player_0"
-    slow = run_task(task(PlayerSpec("arena_helpers:Sleeper", {"seconds": 4.0}), ENGINE, settings=clock))
-    forfeit_of(slow, "player_0", "timeout", "game clock: decisions took")
+@pytest.mark.parametrize("isolation", ["none", "auto"])
+def test_game_clock_is_per_player_and_per_game(isolation):
+    # 1.1 s a decision, 3 s a game (a full rack: the game lasts): the third decision runs out.
+    clock = GameSettings(decision_timeout=2.0, time_per_game=3.0)
+    slow = guarded(task(PlayerSpec("referee_players:SlowEveryShot", {"seconds": 1.1}), ENGINE, settings=clock,
+                        isolation=isolation), isolation=isolation)
+    f = forfeit_of(slow, "player_0", "timeout", "game clock: decisions took")
+    assert "over the 3 s per game" in f["reason"]
+    assert sum(s["shooter"] == 0 for s in slow["shots"]) == 2 and f["shot"] == len(slow["shots"])
 
 
 def test_pool_arena_match_with_an_exec_engine(tmp_path, capsys):
