@@ -26,11 +26,12 @@ from pathlib import Path
 from typing import Any
 
 from evaluation.config import PlayerSpec, unique_labels
-from evaluation.game import SEATS, play_game
+from evaluation.game import SEATS, PlayerFailure, play_game
 from evaluation.interrupt import Interrupted, first_only
 from evaluation.league import run_league
 from evaluation.match import play_match
 from evaluation.records import read_records, unique_by_game
+from evaluation.remote import RemotePlayer
 from evaluation.report import league_markdown, match_markdown, report_text
 from evaluation.runner import BACKENDS, Runner
 from evaluation.sandbox import MODES, Isolation
@@ -194,6 +195,19 @@ def main(argv: list[str] | None = None) -> int:
 PLAY_DEFAULT = ("new", "basic_pro")
 
 
+def _local(spec: PlayerSpec, seat: int, settings: GameSettings) -> Any:
+    """A player of ``play``: built in this process, or an ``exec:`` player's process."""
+    if not spec.is_exec:
+        return spec.build(settings.rules)
+    player = RemotePlayer(spec.command(), seat, settings, Isolation("auto"), spec.label)
+    try:
+        player.start()
+    except PlayerFailure as e:
+        player.close()
+        raise ValueError(f"players: {spec.label!r} did not start: {e.reason}") from None
+    return player
+
+
 def _play(args: argparse.Namespace) -> int:
     """One game in this process, printed shot by shot as it is played."""
     players = ["random", "random"] if args.random else args.players
@@ -201,7 +215,7 @@ def _play(args: argparse.Namespace) -> int:
         raise ValueError(f"players: a game has two players, got {len(players)}")
     settings = GameSettings(noise=args.noise, rules=args.rules, layout=args.layout, decision_timeout=None)
     specs = unique_labels([PlayerSpec.of(p) for p in players])
-    policies = tuple(p.build(settings.rules) for p in specs)
+    policies = tuple(_local(p, seat, settings) for seat, p in enumerate(specs))
     labels = {seat: p.label for seat, p in zip(SEATS, specs)}
     other = "stripe" if args.group == "solid" else "solid"
     print(f"8-ball, {settings.rules} rules, seed {args.seed}: {labels[SEATS[0]]} ({SEATS[0]}, {args.group}s, breaks) "
@@ -211,7 +225,12 @@ def _play(args: argparse.Namespace) -> int:
     def show(o: ShotOutcome, seconds: float) -> None:
         print(f"{describe_shot(o)}  [{labels[SEATS[o.shooter]]}, {seconds:.2f} s]", flush=True)
 
-    r = play_game(policies, args.seed, settings, group=args.group, names=tuple(labels.values()), on_shot=show)
+    try:
+        r = play_game(policies, args.seed, settings, group=args.group, names=tuple(labels.values()), on_shot=show)
+    finally:
+        for p in policies:
+            if isinstance(p, RemotePlayer):
+                p.close()
     winner = "draw" if r.winner is None else f"{labels[r.winner]} ({r.winner}) wins"
     why = f"; {r.forfeit.seat} forfeited: {r.forfeit.reason}" if r.forfeit else ""
     print(f"result: {winner} ({r.end}) after {len(r.shots)} shots, {time.perf_counter() - t0:.1f} s{why}")

@@ -4,6 +4,8 @@ the tables ``pool-arena report`` prints, all recomputed from the records alone."
 
 from __future__ import annotations
 
+import shlex
+
 from pathlib import Path
 from typing import Any
 
@@ -35,7 +37,7 @@ def match_markdown(result: MatchResult, *, title: bool = True, plot: str | None 
     if title:
         lines += [f"# Match: {md_text(c.labels[0])} vs {md_text(c.labels[1])}", ""]
     timeout = "none" if not s.decision_timeout else f"{s.decision_timeout:g} s"
-    specs = " ".join(p.spec for p in c.players)
+    specs = " ".join(shlex.quote(p.spec) for p in c.players)
     defaults = type(s)()
     if s.rules != defaults.rules:
         specs += f" --rules {s.rules}"
@@ -43,9 +45,12 @@ def match_markdown(result: MatchResult, *, title: bool = True, plot: str | None 
         specs += f" --noise {'off' if s.noise in (False, 0) else s.noise}"
     if s.decision_timeout != defaults.decision_timeout:
         specs += f" --decision-timeout {s.decision_timeout or 0:g}"
+    if s.time_per_game is not None:
+        specs += f" --time-per-game {s.time_per_game:g}"
     lines += [
         f"Seed {c.seed}; {len(result.records)} of {c.games} games recorded; {noise_text(s.noise)}; "
-        f"rules {md_text(s.rules)}; decision time limit {timeout}.",
+        f"rules {md_text(s.rules)}; decision time limit {timeout}"
+        f"{'' if s.time_per_game is None else f', {s.time_per_game:g} s of decisions a game'}.",
         "",
         "Resume or reproduce: " + md_code(f"pool-arena match {specs} --games {c.games} --seed {c.seed} --out DIR"),
         "",
