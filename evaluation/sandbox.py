@@ -31,6 +31,8 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
+
 import attrs
 
 MODES = ("auto", "namespaces", "process", "none")
@@ -147,7 +149,26 @@ class Isolation:
             env["POOL_ARENA_MEMORY_KB"] = str(self.memory_mb * 1024)
         return subprocess.Popen(self.command(argv), stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                 stderr=subprocess.PIPE, start_new_session=True, close_fds=True, env=env,
-                                bufsize=0)
+                                bufsize=0, preexec_fn=_die_with_parent if _LIBC is not None else None)
+
+
+def _load_libc() -> Any:
+    if not sys.platform.startswith("linux"):
+        return None
+    try:
+        return ctypes.CDLL(None, use_errno=True)
+    except OSError:
+        return None
+
+
+_LIBC = _load_libc()
+
+
+def _die_with_parent() -> None:
+    """In the new process, before it runs the player: SIGKILL when the process that
+    started it (the referee's worker) ends, however it ends (and with it, in
+    namespaces, the namespace)."""
+    _LIBC.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG
 
 
 def end(proc: subprocess.Popen, grace: float = 0.0) -> None:
@@ -183,13 +204,7 @@ def _children(pid: int) -> list[int]:
 def become_subreaper() -> bool:
     """Make this process the child subreaper of its descendants (Linux): orphans of a
     player come back to it instead of to init, so :func:`kill_children` finds them."""
-    if not sys.platform.startswith("linux"):
-        return False
-    try:
-        libc = ctypes.CDLL(None, use_errno=True)
-        return libc.prctl(36, 1, 0, 0, 0) == 0  # PR_SET_CHILD_SUBREAPER
-    except (OSError, AttributeError):
-        return False
+    return _LIBC is not None and _LIBC.prctl(36, 1, 0, 0, 0) == 0  # PR_SET_CHILD_SUBREAPER
 
 
 def kill_children() -> int:

@@ -2,7 +2,7 @@
 
 garbage: a non-JSON line to act. silence: never answers act. huge: a line over the cap.
 eof: exits at the first act. version: says protocol 2. shape: three numbers.
-hello-silence: never answers hello. nan: a NaN cue speed. stderr: writes 200 kB to stderr, then plays.
+hello-silence: never answers hello. orphan: starts a long ``sleep`` child at hello. nan: a NaN cue speed. stderr: writes 200 kB to stderr, then plays.
 """
 
 import json
@@ -21,9 +21,15 @@ for line in sys.stdin:
     msg = json.loads(line)
     t = msg["type"]
     if t == "hello":
+        if mode == "orphan":
+            import subprocess
+
+            subprocess.Popen(["sleep", "600", "0.0042421"])
         if mode == "hello-silence":
             time.sleep(600)
         send({"type": "hello", "protocol": 2 if mode == "version" else 1, "name": mode})
+        if mode == "orphan":
+            time.sleep(600)  # deaf from now on: the end of stdin does not end it
     elif t == "new_game":
         send({"type": "ready"})
     elif t == "act":

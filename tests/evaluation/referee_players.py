@@ -9,9 +9,9 @@ import time
 
 from agents.random_agent import RandomAgent
 
-MARKER = "pool-arena-test-orphan"
-"""In the command line of every process the hostile players leave behind (``sleep``'s
-argument), so a test can look for them."""
+MARKER = "0.0042421"
+"""In the command line of every process the hostile players leave behind (an extra
+interval for ``sleep``, which sleeps their sum), so a test can look for them."""
 
 
 class Honest(RandomAgent):

@@ -7,7 +7,9 @@ its game."""
 from __future__ import annotations
 
 import re
+import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -125,6 +127,21 @@ def test_no_process_of_a_player_outlives_its_game(mode):
     r = guarded(task(orphaner, ENGINE, isolation=mode), isolation=mode)
     assert not leftovers()
     assert same(r, run_task(task(PlayerSpec("referee_players:Honest", label="p"), ENGINE)))
+
+
+@needs_namespaces
+def test_player_processes_end_with_a_worker_that_dies():
+    # The worker starts a player (which starts a child), then dies without ending it.
+    assert not leftovers()
+    code = ("import os, sys; from evaluation.remote import RemotePlayer; from evaluation.sandbox import Isolation; "
+            "from pool_marl.settings import GameSettings; "
+            f"p = RemotePlayer([sys.executable, {str(HERE / 'bad_engine.py')!r}, 'orphan'], 0, GameSettings(), "
+            "Isolation('auto'), 'x'); p.start(); os._exit(0)")
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=120, cwd=ROOT)
+    deadline = time.monotonic() + 30
+    while leftovers() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not leftovers()
 
 
 BAD = {
