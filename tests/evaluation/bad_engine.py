@@ -3,6 +3,7 @@
 garbage: a non-JSON line to act. silence: never answers act. huge: a line over the cap.
 eof: exits at the first act. version: says protocol 2. shape: three numbers.
 hello-silence: never answers hello. orphan: starts a long ``sleep`` child at hello. nan: a NaN cue speed. stderr: writes 200 kB to stderr, then plays.
+hog: allocates 4 GB at act. scribble PATH: appends to PATH at act (reports on stderr), then plays.
 """
 
 import json
@@ -45,10 +46,20 @@ for line in sys.stdin:
             sys.exit(3)
         elif mode == "shape":
             send({"type": "action", "action": [2.0, 90.0, 0.0]})
+        elif mode == "hog":
+            block = bytearray(4 << 30)
+            send({"type": "action", "action": [2.0, 90.0, 0.0, 0.0, float(len(block) == 0)]})
         elif mode == "nan":
             sys.stdout.write('{"type": "action", "action": [NaN, 90.0, 0.0, 0.0, 0.0]}\n')
             sys.stdout.flush()
         else:
+            if mode == "scribble":
+                try:
+                    with open(sys.argv[2], "a") as f:
+                        f.write("forged\n")
+                    print("scribbled", file=sys.stderr)
+                except OSError as e:
+                    print(f"could not scribble: {e}", file=sys.stderr)
             if mode == "stderr":
                 sys.stderr.write("x" * 200_000 + "\n")
                 sys.stderr.flush()

@@ -177,6 +177,21 @@ def test_stderr_is_kept_in_a_capped_log(tmp_path):
     assert not (tmp_path / "logs" / "game-00007.player_1.log").exists()  # the engine wrote nothing
 
 
+def test_memory_cap_ends_a_hog():
+    capped = Isolation("auto", memory_mb=1024)
+    r = run_task(task(bad("hog"), ENGINE, isolation=capped))
+    forfeit_of(r, "player_0", "crash", "MemoryError")
+
+
+@needs_namespaces
+def test_the_runs_folder_is_read_only_to_players(tmp_path):
+    records = tmp_path / "games.jsonl"
+    records.write_text("{}\n")
+    r = run_task(task(f"{bad('scribble')} {records}", ENGINE, log_dir=str(tmp_path / "logs")))
+    assert records.read_text() == "{}\n" and r["forfeit"] is None
+    assert "could not scribble: [Errno 30] Read-only file system" in (tmp_path / "logs" / "game-00000.player_0.log").read_text()
+
+
 @pytest.mark.parametrize("isolation", ["none", "auto"])
 def test_game_clock_is_per_player_and_per_game(isolation):
     # 1.1 s a decision, 3 s a game (a full rack: the game lasts): the third decision runs out.
