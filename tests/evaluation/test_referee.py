@@ -217,3 +217,16 @@ def test_pool_arena_match_with_an_exec_engine(tmp_path, capsys):
 def test_exec_player_that_is_not_there_is_one_line(capsys):
     rc = main(["match", "exec:./no-such-engine", "random", "--games", "4", "--no-progress"])
     assert rc == 2 and "program './no-such-engine' not found" in capsys.readouterr().err
+
+
+def test_without_namespaces_auto_falls_back_and_namespaces_is_refused(monkeypatch, tmp_path, capsys):
+    from evaluation import sandbox
+
+    monkeypatch.setattr(sandbox, "namespaces_error", lambda: "no user namespaces here")
+    assert Isolation("auto").command(["engine", "-x"]) == ["engine", "-x"]
+    assert Isolation("process", memory_mb=64).command(["engine"])[:2] == ["sh", "-c"]
+    rc = main(["match", "random", "random", "--games", "4", "--isolation", "namespaces", "--out", str(tmp_path / "m"),
+               "--no-progress"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "isolation: namespaces asked for, but no user namespaces here" in err
+    assert not (tmp_path / "m").exists()
