@@ -93,8 +93,9 @@ def _common(p: argparse.ArgumentParser, games: int, out: str) -> None:
                    help=f"pooltool events a shot may take before it is judged where it stands (default {MAX_EVENTS})")
     p.add_argument("--time-per-game", type=_timeout, default=None,
                    help="seconds of decisions each player has for a whole game, as a chess clock (default: none)")
-    p.add_argument("--isolation", choices=MODES, default="auto",
-                   help="where players run: auto (default: each in a process of its own behind the engine protocol, "
+    p.add_argument("--isolation", choices=MODES, default=os.environ.get("POOL_ARENA_ISOLATION") or "auto",
+                   help="where players run ($POOL_ARENA_ISOLATION sets the default): "
+                        "auto (default: each in a process of its own behind the engine protocol, "
                         "in its own PID/network/mount namespaces where the system allows), namespaces (required), "
                         "process (own process only) or none (Python players in the referee's process: "
                         "trust them; exec: players still run apart)")

@@ -203,7 +203,9 @@ def test_game_clock_is_per_player_and_per_game(isolation):
     assert sum(s["shooter"] == 0 for s in slow["shots"]) == 2 and f["shot"] == len(slow["shots"])
 
 
-def test_pool_arena_match_with_an_exec_engine(tmp_path, capsys):
+def test_pool_arena_match_with_an_exec_engine(tmp_path, capsys, monkeypatch):
+    # The command line's default isolation (conftest.py sets none for the other CLI tests).
+    monkeypatch.delenv("POOL_ARENA_ISOLATION", raising=False)
     out = tmp_path / "m"
     rc = main(["match", f"{ENGINE}", "random", "--games", "4", "--seed", "2", "--workers", "2", "--out", str(out),
                "--layout", '{"cue": [0.5, 0.5], "1": [0.5, 1.2], "9": [0.3, 1.5], "8": [0.7, 1.6]}',
