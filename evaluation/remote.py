@@ -67,10 +67,13 @@ class RemotePlayer:
             self.proc = self.isolation.spawn(self.argv, player_env(), self.protect)
         except OSError as e:
             raise PlayerFailure("crash", f"the player's process could not start ({e})") from None
-        self._send({"type": "hello", "protocol": protocol.PROTOCOL})
+        assert self.proc.stdin is not None
+        os.set_blocking(self.proc.stdin.fileno(), False)  # a player that does not read cannot block the referee
         limit = self.isolation.startup_timeout
+        deadline = time.monotonic() + limit
         try:
-            msg = self._receive(time.monotonic() + limit, "hello")
+            self._send({"type": "hello", "protocol": protocol.PROTOCOL}, deadline)
+            msg = self._receive(deadline, "hello")
         except DecisionTimeout:
             raise PlayerFailure("timeout", f"no hello within the {limit:g} s to start") from None
         if msg["type"] == "error":
@@ -85,13 +88,16 @@ class RemotePlayer:
         end its process and everything it started."""
         if self.proc is None:
             return
+        grace = 0.0
         if self.proc.poll() is None:
-            with contextlib.suppress(OSError, ValueError):
+            deadline = time.monotonic() + 0.5
+            with contextlib.suppress(PlayerFailure, DecisionTimeout, OSError, ValueError):
                 if record is not None:
                     winner = None if record.winner is None else int(record.winner[-1])
-                    self._send({"type": "game_over", "winner": winner, "end": record.end})
-                self._send({"type": "quit"})
-        end(self.proc, grace=0.5)
+                    self._send({"type": "game_over", "winner": winner, "end": record.end}, deadline)
+                self._send({"type": "quit"}, deadline)
+            grace = max(0.0, deadline - time.monotonic())
+        end(self.proc, grace=grace)
         self._drain_stderr()
 
     def log(self) -> str:
@@ -107,8 +113,8 @@ class RemotePlayer:
         self._send({"type": "new_game", "seed": seed, "seat": self.seat, "rules": self.settings.rules,
                     "noise": None if noise is None else dict(zip(("V0", "phi", "theta", "a", "b"), noise.sigma)),
                     "decision_timeout": self.settings.decision_timeout,
-                    "time_per_game": self.settings.time_per_game})
-        msg = self._reply("ready")
+                    "time_per_game": self.settings.time_per_game}, _deadline())
+        msg = self._receive(_deadline(), "ready")
         if msg["type"] == "error":
             raise PlayerFailure("error", _reason(msg))
 
@@ -116,8 +122,8 @@ class RemotePlayer:
         now = current()
         shot, left = (now[1], now[2]) if now is not None else (0, None)
         self._send({"type": "act", "shot": shot, "observation": np.asarray(observation, dtype=np.float64).tolist(),
-                    "time_left": protocol.finite_or_none(left)})
-        msg = self._reply("action")
+                    "time_left": protocol.finite_or_none(left)}, _deadline())
+        msg = self._receive(_deadline(), "action")
         if msg["type"] == "error":
             raise PlayerFailure("error", _reason(msg))
         try:
@@ -135,17 +141,23 @@ class RemotePlayer:
         return out
 
     # -- the pipe ----------------------------------------------------------------
-    def _send(self, message: dict[str, Any]) -> None:
+    def _send(self, message: dict[str, Any], deadline: float | None) -> None:
+        """Write one message, by ``deadline`` (``DecisionTimeout`` if the player does not read)."""
         assert self.proc is not None and self.proc.stdin is not None
-        try:
-            self.proc.stdin.write(protocol.encode(message))
-        except (BrokenPipeError, OSError):
-            raise self._gone("before it was sent a message") from None
-
-    def _reply(self, kind: str) -> dict[str, Any]:
-        now = current()
-        left = None if now is None else now[2]
-        return self._receive(None if left is None else time.monotonic() + left, kind)
+        data, fd = protocol.encode(message), self.proc.stdin.fileno()
+        while data:
+            wait = None if deadline is None else deadline - time.monotonic()
+            if wait is not None and wait <= 0:
+                raise DecisionTimeout("the player does not read its input")
+            _, writable, _ = select.select([], [fd], [], wait)
+            if not writable:
+                continue
+            try:
+                data = data[os.write(fd, data):]
+            except BlockingIOError:
+                continue
+            except OSError:
+                raise self._gone("before it read the referee's message") from None
 
     def _receive(self, deadline: float | None, kind: str) -> dict[str, Any]:
         """The next message (``kind`` or an ``error``), read until ``deadline``."""
@@ -200,6 +212,12 @@ class RemotePlayer:
         last = [ln for ln in self._log.decode("utf-8", errors="replace").splitlines() if ln.strip()][-1:]
         said = f"; its last stderr line: {last[0][:200]}" if last else ""
         return PlayerFailure("crash", f"the player's process ended {when} ({how}){said}")
+
+
+def _deadline() -> float | None:
+    """The monotonic time the running decision must end by (None: no limit)."""
+    now = current()
+    return None if now is None or now[2] is None else time.monotonic() + now[2]
 
 
 def _reason(msg: dict[str, Any]) -> str:

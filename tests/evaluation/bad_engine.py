@@ -2,7 +2,8 @@
 
 garbage: a non-JSON line to act. silence: never answers act. huge: a line over the cap.
 eof: exits at the first act. version: says protocol 2. shape: three numbers.
-hello-silence: never answers hello. orphan: starts a long ``sleep`` child at hello. nan: a NaN cue speed. stderr: writes 200 kB to stderr, then plays.
+hello-silence: never answers hello. orphan: starts a long ``sleep`` child at hello.
+deaf: reads nothing after hello. nan: a NaN cue speed. stderr: writes 200 kB to stderr, then plays.
 hog: allocates 4 GB at act. scribble PATH: appends to PATH at act (reports on stderr), then plays.
 """
 
@@ -29,7 +30,7 @@ for line in sys.stdin:
         if mode == "hello-silence":
             time.sleep(600)
         send({"type": "hello", "protocol": 2 if mode == "version" else 1, "name": mode})
-        if mode == "orphan":
+        if mode in ("orphan", "deaf"):
             time.sleep(600)  # deaf from now on: the end of stdin does not end it
     elif t == "new_game":
         send({"type": "ready"})

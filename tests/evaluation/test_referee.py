@@ -18,7 +18,8 @@ from referee_players import leftovers
 
 from evaluation import GameSettings, GameTask, PlayerSpec, Runner
 from evaluation.cli import main
-from evaluation.remote import LOG_CAP
+from evaluation.deadline import DecisionTimeout
+from evaluation.remote import LOG_CAP, RemotePlayer
 from evaluation.runner import run_task
 from evaluation.sandbox import Isolation, namespaces_error
 
@@ -142,6 +143,21 @@ def test_player_processes_end_with_a_worker_that_dies():
     while leftovers() and time.monotonic() < deadline:
         time.sleep(0.05)
     assert not leftovers()
+
+
+def test_a_player_that_stops_reading_cannot_block_the_referee():
+    p = RemotePlayer([sys.executable, str(HERE / "bad_engine.py"), "deaf"], 0, GameSettings(), Isolation("auto"), "x")
+    p.start()
+    try:
+        deadline = time.monotonic() + 1.0
+        with pytest.raises(DecisionTimeout):
+            for _ in range(10_000):  # far more than a pipe holds
+                p._send({"type": "act", "observation": [0.1] * 52}, deadline)
+        assert time.monotonic() - deadline < 1.0
+    finally:
+        t0 = time.monotonic()
+        p.close()
+        assert time.monotonic() - t0 < 5.0
 
 
 BAD = {
