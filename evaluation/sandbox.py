@@ -8,9 +8,10 @@ the ``pool-arena`` process or the opponent), it has no network (only a loopback 
 is down), the run's folder (records, logs) is read-only to it, and its ``/dev/shm``
 (``$TMPDIR``) is its own. The rest of the file system is as writable to it as to the
 user who runs ``pool-arena`` (numba writes its compiled-code cache next to the
-sources); run untrusted players from a read-only install to protect the sources. Its first process in there is a small shell
-(PID 1 of the namespace); killing that shell ends every process of the namespace, so
-nothing a player starts outlives its game.
+sources); run untrusted players from a read-only install to protect the sources. Its
+first process in there is a small shell (PID 1 of the namespace); killing that shell
+ends every process of the namespace, so nothing a player starts outlives its game, and
+every player process dies with the worker that started it (``PR_SET_PDEATHSIG``).
 
 Where namespaces are missing (:func:`namespaces_error` says why), the player is only in
 its own session: at the end of the game its process group is killed, and a guarded
@@ -58,8 +59,9 @@ exec 3<&0
 wait $!
 """
 """PID 1 of a player's namespaces: give it a private ``/dev/shm``, make the folders in
-``$POOL_ARENA_PROTECT`` (one a line: the run's records) read-only, apply the memory cap, run the player (stdin passed on explicitly:
-a background job's is /dev/null) and wait for it."""
+``$POOL_ARENA_PROTECT`` (one a line: the run's records) read-only, apply the memory
+cap, run the player (stdin passed on explicitly: a background job's is /dev/null) and
+wait for it."""
 
 _PLAIN = r"""
 if [ -n "$POOL_ARENA_MEMORY_KB" ]; then ulimit -v "$POOL_ARENA_MEMORY_KB" || exit 125; fi
