@@ -61,11 +61,19 @@ def forfeit_of(record: dict, seat: str, kind: str, text: str) -> dict:
 
 def test_isolated_records_equal_in_process_ones():
     # Honest players: the same record (decision times aside) in their own processes.
+    for seed in (3, 4):
+        in_process = run_task(task("random", ENGINE, seed=seed, isolation="none"))
+        isolated = run_task(task("random", ENGINE, seed=seed, isolation="auto"))
+        assert same(in_process, isolated) and in_process["shots"]
+
+
+@pytest.mark.slow
+def test_isolated_records_equal_in_process_ones_for_a_planner():
     untimed = GameSettings(layout=TINY, decision_timeout=None)
     for seed in (3, 4):
-        honest = run_task(task("random", "basic", seed=seed, settings=untimed, isolation="none"))
+        in_process = run_task(task("random", "basic", seed=seed, settings=untimed, isolation="none"))
         isolated = run_task(task("random", "basic", seed=seed, settings=untimed, isolation="auto"))
-        assert same(honest, isolated) and honest["shots"]
+        assert same(in_process, isolated) and in_process["shots"]
 
 
 def test_judge_patcher_gets_its_honest_twins_record():
