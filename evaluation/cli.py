@@ -7,6 +7,7 @@
     pool-arena report results/            # the tables again, from the records
     pool-arena report results/ --html     # an HTML report (the rendering part)
     pool-arena replay results/ --game 3 --out game3.html
+    pool-arena verify results/            # replay every recorded game and check its record
 
 Re-running a ``match`` or ``league`` command on the same ``--out`` resumes it. Every
 setting is checked before anything is written; a wrong one (or a folder that cannot
@@ -35,6 +36,7 @@ from evaluation.remote import RemotePlayer
 from evaluation.report import league_markdown, match_markdown, report_text
 from evaluation.runner import BACKENDS, Runner
 from evaluation.sandbox import MODES, Isolation
+from evaluation.verify import verify_folder
 from pool_marl.physics import MAX_EVENTS
 from pool_marl.rules import ShotOutcome
 from pool_marl.settings import DECISION_TIMEOUT, GameSettings
@@ -139,6 +141,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="also write an HTML report (default RESULTS/report.html)")
     r.add_argument("--no-replays", action="store_true",
                    help="with --html: do not write a replay page for every game (faster)")
+    v = sub.add_parser("verify", help="replay every recorded game of a match or league folder and check its record")
+    v.add_argument("results", help="a match or league output directory")
     rp = sub.add_parser("replay", help="write one recorded game as an HTML replay")
     rp.add_argument("records", help="a games.jsonl file or a match directory")
     rp.add_argument("--game", type=int, required=True, help="game index (meta.game)")
@@ -260,6 +264,14 @@ def _run(args: argparse.Namespace) -> int:
             write(args.results, path, replays=not args.no_replays)
             print(f"html report: {path}")
         return 0
+    if args.command == "verify":
+        audit = verify_folder(args.results)
+        for folder, game, diff in audit.differences:
+            print(f"{folder}: game {game}: {diff}")
+        bad = len(audit.differences)
+        print(f"verify: {audit.checked} games replayed, " + (f"{bad} differ from their record" if bad else
+                                                             "every record matches its replay"))
+        return 1 if bad else 0
     if args.command == "replay":
         games = unique_by_game(read_records(args.records))
         if args.game not in games:
