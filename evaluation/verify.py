@@ -2,7 +2,9 @@
 same environment and judge, and compare every shot and the result with the record.
 
 A game is a function of its seed, its settings and the actions asked for (the noise
-draws come from the game's seed), so a record that was not edited replays exactly.
+draws come from the game's seed), so a record that was not edited replays: the same
+contacts, pockets, fouls, turns and result, the ball positions to within
+:data:`POSITION_TOLERANCE` (the physics' last bits differ between CPUs).
 ``pool-arena verify DIR`` reports the first difference of every game that does not.
 """
 
@@ -21,14 +23,36 @@ from evaluation.game import start_game
 from pool_marl.action import Action
 from pool_marl.records import GameRecord, ShotRecord
 from pool_marl.settings import GameSettings
-from pool_marl.table_state import SEATS
+from pool_marl.table_state import BALL_INDEX, SEATS
+
+
+POSITION_TOLERANCE = 1e-6
+"""Metres a replayed ball position may differ from the recorded one: the physics'
+floating-point results differ in their last bits between CPUs (and numpy builds);
+every discrete outcome (contacts, pockets, fouls, turn, result) must be identical."""
+_LAYOUTS = ("after", "rest")
+
+
+def _near(want: Any, got: Any) -> bool:
+    if not isinstance(want, Mapping) or not isinstance(got, Mapping) or set(want) != set(got):
+        return want == got
+    return all(len(want[b]) == len(got[b]) and all(abs(float(w) - float(g)) <= POSITION_TOLERANCE
+                                                     for w, g in zip(want[b], got[b])) for b in want)
 
 
 def _first_difference(want: Mapping[str, Any], got: Mapping[str, Any]) -> str | None:
     for key in sorted(set(want) | set(got)):
-        if want.get(key) != got.get(key):
-            return f"{key}: recorded {want.get(key)!r}, replayed {got.get(key)!r}"
+        if key == "decision_time":
+            continue
+        same = _near(want.get(key), got.get(key)) if key in _LAYOUTS else want.get(key) == got.get(key)
+        if not same:
+            return f"{key}: recorded {_short(want.get(key))}, replayed {_short(got.get(key))}"
     return None
+
+
+def _short(v: Any) -> str:
+    text = repr(v)
+    return text if len(text) <= 200 else text[:200] + "..."
 
 
 def verify_record(record: Mapping[str, Any], settings: GameSettings) -> str | None:
@@ -60,6 +84,7 @@ def verify_record(record: Mapping[str, Any], settings: GameSettings) -> str | No
             got = json.loads(json.dumps(ShotRecord.from_outcome(raw.last_outcome, shot.decision_time).to_dict()))
             if (diff := _first_difference(record["shots"][k], got)) is not None:
                 return f"shot {k}: {diff}"
+            _snap(raw, record["shots"][k]["after"])
         over = raw.last_outcome is not None and raw.last_outcome.done
         if rec.forfeit is not None:
             if over:
@@ -78,6 +103,17 @@ def verify_record(record: Mapping[str, Any], settings: GameSettings) -> str | No
         return f"replay refused a recorded action ({type(e).__name__}: {e})"
     finally:
         env.close()
+
+
+def _snap(raw: Any, after: Mapping[str, Any]) -> None:
+    """Put the balls where the record says this shot left them (they are within the
+    tolerance): each shot is checked from its recorded start, so last-bit differences
+    of one shot do not grow, through the game's chaos, into another shot's difference."""
+    state = raw.table_state
+    xy = state.xy.copy()
+    for ball, pos in after.items():
+        xy[BALL_INDEX[ball]] = (float(pos[0]), float(pos[1]))
+    raw.state_ = state.with_balls(xy, state.pocketed.copy())
 
 
 @attrs.frozen
