@@ -62,8 +62,6 @@ def verify_record(record: Mapping[str, Any], settings: GameSettings) -> str | No
         rec = GameRecord.from_dict(record)
     except (KeyError, TypeError, ValueError) as e:
         return f"not a game record ({type(e).__name__}: {e})"
-    if rec.forfeit is not None and rec.forfeit.shots_lost:
-        return None  # its shots were lost with its worker: only the rack is left to check
     max_events = rec.meta.get("max_events", settings.max_events)
     settings = attrs.evolve(settings, max_events=max_events)
     env, fresh = start_game(rec.seed, settings, group=rec.groups[SEATS[0]], meta=None,
@@ -74,6 +72,8 @@ def verify_record(record: Mapping[str, Any], settings: GameSettings) -> str | No
                     f"the run's are {fresh.rules}, {fresh.noise}, {fresh.groups}")
         if json.loads(json.dumps(fresh.to_dict()["initial"])) != record.get("initial"):
             return "initial: the recorded table is not the game's rack or layout"
+        if rec.forfeit is not None and rec.forfeit.shots_lost:
+            return None  # its shots were lost with its worker: only the rack is left to check
         raw = env.unwrapped
         for k, shot in enumerate(rec.shots):
             if not raw.agents or raw.agent_selection != SEATS[shot.shooter]:
