@@ -8,6 +8,7 @@
     pool-arena report results/ --html     # an HTML report (the rendering part)
     pool-arena replay results/ --game 3 --out game3.html
     pool-arena migrate results/           # a folder of an older pool_marl, in the current format
+    pool-arena verify results/            # replay every recorded game and check its record
 
 Re-running a ``match`` or ``league`` command on the same ``--out`` resumes it. Every
 setting is checked before anything is written; a wrong one (or a folder that cannot
@@ -27,14 +28,17 @@ from pathlib import Path
 from typing import Any
 
 from evaluation.config import PlayerSpec, unique_labels
-from evaluation.game import SEATS, play_game
+from evaluation.game import SEATS, PlayerFailure, play_game
 from evaluation.interrupt import Interrupted, first_only
 from evaluation.league import run_league
 from evaluation.match import play_match
 from evaluation.migrate import migrate
 from evaluation.records import read_records, unique_by_game
+from evaluation.remote import RemotePlayer
 from evaluation.report import league_markdown, match_markdown, report_text
 from evaluation.runner import BACKENDS, Runner
+from evaluation.sandbox import MODES, Isolation
+from evaluation.verify import verify_folder
 from pool_marl.physics import MAX_EVENTS
 from pool_marl.rules import ShotOutcome
 from pool_marl.settings import DECISION_TIMEOUT, GameSettings
@@ -91,6 +95,16 @@ def _common(p: argparse.ArgumentParser, games: int, out: str) -> None:
                    help='start every game from this layout (JSON {"cue": [x, y], ...} or a file) instead of a rack')
     p.add_argument("--max-events", type=int, default=MAX_EVENTS,
                    help=f"pooltool events a shot may take before it is judged where it stands (default {MAX_EVENTS})")
+    p.add_argument("--time-per-game", type=_timeout, default=None,
+                   help="seconds of decisions each player has for a whole game, as a chess clock (default: none)")
+    p.add_argument("--isolation", choices=MODES, default=os.environ.get("POOL_ARENA_ISOLATION") or "auto",
+                   help="where players run ($POOL_ARENA_ISOLATION sets the default): "
+                        "auto (default: each in a process of its own behind the engine protocol, "
+                        "in its own PID/network/mount namespaces where the system allows), namespaces (required), "
+                        "process (own process only) or none (Python players in the referee's process: "
+                        "trust them; exec: players still run apart)")
+    p.add_argument("--player-memory", type=int, default=None, metavar="MB",
+                   help="address-space cap of each player process in MB (default: none)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar / progress lines")
 
 
@@ -129,6 +143,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="also write an HTML report (default RESULTS/report.html)")
     r.add_argument("--no-replays", action="store_true",
                    help="with --html: do not write a replay page for every game (faster)")
+    v = sub.add_parser("verify", help="replay every recorded game of a match or league folder and check its record")
+    v.add_argument("results", help="a match or league output directory")
     rp = sub.add_parser("replay", help="write one recorded game as an HTML replay")
     rp.add_argument("records", help="a games.jsonl file or a match directory")
     rp.add_argument("--game", type=int, required=True, help="game index (meta.game)")
@@ -155,8 +171,12 @@ def _run_options(args: argparse.Namespace) -> dict[str, Any]:
     """What ``play_match`` / ``run_league`` take besides the players; every check here
     or in their own :func:`evaluation.config.prepare` runs before anything is written."""
     settings = GameSettings(noise=args.noise, rules=args.rules, layout=args.layout,
-                            decision_timeout=args.decision_timeout, max_events=args.max_events)
-    runner = Runner(workers=args.workers, backend=args.backend or "process", ray_address=args.ray_address)
+                            decision_timeout=args.decision_timeout, max_events=args.max_events,
+                            time_per_game=args.time_per_game)
+    isolation = Isolation(args.isolation, memory_mb=args.player_memory)
+    isolation.check()
+    runner = Runner(workers=args.workers, backend=args.backend or "process", ray_address=args.ray_address,
+                    isolation=isolation)
     return dict(games=args.games, seed=args.seed, out=args.out, settings=settings, runner=runner,
                 progress=not args.no_progress)
 
@@ -185,6 +205,19 @@ def main(argv: list[str] | None = None) -> int:
 PLAY_DEFAULT = ("new", "basic_pro")
 
 
+def _local(spec: PlayerSpec, seat: int, settings: GameSettings) -> Any:
+    """A player of ``play``: built in this process, or an ``exec:`` player's process."""
+    if not spec.is_exec:
+        return spec.build(settings.rules)
+    player = RemotePlayer(spec.command(), seat, settings, Isolation("auto"), spec.label)
+    try:
+        player.start()
+    except PlayerFailure as e:
+        player.close()
+        raise ValueError(f"players: {spec.label!r} did not start: {e.reason}") from None
+    return player
+
+
 def _play(args: argparse.Namespace) -> int:
     """One game in this process, printed shot by shot as it is played."""
     players = ["random", "random"] if args.random else args.players
@@ -192,7 +225,7 @@ def _play(args: argparse.Namespace) -> int:
         raise ValueError(f"players: a game has two players, got {len(players)}")
     settings = GameSettings(noise=args.noise, rules=args.rules, layout=args.layout, decision_timeout=None)
     specs = unique_labels([PlayerSpec.of(p) for p in players])
-    policies = tuple(p.build(settings.rules) for p in specs)
+    policies = tuple(_local(p, seat, settings) for seat, p in enumerate(specs))
     labels = {seat: p.label for seat, p in zip(SEATS, specs)}
     other = "stripe" if args.group == "solid" else "solid"
     print(f"8-ball, {settings.rules} rules, seed {args.seed}: {labels[SEATS[0]]} ({SEATS[0]}, {args.group}s, breaks) "
@@ -202,7 +235,12 @@ def _play(args: argparse.Namespace) -> int:
     def show(o: ShotOutcome, seconds: float) -> None:
         print(f"{describe_shot(o)}  [{labels[SEATS[o.shooter]]}, {seconds:.2f} s]", flush=True)
 
-    r = play_game(policies, args.seed, settings, group=args.group, names=tuple(labels.values()), on_shot=show)
+    try:
+        r = play_game(policies, args.seed, settings, group=args.group, names=tuple(labels.values()), on_shot=show)
+    finally:
+        for p in policies:
+            if isinstance(p, RemotePlayer):
+                p.close()
     winner = "draw" if r.winner is None else f"{labels[r.winner]} ({r.winner}) wins"
     why = f"; {r.forfeit.seat} forfeited: {r.forfeit.reason}" if r.forfeit else ""
     print(f"result: {winner} ({r.end}) after {len(r.shots)} shots, {time.perf_counter() - t0:.1f} s{why}")
@@ -231,6 +269,14 @@ def _run(args: argparse.Namespace) -> int:
             write(args.results, path, replays=not args.no_replays)
             print(f"html report: {path}")
         return 0
+    if args.command == "verify":
+        audit = verify_folder(args.results)
+        for folder, game, diff in audit.differences:
+            print(f"{folder}: game {game}: {diff}")
+        bad = len(audit.differences)
+        print(f"verify: {audit.checked} games replayed, " + (f"{bad} differ from their record" if bad else
+                                                             "every record matches its replay"))
+        return 1 if bad else 0
     if args.command == "replay":
         games = unique_by_game(read_records(args.records))
         if args.game not in games:
