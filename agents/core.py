@@ -22,8 +22,10 @@ class Policy(Protocol):
     :class:`pool_marl.TableState` to plan from) and returns the five action numbers
     ``(V0, phi, theta, a, b)`` as an array, sequence or :class:`pool_marl.Action` (under
     a ruleset with a ``Dict`` action space, e.g. ``standard``, a mapping of that space).
-    It must not mutate the observation. ``reset(seed)`` is called before each game with
-    a seed for the player's own randomness (same seed, same decisions).
+    It must not mutate the observation. ``act`` is all a player needs; two members are
+    optional: ``reset(seed)``, called where present before each game with a seed for the
+    player's own randomness (same seed, same decisions), and ``name``, its label (default:
+    the class name or the spec). :class:`BasePolicy` provides both.
 
     Players are built as ``cls(seed=..., rules=...)``: ``rules`` is the game's ruleset
     (a name or a :class:`pool_marl.Ruleset`); :func:`agents.make` passes it to every
@@ -31,11 +33,7 @@ class Policy(Protocol):
     what it may aim at, where it may place the cue ball and how a shot is judged.
     """
 
-    name: str
-
     def act(self, observation: np.ndarray) -> np.ndarray: ...
-
-    def reset(self, seed: int | None = None) -> None: ...
 
 
 class BasePolicy:

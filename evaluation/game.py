@@ -82,7 +82,8 @@ def play_game(
     policies alone. ``names`` labels the seats (default: each policy's ``name``).
     ``on_shot(outcome, decision_seconds)`` is called after each shot (e.g. to print it).
 
-    A policy loses the game (``end == "forfeit"``, ``forfeit`` says who and why) when its
+    A policy needs only ``act``; ``reset`` and ``name`` are used where it has them. It
+    loses the game (``end == "forfeit"``, ``forfeit`` says who and why) when its
     ``reset`` or ``act`` raises anything (``SystemExit`` included; ``KeyboardInterrupt``
     too where only a player can raise it, see
     :func:`evaluation.deadline.player_may_interrupt`), runs past
@@ -98,7 +99,8 @@ def play_game(
         t0 = time.perf_counter()
         try:
             with decision(seat, 0, limit):
-                p.reset(derive_seed(seed, seat + 1))
+                if callable(getattr(p, "reset", None)):  # optional: a player may have only act
+                    p.reset(derive_seed(seed, seat + 1))
         except BaseException as e:  # noqa: BLE001 - any failure of a player forfeits its game
             kind, reason = failure_of(e, time.perf_counter() - t0, limit)
             forfeit(record, seat, kind, f"reset: {reason}")

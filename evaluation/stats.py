@@ -325,8 +325,8 @@ class MatchStats:
                   "|---|---|" + "---|" * (len(kinds) + 1)]
         for s in self.agents:
             rate = f"{100 * s.fouled_shots / s.shots:.0f}%" if s.shots else "-"
-            lines.append(f"| {md_text(s.label)} | {s.shots} | " + " | ".join(str(s.fouls.get(k, 0)) for k in kinds)
-                         + f" | {rate} |")
+            cells = [md_text(s.label), str(s.shots), *(str(s.fouls.get(k, 0)) for k in kinds), rate]
+            lines.append("| " + " | ".join(cells) + " |")
         lines += ["", "| player | decisions | median decision (s) | max decision (s) | decision time a game: "
                   "median / 95th percentile / max (s) | forfeits |", "|---|---|---|---|---|---|"]
         for s in self.agents:

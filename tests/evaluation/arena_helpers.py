@@ -66,6 +66,13 @@ class NaNPlayer(RandomAgent):
         return a
 
 
+class OnlyAct:
+    """The least a player may be: ``act`` alone (no ``reset``, no ``name``, no base class)."""
+
+    def act(self, observation):
+        return np.array([2.0, 90.0, 0.0, 0.0, 0.0])
+
+
 SMALL = {"cue": (0.5, 0.5), "1": (0.5, 1.2), "2": (0.2, 0.9), "9": (0.3, 1.5), "10": (0.8, 0.3), "8": (0.7, 1.6)}
 """Two solids, two stripes and the 8: a random-vs-random game takes well under a second."""
 
