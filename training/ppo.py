@@ -251,11 +251,18 @@ class PPOLearner:
                 for i in range(len(self.hidden) + 1)]
 
     def save(self, path: Path, settings: dict[str, Any]) -> Path:
-        """The current policy as a checkpoint (player directory)."""
+        """The current policy as a checkpoint (player directory), with skrl's agent
+        beside it (:data:`AGENT_FILE`, what :meth:`restore` continues from)."""
         meta = {"library": "skrl (JAX) PPO", "seed": self.seed, "hidden": list(self.hidden),
                 "network": "per_candidate" if self.per_candidate else "mlp", **self.hyper,
                 "steps_trained": self.timestep, "name": Path(path).name, **settings}
+        Path(path).mkdir(parents=True, exist_ok=True)
+        self.save_agent(Path(path) / AGENT_FILE)  # before player.json, which marks the checkpoint saved
         return save_checkpoint(path, self.layers(), self.env.unwrapped.view, meta)
+
+    def restore(self, path: Path) -> None:
+        """Continue from the checkpoint :meth:`save` wrote in ``path``."""
+        self.restore_agent(Path(path) / AGENT_FILE)
 
 
 def plot_curve(rows: Sequence[tuple[int, float, float, float]], path: Path, window: int = 200) -> None:
@@ -290,7 +297,6 @@ def read_curve(path: Path) -> list[tuple[int, float, float, float]]:
 def write_outputs(learner: PPOLearner, env: EpisodeLog, out: Path, settings: dict[str, Any]) -> None:
     """The checkpoint, skrl's agent (to resume), ``curve.csv`` and ``curve.png``."""
     learner.save(out, settings)
-    learner.save_agent(out / AGENT_FILE)
     with open(out / "curve.csv", "w") as f:
         f.write("step,return,potted,noise_scale\n")
         f.writelines(f"{s},{r},{int(pt)},{n}\n" for s, r, pt, n in env.rows)

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, Protocol
@@ -29,8 +30,10 @@ import numpy as np
 
 import agents
 import evaluation
+from agents.registry import PLAYER_FILE
 from evaluation import PlayerSpec, Runner
 from evaluation.game import derive_seed
+from evaluation.interrupt import first_only
 from pool_marl.settings import GameSettings
 
 SAMPLING = ("latest", "uniform", "pfsp")
@@ -38,11 +41,14 @@ SAMPLING = ("latest", "uniform", "pfsp")
 
 class Learner(Protocol):
     """What the loop trains: ``learn`` plays ``steps`` learner steps in ``env``;
-    ``save`` writes the current policy as a player directory."""
+    ``save`` writes the current policy as a player directory; ``restore`` continues from
+    what ``save`` wrote there (``--resume``)."""
 
     def learn(self, steps: int) -> None: ...
 
     def save(self, path: Path, settings: dict[str, Any]) -> Path: ...
+
+    def restore(self, path: Path) -> None: ...
 
 
 class OpponentPool:
@@ -105,6 +111,17 @@ class OpponentPool:
         if self.current >= 0:
             self.losses[self.current] += 1.0 - float(result)
             self.games[self.current] += 1.0
+
+    def counts(self) -> dict[str, list[float]]:
+        """The learner's loss counts per snapshot (what ``pfsp`` samples by), to resume."""
+        return {"labels": list(self.labels), "losses": list(self.losses), "games": list(self.games)}
+
+    def restore_counts(self, counts: dict[str, list[float]]) -> None:
+        """Take back :meth:`counts` for the snapshots both know (matched by label)."""
+        for label, lost, games in zip(counts["labels"], counts["losses"], counts["games"]):
+            if label in self.labels:
+                k = self.labels.index(label)
+                self.losses[k], self.games[k] = float(lost), float(games)
 
 
 @attrs.frozen
@@ -181,35 +198,87 @@ class SelfPlaySettings:
     init: str | None = None
 
 
+DONE = "ratings.json"
+"""A generation's folder holds this once its league games are played: it is finished."""
+POOL = "pool.json"
+"""The opponent pool's loss counts after the last finished generation."""
+
+
+def finished_generations(out: str | Path) -> int:
+    """How many generations of the run in ``out`` are finished (1, 2, ... in order)."""
+    gen = 0
+    while (Path(out) / f"gen_{gen + 1:03d}" / DONE).is_file():
+        gen += 1
+    return gen
+
+
 def run(settings: SelfPlaySettings, learner: Learner, pool: OpponentPool, out: str | Path, *,
-        runner: Runner | None = None, echo: Callable[[str], None] = print) -> list[LeagueRow]:
+        runner: Runner | None = None, echo: Callable[[str], None] = print, resume: bool = False) -> list[LeagueRow]:
     """Train ``settings.generations`` generations, growing the pool and the league
     (``OUT/league``, an ``evaluation`` league folder that ``pool-arena report`` reads);
-    the rating history."""
+    the rating history.
+
+    A folder that already holds a run is refused unless ``resume``; then the run goes on
+    after its last finished generation (its settings must be the stored ones): the
+    learner restored from that generation's checkpoint, the pool, the league and the
+    history as they were. A generation stopped while training is trained again; one
+    stopped in its league games (its checkpoint saved) plays the rest of them. Only
+    ``generations`` may differ from the stored settings.
+    """
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     meta = attrs.asdict(settings)
-    (out / "selfplay.json").write_text(json.dumps(meta, indent=1))
+    stored = out / "selfplay.json"
+    done = 0
+    if stored.is_file():
+        if not resume:
+            raise ValueError(f"{out} already holds a self-play run: --resume continues it, or choose another --out")
+        before, now = json.loads(stored.read_text()), json.loads(json.dumps(meta))
+        diff = sorted(k for k in set(before) | set(now) if k != "generations" and before.get(k) != now.get(k))
+        if diff:
+            raise ValueError(f"{out}: the stored run has other settings ({', '.join(diff)}); resume it with its own "
+                             "(only --generations may change)")
+        done = min(finished_generations(out), settings.generations)
+    out.mkdir(parents=True, exist_ok=True)
+    stored.write_text(json.dumps(meta, indent=1))
     league_settings = GameSettings(noise=settings.noise, layout=settings.league_layout, decision_timeout=None)
     players: list[PlayerSpec] = [PlayerSpec(name) for name in settings.anchors]
     for k, name in enumerate(settings.anchors):
         pool.add(name, agents.make(name, seed=derive_seed(settings.seed, 1000 + k)))
     history: list[LeagueRow] = []
-    for gen in range(1, settings.generations + 1):
-        learner.learn(settings.steps)
-        path = learner.save(out / f"gen_{gen:03d}", {"selfplay": meta, "generation": gen})
+    if done:
+        for gen in range(1, done + 1):
+            path = out / f"gen_{gen:03d}"
+            players.append(PlayerSpec(str(path), label=path.name))
+            pool.add(path.name, agents.make(str(path), seed=derive_seed(settings.seed, 2000 + gen)))
+        history = [LeagueRow(**h) for h in json.loads((out / "ratings.json").read_text())] \
+            if (out / "ratings.json").is_file() else []
+        history = [h for h in history if h.generation <= done]
+        if (out / POOL).is_file():
+            pool.restore_counts(json.loads((out / POOL).read_text()))
+        learner.restore(out / f"gen_{done:03d}")
+    if resume:
+        echo(f"resuming after generation {done} of {settings.generations}")
+    for gen in range(done + 1, settings.generations + 1):
+        path = out / f"gen_{gen:03d}"
+        if resume and (path / PLAYER_FILE).is_file():  # saved, stopped in its league: play the rest of it
+            learner.restore(path)
+        else:
+            learner.learn(settings.steps)
+            path = learner.save(path, {"selfplay": meta, "generation": gen})
         players.append(PlayerSpec(str(path), label=path.name))
         pool.add(path.name, agents.make(str(path), seed=derive_seed(settings.seed, 2000 + gen)))
-        if len(players) < 2:
-            continue
-        result = evaluation.run_league(players, games=settings.games, seed=settings.seed, out=out / "league",
-                                       settings=league_settings, runner=runner or Runner(workers=1))
-        rows = [LeagueRow(gen, r.label, r.rating, r.lo, r.hi, r.tally.games) for r in result.ratings]
+        rows: list[LeagueRow] = []
+        if len(players) >= 2:
+            result = evaluation.run_league(players, games=settings.games, seed=settings.seed, out=out / "league",
+                                           settings=league_settings, runner=runner or Runner(workers=1))
+            rows = [LeagueRow(gen, r.label, r.rating, r.lo, r.hi, r.tally.games) for r in result.ratings]
         history.extend(rows)
         dumped = [attrs.asdict(r) for r in history]
         (out / "ratings.json").write_text(json.dumps(dumped, indent=1))
-        (path / "ratings.json").write_text(json.dumps([h for h in dumped if h["label"] == path.name], indent=1))
-        plot_ratings(history, out / "ratings.png")
+        (out / POOL).write_text(json.dumps(pool.counts(), indent=1))
+        if rows:
+            plot_ratings(history, out / "ratings.png")
+        (path / DONE).write_text(json.dumps([h for h in dumped if h["label"] == path.name], indent=1))
         rates = ", ".join(f"{lab} {100 * r:.0f}%" for lab, r in zip(pool.labels, pool.loss_rates()))
         echo(f"generation {gen}: learner loss rate vs pool: {rates}\n{ratings_table(rows)}\n")
     return history
@@ -228,15 +297,27 @@ def main(argv: Sequence[str] | None = None) -> int:
                    help="the learner's observation (see training.ppo)")
     p.add_argument("--init", help="a training.ppo checkpoint the learner starts from (e.g. the potting player)")
     p.add_argument("--out", default="runs/selfplay")
+    p.add_argument("--resume", action="store_true",
+                   help="continue the run in --out after its last finished generation (same settings)")
     a = p.parse_args(argv)
-    from training.ppo import PPOLearner
-
     settings = SelfPlaySettings(a.generations, a.steps, a.sampling, a.games, a.balls or None, tuple(a.anchors), a.seed,
                                 observation=a.observation, init=a.init)
-    pool = OpponentPool(settings.sampling, seed=derive_seed(settings.seed, 7))
-    learner = PPOLearner.for_selfplay(pool, balls=settings.balls, seed=settings.seed, noise=settings.noise,
-                                      observation=settings.observation, init=settings.init)
-    run(settings, learner, pool, a.out)
+    with first_only(exiting=True):
+        try:
+            from training.ppo import PPOLearner
+
+            pool = OpponentPool(settings.sampling, seed=derive_seed(settings.seed, 7))
+            learner = PPOLearner.for_selfplay(pool, balls=settings.balls, seed=settings.seed, noise=settings.noise,
+                                              observation=settings.observation, init=settings.init)
+            run(settings, learner, pool, a.out, resume=a.resume)
+        except KeyboardInterrupt:
+            n = finished_generations(a.out)
+            print(f"\ninterrupted: {n} finished generation{'s' * (n != 1)} kept in {a.out}; "
+                  "the same command with --resume continues", file=sys.stderr)
+            return 130
+        except (ValueError, OSError) as e:
+            print(f"training.selfplay: {e}", file=sys.stderr)
+            return 2
     return 0
 
 

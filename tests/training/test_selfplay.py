@@ -2,7 +2,9 @@
 checkpoints as plug-in players, and the loop driven by a small numpy learner."""
 
 import json
+from pathlib import Path
 
+import attrs
 import numpy as np
 import pytest
 
@@ -10,7 +12,8 @@ import agents
 import evaluation
 from pool_marl.curriculum import RandomLayout
 from pool_marl.wrappers import LearnerView, SingleAgentEnv
-from training.learned import LearnedPlayer, save_checkpoint
+from training import selfplay
+from training.learned import LearnedPlayer, load_layers, save_checkpoint
 from training.selfplay import OpponentPool, SelfPlaySettings, run
 
 VIEW = LearnerView("canonical", "discrete")
@@ -36,6 +39,25 @@ class NumpyLearner:
 
     def save(self, path, settings):
         return save_checkpoint(path, self.layers, VIEW, {"steps_trained": self.steps, **settings})
+
+    def restore(self, path):
+        self.layers = [(w.astype(float), b.astype(float)) for w, b in load_layers(path)]
+        self.steps = json.loads((Path(path) / "settings.json").read_text())["steps_trained"]
+        self.restored = Path(path).name
+
+
+class StopAt(NumpyLearner):
+    """Ctrl-C while training generation ``stop``."""
+
+    def __init__(self, seed, stop):
+        super().__init__(seed)
+        self.stop, self.calls = stop, 0
+
+    def learn(self, steps):
+        self.calls += 1
+        if self.calls == self.stop:
+            raise KeyboardInterrupt
+        super().learn(steps)
 
 
 def test_sampling_latest_uniform_and_prioritised():
@@ -107,3 +129,57 @@ def test_loop_grows_the_league_and_writes_ratings(tmp_path):
     assert json.loads((tmp_path / "gen_002" / "ratings.json").read_text())[0]["label"] == "gen_002"
     assert "generation 2" in lines[-1] and "| gen_002 |" in lines[-1]
     agents.make(str(tmp_path / "gen_001"))
+
+
+def test_a_rerun_never_overwrites_and_resume_goes_on_after_the_last_finished_generation(tmp_path):
+    settings = SelfPlaySettings(generations=2, steps=10, sampling="pfsp", games=4, balls=1, seed=5, league_layout=SMALL)
+    serial = evaluation.Runner(backend="serial")
+    with pytest.raises(KeyboardInterrupt):
+        run(settings, StopAt(0, stop=2), OpponentPool("pfsp", seed=0), tmp_path, runner=serial, echo=lambda _: None)
+    assert selfplay.finished_generations(tmp_path) == 1 and not (tmp_path / "gen_002").exists()
+    weights = (tmp_path / "gen_001" / "weights.npz").read_bytes()
+    with pytest.raises(ValueError, match="already holds a self-play run"):
+        run(settings, NumpyLearner(0), OpponentPool("pfsp", seed=0), tmp_path, runner=serial, echo=lambda _: None)
+    other = SelfPlaySettings(generations=2, steps=11, sampling="pfsp", games=4, balls=1, seed=5, league_layout=SMALL)
+    with pytest.raises(ValueError, match="other settings .*steps"):
+        run(other, NumpyLearner(0), OpponentPool("pfsp", seed=0), tmp_path, runner=serial, echo=lambda _: None,
+            resume=True)
+    learner, pool, lines = NumpyLearner(1), OpponentPool("pfsp", seed=0), []
+    history = run(settings, learner, pool, tmp_path, runner=serial, echo=lines.append, resume=True)
+    assert learner.restored == "gen_001" and learner.steps == 20  # 10 from gen_001, 10 more
+    assert (tmp_path / "gen_001" / "weights.npz").read_bytes() == weights
+    assert pool.labels == ["random", "gen_001", "gen_002"] and pool.games[1] == 2.0
+    assert lines[0] == "resuming after generation 1 of 2"
+    assert {h.generation for h in history} == {1, 2}
+    league = evaluation.load_league(tmp_path / "league")
+    assert sorted(len(m.records) for m in league.matches.values()) == [4, 4, 4]
+    # A longer run resumes too: --generations may grow.
+    longer = attrs.evolve(settings, generations=3)
+    run(longer, NumpyLearner(2), OpponentPool("pfsp", seed=0), tmp_path, runner=serial, echo=lambda _: None,
+        resume=True)
+    assert selfplay.finished_generations(tmp_path) == 3
+
+
+def test_ctrl_c_in_the_command_is_one_line(tmp_path, monkeypatch, capsys):
+    from training import ppo
+
+    monkeypatch.setattr(ppo.PPOLearner, "for_selfplay", classmethod(lambda cls, pool, **kw: StopAt(0, stop=1)))
+    rc = selfplay.main(["--generations", "1", "--steps", "5", "--games", "4", "--out", str(tmp_path / "run")])
+    err = capsys.readouterr().err.strip()
+    assert rc == 130 and err.splitlines() == [err] and "0 finished generations kept" in err and "--resume" in err
+    rc = selfplay.main(["--generations", "1", "--steps", "5", "--games", "4", "--out", str(tmp_path / "run")])
+    assert rc == 2 and "already holds a self-play run" in capsys.readouterr().err
+
+
+def test_resume_after_a_stop_in_the_league_keeps_the_saved_checkpoint(tmp_path):
+    settings = SelfPlaySettings(generations=1, steps=10, sampling="uniform", games=4, balls=1, seed=5,
+                                league_layout=SMALL)
+    serial = evaluation.Runner(backend="serial")
+    run(settings, NumpyLearner(0), OpponentPool("uniform", seed=0), tmp_path, runner=serial, echo=lambda _: None)
+    (tmp_path / "gen_001" / "ratings.json").unlink()  # as if stopped during its league games
+    weights = (tmp_path / "gen_001" / "weights.npz").read_bytes()
+    learner = StopAt(1, stop=1)  # training now would be a Ctrl-C
+    run(settings, learner, OpponentPool("uniform", seed=0), tmp_path, runner=serial, echo=lambda _: None, resume=True)
+    assert learner.restored == "gen_001" and learner.calls == 0
+    assert (tmp_path / "gen_001" / "weights.npz").read_bytes() == weights
+    assert selfplay.finished_generations(tmp_path) == 1
