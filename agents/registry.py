@@ -6,6 +6,7 @@ import functools
 import importlib
 import inspect
 import json
+import traceback
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -57,7 +58,16 @@ def resolve(spec: str) -> Callable[..., Policy]:
         obj = getattr(importlib.import_module(module), attr)
     except (ImportError, AttributeError) as e:
         raise ValueError(f"cannot load player {spec!r}: {e}") from e
+    except (Exception, SystemExit) as e:  # noqa: BLE001 - the module itself is broken (SyntaxError, raises)
+        raise ValueError(f"cannot load player {spec!r}: importing {module} raised {_error_line(e)}") from e
     return obj
+
+
+def _error_line(e: BaseException) -> str:
+    """``Type: message at file:line`` (the innermost frame), on one line."""
+    frames = traceback.extract_tb(e.__traceback__)[-1:] if e.__traceback__ else []
+    where = f" at {frames[0].filename}:{frames[0].lineno}" if frames and not isinstance(e, SyntaxError) else ""
+    return " ".join(f"{type(e).__name__}: {e}{where}".split())
 
 
 def _directory_player(path: Path) -> Callable[..., Policy]:

@@ -66,6 +66,8 @@ def _layout(text: str) -> dict:
         layout = json.loads(raw)
     except (OSError, json.JSONDecodeError) as e:
         raise argparse.ArgumentTypeError(f"not a JSON layout or file ({e})") from None
+    except RecursionError:
+        raise argparse.ArgumentTypeError("not a layout: JSON nested too deep") from None
     if not isinstance(layout, dict):
         raise argparse.ArgumentTypeError("expected {ball_id: [x, y], ...}")
     return layout

@@ -299,6 +299,8 @@ def prepare(kind: str, players: Sequence[str | PlayerSpec], games: int, seed: in
     if kind == "league" and n < 2:
         raise ValueError(f"players: a league needs at least two players, got {n}")
     check_games(games)
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
+        raise ValueError(f"seed: a non-negative integer, got {seed!r}")
     specs = unique_labels([PlayerSpec.of(p) for p in players])
     for p in specs:
         if p.obj is None:
