@@ -13,7 +13,7 @@ acts (its ``infos[agent]["active_agent"]`` says which; the other's action is ign
 
 from pool_marl.wrappers.candidates import CandidateShots
 from pool_marl.wrappers.pot_task import PotTaskEnv
-from pool_marl.wrappers.single_agent import SingleAgentEnv
+from pool_marl.wrappers.single_agent import OpponentError, SingleAgentEnv
 from pool_marl.wrappers.view import LearnerView
 
-__all__ = ["CandidateShots", "LearnerView", "PotTaskEnv", "SingleAgentEnv"]
+__all__ = ["CandidateShots", "LearnerView", "OpponentError", "PotTaskEnv", "SingleAgentEnv"]

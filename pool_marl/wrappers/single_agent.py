@@ -34,6 +34,10 @@ onto the box; `"discrete"`: `Discrete(K)` candidate shots
 `{"observation": ..., "action_mask": Box(0, 1, (K,), int8)}`; `env.action_masks()`
 gives the same mask as bools (sb3-contrib's convention).
 
+An opponent that raises or returns an action the game refuses raises `OpponentError`
+(naming the opponent) from `step` or `reset`; the adapter then refuses `step` until the
+next `reset` (a learner's own bad action is a `ValueError` and leaves the game as it was).
+
 ## Rewards
 The learner's rewards from its own shot and from every opponent shot played inside the
 step, summed: +1 / -1 at the end (0 for a draw), plus the learner's shaped points with
@@ -95,6 +99,11 @@ def opponent_act(opponent: Opponent) -> Callable[[np.ndarray], Any]:
     if callable(opponent):
         return opponent
     raise TypeError(f"opponent must have act(observation) or be callable, got {type(opponent).__name__}")
+
+
+class OpponentError(RuntimeError):
+    """The opponent failed inside ``step`` or ``reset`` (it raised, or returned an action
+    the game refuses); the episode is over for the adapter: call ``reset()``."""
 
 
 def _seat_choice(seat: str | int) -> str | int:
@@ -179,7 +188,12 @@ class SingleAgentEnv(gym.Env):
         reward, shots = 0.0, 0
         while not self._over() and self.game.agent_selection != AGENTS[self.seat]:
             agent = self.game.agent_selection
-            self.game.step(self._opponent_act(self.game.observe(agent)))
+            try:
+                self.game.step(self._opponent_act(self.game.observe(agent)))
+            except Exception as e:  # noqa: BLE001 - the opponent's, not the learner's, whatever it was
+                self._done = True
+                raise OpponentError(f"the opponent ({agent}) failed: {type(e).__name__}: {e}; "
+                                    "call reset() to start a new game") from e
             reward += self._learner_reward()
             shots += 1
         return reward, shots
@@ -197,6 +211,7 @@ class SingleAgentEnv(gym.Env):
     # -- Gymnasium API -------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
+        self._done = True  # until this reset completes (an opponent error leaves it so)
         if seed is not None:
             self._games = 0
         self.seat = (self._games % 2) if self.seat_mode == "alternate" else int(self.seat_mode)

@@ -247,3 +247,51 @@ def test_supersuit_vector_route_when_installed():
     for _ in range(20):
         obs, rew, term, trunc, info = vec.step(np.stack([vec.action_space.sample() for _ in range(4)]))
     assert rew.shape == (4,)
+
+
+class Flaky:
+    """Misses, then fails on its ``fail_at``-th decision (1-based): a NaN action or a raise."""
+
+    def __init__(self, fail_at, how):
+        self.fail_at, self.how, self.calls = fail_at, how, 0
+
+    def act(self, obs):
+        self.calls += 1
+        if self.calls == self.fail_at:
+            if self.how == "raise":
+                raise RuntimeError("opponent bug")
+            return np.array([np.nan, 0, 0, 0, 0])
+        return miss(obs)
+
+
+@pytest.mark.parametrize("how", ["nan", "raise"])
+def test_an_opponent_failure_is_the_opponent_s_and_the_episode_stops(how):
+    from pool_marl.wrappers import OpponentError
+
+    env = SingleAgentEnv(Flaky(1, how), seat=0, layouts=FirstTable(EIGHT_TO_LB), noise=False)
+    env.reset(seed=0)
+    with pytest.raises(OpponentError, match=r"the opponent \(player_1\) failed") as e:
+        env.step(miss(env.game.observe("player_0")))
+    assert "call reset()" in str(e.value)
+    with pytest.raises(RuntimeError, match="reset"):  # never the learner's shot in the opponent's seat
+        env.step(miss(env.game.observe("player_0")))
+    assert env.game.agent_selection == "player_1"
+
+
+def test_an_opponent_failure_in_reset_stops_a_live_episode():
+    from pool_marl.wrappers import OpponentError
+
+    env = SingleAgentEnv(Flaky(2, "raise"), seat=1, layouts=FirstTable(EIGHT_TO_LB), noise=False)
+    env.reset(seed=0)  # the opponent breaks (a miss): the learner's turn
+    with pytest.raises(OpponentError, match="opponent bug"):
+        env.reset()
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(miss(env.game.observe("player_1")))
+
+
+def test_the_learner_s_own_bad_action_is_a_value_error_and_the_game_goes_on():
+    env = SingleAgentEnv(miss, seat=0, layouts=FirstTable(EIGHT_TO_LB), noise=False)
+    env.reset(seed=0)
+    with pytest.raises(ValueError):
+        env.step(np.array([np.nan, 0, 0, 0, 0]))
+    env.step(miss(env.game.observe("player_0")))  # still the learner's turn, the game as it was
