@@ -2,11 +2,11 @@
 
     pool-arena play --seed 7              # NewAgent vs BasicAgentPro, one game shot by shot
     pool-arena play --random              # the same with two random players (seconds)
-    pool-arena match new basic --games 120 --workers 2 --seed 7 --out results/
-    pool-arena league new basic basic_pro random --games 40 --out league/
-    pool-arena report results/            # the tables again, from the records
-    pool-arena report results/ --html     # an HTML report (the rendering part)
-    pool-arena replay results/ --game 3 --out game3.html
+    pool-arena match new basic --games 120 --workers 2 --seed 7 --out runs/new-basic
+    pool-arena league new basic basic_pro random --games 40 --out runs/four
+    pool-arena report runs/new-basic      # the tables again, from the records
+    pool-arena report runs/new-basic --html   # an HTML report (the rendering part)
+    pool-arena replay runs/new-basic --game 3 --out game3.html
 
 Re-running a ``match`` or ``league`` command on the same ``--out`` resumes it. Every
 setting is checked before anything is written; a wrong one (or a folder that cannot
@@ -119,10 +119,10 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("players", nargs=2,
                    help="registry names (random, basic, basic_pro, new, champion, champion-no-safety ...), "
                         "module:Class or a player directory")
-    _common(m, 120, "results")
+    _common(m, 120, "runs/match")
     lg = sub.add_parser("league", help="play (or resume) a round robin of several players")
     lg.add_argument("players", nargs="+", help="two or more players")
-    _common(lg, 40, "league")
+    _common(lg, 40, "runs/league")
     r = sub.add_parser("report", help="print the tables of a match or league directory")
     r.add_argument("results", help="a match or league output directory")
     r.add_argument("--html", nargs="?", const="", default=None, metavar="PATH",

@@ -1,7 +1,7 @@
 """Measure a trained player: its potting rate on the one-shot task against the random
 player's, and its win rate in full games (Wilson 95 % intervals).
 
-``python -m training.measure training/checkpoints/ppo_pot --shots 400 --games 40 --out results/ppo_pot``
+``python -m training.measure training/checkpoints/ppo_pot --shots 400 --games 40 --out runs/measure``
 
 The potting task is the training task (``PotTaskEnv(n=(1, 7), opponent_n=(0, 7))``) at
 full Table I noise; every player shoots from the same ``--shots`` tables (seeded).
@@ -64,7 +64,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--games", type=int, default=40, help="full games against each opponent (a multiple of 4)")
     p.add_argument("--opponents", nargs="*", default=["random", "basic"])
     p.add_argument("--seed", type=int, default=9)
-    p.add_argument("--out", default="results/learned")
+    p.add_argument("--out", default="runs/measure", help="output folder (default runs/measure)")
     a = p.parse_args(argv)
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)

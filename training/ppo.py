@@ -1,6 +1,6 @@
 """PPO from skrl (JAX) on the discrete, masked candidate-shot mode (the RL extra).
 
-``python -m training.ppo --steps 30000 --seed 0 --out training/checkpoints/ppo_pot``
+``python -m training.ppo --steps 30000 --seed 0 --out runs/ppo_pot``
 trains a policy on the one-shot potting task (``PotTaskEnv``: 1-7 own balls, 0-7 of the
 other group and the 8, Table I execution noise; ``--noise-ramp`` raises it from 0 over a
 part of the run instead), with a progress bar; every ``--stage`` steps it writes the
@@ -28,6 +28,7 @@ import numpy as np
 from pool_marl.curriculum import LinearSchedule
 from pool_marl.wrappers import PotTaskEnv
 from evaluation.game import derive_seed
+from agents.registry import PLAYER_FILE
 from training.learned import SETTINGS, save_checkpoint
 
 HIDDEN = (64, 64)
@@ -319,9 +320,14 @@ def main(argv: Sequence[str] | None = None) -> int:
                    help="fraction of the run over which noise goes 0 -> Table I (0: Table I throughout)")
     p.add_argument("--stage", type=int, default=2500, help="save the checkpoint every this many steps")
     p.add_argument("--resume", action="store_true", help="continue the run saved in --out")
-    p.add_argument("--out", default="training/checkpoints/ppo_pot")
+    p.add_argument("--out", default="runs/ppo_pot",
+                   help="the checkpoint folder (default runs/ppo_pot); a fresh run refuses one that holds a checkpoint")
     p.add_argument("--no-progress", action="store_true")
     a = p.parse_args(argv)
+    if not a.resume and (Path(a.out) / PLAYER_FILE).exists():
+        print(f"training.ppo: {a.out} already holds a checkpoint: --resume continues it, or choose another --out",
+              file=sys.stderr)
+        return 2
     require_extra()
     import tqdm
 

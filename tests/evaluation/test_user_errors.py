@@ -45,3 +45,17 @@ def test_a_player_module_that_fails_to_import_is_one_line(tmp_path, monkeypatch,
         err = _one_line_error(capsys)
         assert "cannot load player 'broken_player:P': importing broken_player raised " + expected in err
     assert not (tmp_path / "x").exists()
+
+
+def test_match_and_league_default_to_the_ignored_runs_folder(tmp_path, monkeypatch, capsys):
+    import json
+
+    from arena_helpers import TINY
+
+    monkeypatch.chdir(tmp_path)
+    common = ["--games", "4", "--workers", "1", "--seed", "1", "--layout", json.dumps(TINY), "--no-progress"]
+    assert main(["match", "random", "random", *common]) == 0
+    assert (tmp_path / "runs" / "match" / "games.jsonl").is_file()
+    assert main(["league", "random", "random", *common]) == 0
+    assert (tmp_path / "runs" / "league" / "league.json").is_file()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["runs"]

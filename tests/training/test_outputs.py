@@ -1,0 +1,30 @@
+"""What the training commands write, and where (without the RL extra)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from training import measure, ppo
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_a_fresh_ppo_run_never_writes_over_a_checkpoint(tmp_path, capsys):
+    shipped = ROOT / "training" / "checkpoints" / "ppo_pot"
+    before = {p.name: p.read_bytes() for p in shipped.iterdir() if p.is_file()}
+    assert ppo.main(["--steps", "1", "--out", str(shipped)]) == 2
+    err = capsys.readouterr().err
+    assert "already holds a checkpoint" in err and "--resume" in err
+    assert {p.name: p.read_bytes() for p in shipped.iterdir() if p.is_file()} == before
+
+
+def test_training_commands_default_to_the_ignored_runs_folder(capsys):
+    ignored = (ROOT / ".gitignore").read_text().split()
+    assert "/runs/" in ignored
+    for module in (ppo, measure):
+        try:
+            module.main(["--help"] if module is ppo else ["x", "--help"])
+        except SystemExit:
+            pass
+        text = " ".join(capsys.readouterr().out.split())
+        assert "(default runs/" in text, module.__name__
