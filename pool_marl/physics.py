@@ -19,7 +19,7 @@ import pooltool as pt
 from pooltool.events import EventType
 from pooltool.objects.ball.datatypes import BallOrientation, BallState
 
-from pool_marl import fast_simulate
+from pool_marl import fast_simulate, jit_cache
 from pool_marl.action import Action
 from pool_marl.noise import NoiseModel
 from pool_marl.table_state import BALL_IDS, BALL_INDEX, BALL_PARAMS, CUE, R, TABLE, TableState
@@ -196,6 +196,7 @@ def _event_loop(system: pt.System, max_events: int, history: bool) -> str | None
     only if ``history``). Returns None, or the message if it raised (a failing
     simulation must not kill a game; the ruleset judges it). Only this call is
     guarded: our own event reading is not."""
+    jit_cache.notice_once()
     try:
         run_pooltool(system, inplace=True, max_events=max_events, **({} if history else _NO_HISTORY))
     except Exception as e:  # noqa: BLE001 - pooltool's failure, reported in ShotEvents.error

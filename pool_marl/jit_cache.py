@@ -1,0 +1,55 @@
+"""Whether numba's on-disk cache of the physics is cold, and a one-line notice if it is.
+
+pooltool and :mod:`pool_marl.fast_simulate` compile their kernels with numba
+(``cache=True``) on the first simulation in an environment: about a minute of CPU, then
+loaded from the cache in a second. A first run that goes quiet for that minute looks
+hung, so :func:`notice_once` says, once per process and only when the cache is cold,
+what is happening.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from collections.abc import Iterable
+from types import ModuleType
+from typing import Any
+
+NOTICE = ("pool_marl: first simulation in this environment: compiling the physics with numba "
+          "(about a minute of CPU, once; later runs load it from the cache)")
+
+_noticed = False
+
+
+def _cached_dispatchers(module: ModuleType) -> list[Any]:
+    """The module's numba functions compiled with ``cache=True``."""
+    out = []
+    for value in vars(module).values():
+        cache = getattr(value, "_cache", None)
+        index = getattr(getattr(cache, "_cache_file", None), "_index_path", None)
+        if index is not None:
+            out.append(index)
+    return out
+
+
+def cache_is_cold(modules: Iterable[ModuleType] | None = None) -> bool:
+    """True when a simulation would compile: one of our event loop's kernels has no cache
+    index file, or none of pooltool's loaded kernels has one (a fresh environment).
+    (Not every pooltool kernel is used by a shot, so only "none of them" counts.)"""
+    if modules is None:
+        from pool_marl import fast_simulate
+
+        pooltool = [m for name, m in list(sys.modules.items()) if name.startswith("pooltool") and m is not None]
+        return cache_is_cold([fast_simulate]) or not any(
+            os.path.exists(p) for m in pooltool for p in _cached_dispatchers(m))
+    return not all(os.path.exists(p) for m in modules for p in _cached_dispatchers(m))
+
+
+def notice_once(stream: Any = None) -> None:
+    """Print :data:`NOTICE` to stderr if the cache is cold; checks once per process."""
+    global _noticed
+    if _noticed:
+        return
+    _noticed = True
+    if cache_is_cold():
+        print(NOTICE, file=stream or sys.stderr, flush=True)
