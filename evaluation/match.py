@@ -73,6 +73,11 @@ class MatchSession:
         lo, hi = t.interval
         return f"{self.config.labels[0]} {100 * t.win_rate:.0f}% [{100 * lo:.0f}-{100 * hi:.0f}]"
 
+    def pair_status(self) -> str:
+        """Which pair a league's progress line is about, its games so far and its running
+        win rate."""
+        return f"({' vs '.join(self.config.labels)}: {len(self.records)}/{self.config.games} {self.running_status()})"
+
     def result(self) -> MatchResult:
         return match_result(self.config, list(self.records.values()), self.out)
 
@@ -98,7 +103,7 @@ def drive(sessions: Sequence[MatchSession], runner: Runner, *, title: str, out: 
                 def on_record(task: GameTask, record: dict[str, Any]) -> None:
                     session = by_key[task.key]
                     session.add(record)
-                    bar.advance(session.running_status() if len(sessions) == 1 else "")
+                    bar.advance(session.running_status() if len(sessions) == 1 else session.pair_status())
                     if on_game is not None:
                         on_game(record)
 

@@ -45,3 +45,15 @@ def test_every_summary_table_row_has_its_header_s_columns(tmp_path):
     for t in tables:
         rows = t.strip().splitlines()
         assert {_cells(r) for r in rows} == {_cells(rows[0])}, t
+
+
+def test_league_progress_lines_name_the_pair(tmp_path, capsys):
+    evaluation.run_league(["random", "arena_helpers:OnlyAct", "arena_helpers:Crasher"], games=4, seed=1, out=tmp_path,
+                          settings=GameSettings(layout=TINY), runner=SERIAL, progress=True)
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 12
+    pairs = {"random vs arena_helpers:OnlyAct", "random vs arena_helpers:Crasher",
+             "arena_helpers:OnlyAct vs arena_helpers:Crasher"}
+    for line in lines:
+        assert line.startswith("league: ") and any(f"({p}: " in line for p in pairs), line
+    assert "(random vs arena_helpers:Crasher: 4/4 random " in "\n".join(lines)
