@@ -25,6 +25,13 @@ def _pyplot():
     return plt
 
 
+def integer_ticks(axis) -> None:
+    """Ticks at whole numbers only on ``axis`` (it counts games, generations, steps)."""
+    from matplotlib.ticker import MaxNLocator
+
+    axis.set_major_locator(MaxNLocator(integer=True))
+
+
 def plot_curve(curve: Sequence[Sequence[float]], out_path: str | os.PathLike, *, label: str,
                opponent: str) -> bool:
     """Write a PNG of ``curve`` rows ``(games, win_rate, lo, hi)``.
@@ -41,6 +48,7 @@ def plot_curve(curve: Sequence[Sequence[float]], out_path: str | os.PathLike, *,
     ax.plot(n, [c[1] for c in curve], lw=2, label=f"{_text(label)} win rate")
     ax.axhline(0.5, color="grey", lw=1, ls="--")
     ax.set_xlim(1, max(n[-1], 2))
+    integer_ticks(ax.xaxis)
     ax.set_ylim(0, 1)
     ax.set_xlabel("games")
     ax.set_ylabel("win rate (draw = 1/2)")

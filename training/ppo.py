@@ -28,6 +28,7 @@ import numpy as np
 from pool_marl.curriculum import LinearSchedule
 from pool_marl.wrappers import PotTaskEnv
 from evaluation.game import derive_seed
+from evaluation.plot import integer_ticks
 from agents.registry import PLAYER_FILE
 from training.learned import SETTINGS, save_checkpoint
 
@@ -280,6 +281,7 @@ def plot_curve(rows: Sequence[tuple[int, float, float, float]], path: Path, wind
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.plot(steps[w - 1:], 100 * smooth, label=f"potting rate, last {w} shots (%)")
     ax.plot(steps, 100 * noise, "--", color="grey", label="noise scale (% of Table I)")
+    integer_ticks(ax.xaxis)
     ax.set_xlabel("training steps (shots)")
     ax.set_ylim(0, 100)
     ax.grid(alpha=0.3)

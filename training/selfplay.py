@@ -34,6 +34,7 @@ from agents.registry import PLAYER_FILE
 from evaluation import PlayerSpec, Runner
 from evaluation.game import derive_seed
 from evaluation.interrupt import first_only
+from evaluation.plot import integer_ticks
 from pool_marl.settings import GameSettings
 
 SAMPLING = ("latest", "uniform", "pfsp")
@@ -161,6 +162,7 @@ def plot_ratings(history: Sequence[LeagueRow], path: Path) -> None:
         x = [r.generation for r in rows]
         ax.plot(x, [r.rating for r in rows], marker="o", label=label)
         ax.fill_between(x, [r.lo for r in rows], [r.hi for r in rows], alpha=0.15)
+    integer_ticks(ax.xaxis)
     ax.set_xlabel("generation added")
     ax.set_ylabel("Bradley-Terry rating (Elo scale)")
     ax.grid(alpha=0.3)
