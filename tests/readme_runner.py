@@ -9,8 +9,10 @@ The page is copied (the files git tracks, plus new untracked ones) into a fresh
 temporary folder, and its blocks run there one after the other, so a block sees the
 files the blocks before it wrote. The first block that fails stops the run with its
 command and output. A `bash` block runs as one script under ``set -euo pipefail``; a
-`python` block runs as a script with ``uv run python`` (or is saved as a file, see
-below). Other blocks (output listings, toml) are text.
+`python` block runs as a script with ``uv run python``, then once more pasted into the
+interactive interpreter (``uv run python -i`` fed the block on stdin: a traceback or a
+``SyntaxError`` there fails it too, e.g. a ``for`` block without the blank line after it),
+or is saved as a file (see below). Other blocks (output listings, toml) are text.
 
 A block is steered by an HTML comment on the line just before its fence (invisible
 on the rendered page)::
@@ -156,8 +158,29 @@ def run_block(block: Block, cwd: Path, timeout: float, *, here: bool = False) ->
     output = done.stdout + done.stderr
     if done.returncode != 0:
         raise BlockFailed(f"{block.describe()}: exit {done.returncode}\n{output[-4000:]}")
+    if block.lang == "python":
+        output += run_interactive(block, code, cwd, env, timeout)
     if "expect" in block.options and block.options["expect"] not in output:
         raise BlockFailed(f"{block.describe()}: output lacks {block.options['expect']!r}\n{output[-4000:]}")
+    return output
+
+
+_REPL_ERROR = re.compile(r'Traceback \(most recent call last\)|File "<stdin>", line \d+')
+
+
+def run_interactive(block: Block, code: str, cwd: Path, env: dict[str, str], timeout: float) -> str:
+    """``code`` pasted into ``python -i`` line by line, as into a terminal; its output.
+    Raises :class:`BlockFailed` on a traceback or a syntax error (the interpreter itself
+    goes on after one, so its exit code says nothing)."""
+    try:
+        done = subprocess.run(["uv", "run", "python", "-i", "-q"], cwd=cwd, env=env, input=code + "\n",
+                              capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired as e:
+        raise BlockFailed(f"{block.describe()}: pasted into python -i, no end after {timeout:g} s\n"
+                          f"{e.stdout or ''}") from None
+    output = done.stdout + done.stderr
+    if done.returncode != 0 or _REPL_ERROR.search(output):
+        raise BlockFailed(f"{block.describe()}: fails pasted into python -i\n{output[-4000:]}")
     return output
 
 

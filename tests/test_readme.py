@@ -27,6 +27,20 @@ def test_parse_blocks_reads_directives_and_indented_fences():
     assert c.lang == "" and not c.runnable
 
 
+@pytest.mark.parametrize(("code", "ok"), [
+    ("for i in range(2):\n    x = i\n\nprint('x', x)\n", True),
+    ("for i in range(2):\n    x = i\nprint('x', x)\n", False),  # runs as a script, not pasted
+    ("import no_such_module_here\n", False),
+])
+def test_python_blocks_also_run_pasted_into_the_interactive_interpreter(tmp_path, code, ok):
+    block = rr.Block("python", code, 1)
+    if ok:
+        assert "x 1" in rr.run_block(block, tmp_path, 60, here=True)
+    else:
+        with pytest.raises(rr.BlockFailed):
+            rr.run_block(block, tmp_path, 60, here=True)
+
+
 def test_unclosed_block_is_an_error():
     with pytest.raises(ValueError, match="never closed"):
         rr.parse_blocks("```bash\nls\n")
