@@ -8,7 +8,8 @@ Each game is a self-play game (one seeded instance of the agent per seat) in
 shot is not counted. For BasicAgent the time inside ``BayesianOptimization.suggest`` (GP
 fit + acquisition optimisation) and inside sklearn's ``GaussianProcessRegressor.fit`` is
 timed too. ``--max-decisions`` cuts the games of the ``--capped`` agents (default
-BasicAgent, ~5 s a decision) short. The table is written to ``--out`` (Markdown) and printed.
+BasicAgent, ~5 s a decision) short. The table is written to ``--out`` (Markdown; default
+``runs/agent_speed.md``, so a trial never overwrites the recorded table) and printed.
 """
 
 from __future__ import annotations
@@ -154,7 +155,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--capped", nargs="*", default=["basic"],
                    help="agents whose games --max-decisions cuts short (default: basic)")
     p.add_argument("--seed", type=int, default=0, help="first game seed")
-    p.add_argument("--out", default="benchmarks/results/agent_speed.md")
+    p.add_argument("--out", default="runs/agent_speed.md",
+                   help="the Markdown table (default runs/agent_speed.md; the recorded ones need it named)")
     args = p.parse_args(argv)
     _patch()
     physics.simulate(rack(np.random.default_rng(0)), physics.Action(2.0, 90.0))  # load the JIT

@@ -22,6 +22,7 @@ only one of the two won, and *p* is the exact two-sided sign test on them (McNem
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import shlex
 import subprocess
@@ -36,15 +37,33 @@ from evaluation.stats import result_of, seat_of, wilson
 from timing import report
 
 OUT = "benchmarks/results/strength"
+ROOT = Path(__file__).resolve().parents[1]
 
 
-def commands(games: int, seed: int, opponent: str) -> list[list[str]]:
-    """One ``pool-arena match`` command a variant."""
-    return [
-        ["uv", "run", "pool-arena", "match", name, opponent, "--games", str(games), "--seed", str(seed),
-         "--workers", "1", "--decision-timeout", "300", "--out", f"{OUT}/{name}_vs_{opponent}"]
-        for name in sorted(VARIANTS) if VARIANTS[name][0] == "champion"
-    ]
+GAMES = 80
+"""Games a variant whose folder holds no match yet."""
+
+
+def recorded_games(folder: Path) -> int | None:
+    """The ``--games`` of the match stored in ``folder`` (None: no match there)."""
+    try:
+        return int(json.loads((folder / "match.json").read_text())["games"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+
+
+def commands(games: int | None, seed: int, opponent: str) -> list[list[str]]:
+    """One ``pool-arena match`` command a variant; ``games=None``: the games its folder
+    was run with (so the command reproduces or resumes it), else :data:`GAMES`."""
+    out = []
+    for name in sorted(VARIANTS):
+        if VARIANTS[name][0] != "champion":
+            continue
+        folder = f"{OUT}/{name}_vs_{opponent}"
+        n = games or recorded_games(ROOT / folder) or GAMES
+        out.append(["uv", "run", "pool-arena", "match", name, opponent, "--games", str(n), "--seed", str(seed),
+                    "--workers", "1", "--decision-timeout", "300", "--out", folder])
+    return out
 
 
 def _scores(folder: Path, label: str) -> dict[int, float]:
@@ -99,7 +118,8 @@ def table(seed: int, opponent: str, out: str | None) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--games", type=int, default=80, help="games a variant (a multiple of 4; default 80)")
+    ap.add_argument("--games", type=int, default=None,
+                    help=f"games a variant (a multiple of 4; default: what its folder holds, else {GAMES})")
     ap.add_argument("--seed", type=int, default=2026)
     ap.add_argument("--opponent", default="basic_pro")
     ap.add_argument("--run", action="store_true", help="play the matches (else print the commands)")

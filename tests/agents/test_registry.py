@@ -96,3 +96,24 @@ def test_the_ablation_commands_name_every_variant_and_parse():
     assert sorted(a.players[0] for a in args) == sorted(agents.registry.VARIANTS)
     assert all(a.players[1] == "basic_pro" and a.games >= 80 and a.out.endswith(f"{a.players[0]}_vs_basic_pro")
                for a in args)
+
+
+def test_the_ablation_commands_give_each_folder_its_recorded_games():
+    import json
+    import shlex
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).parents[2]
+    lines = subprocess.run([sys.executable, str(root / "benchmarks" / "champion_ablation.py")], capture_output=True,
+                           text=True, check=True).stdout.split("\n")
+    checked = 0
+    for line in filter(None, lines):
+        words = shlex.split(line)
+        folder = root / words[words.index("--out") + 1]
+        if (folder / "match.json").is_file():
+            games = json.loads((folder / "match.json").read_text())["games"]
+            assert int(words[words.index("--games") + 1]) == games, line
+            checked += 1
+    assert checked >= 2

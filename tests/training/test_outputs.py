@@ -28,3 +28,15 @@ def test_training_commands_default_to_the_ignored_runs_folder(capsys):
             pass
         text = " ".join(capsys.readouterr().out.split())
         assert "(default runs/" in text, module.__name__
+
+
+def test_the_speed_benchmark_defaults_to_runs_and_its_recorded_table_has_every_player():
+    import subprocess
+    import sys
+
+    text = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "agent_speed.py"), "--help"],
+                          capture_output=True, text=True, check=True).stdout
+    assert "(default runs/agent_speed.md" in " ".join(text.split())
+    table = (ROOT / "benchmarks" / "results" / "agent_speed.md").read_text()
+    for name in ("new", "basic_pro", "basic"):  # the rows docs/agents.md quotes
+        assert f"\n| {name} | " in table, name
