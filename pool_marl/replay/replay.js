@@ -213,10 +213,10 @@
     const a = s.action;
     const cells = [
       [String(s.n), "num"],
-      [`P${s.agent.slice(-1)} ${s.player}`, "num"],
+      [`P${s.agent.slice(-1)} ${s.player}`, "player"],
       [`${fmt(a.V0, 2)} ${fmt(a.phi, 2)} ${fmt(a.theta, 2)} ${fmt(a.a, 3)} ${fmt(a.b, 3)}` +
         (s.placed ? ` · cue placed (${fmt(s.placed[0], 3)}, ${fmt(s.placed[1], 3)})` : "") +
-        (s.called ? ` · 8 called ${s.called}` : ""), "num"],
+        (s.called ? ` · 8 called ${s.called}` : ""), "act"],
       [s.pocketed.length ? s.pocketed.map(([b, q]) => `${b}@${q}`).join(", ") : "–", ""],
       [s.fouls.join(", ") + (s.error ? " (sim error)" : ""), "foul"],
       [`${s.left.solid} / ${s.left.stripe}` + (s.end ? ` · ${s.winner === null ? "draw" : "P" + s.winner + " wins"} (${s.end})` : ""), ""],
@@ -225,6 +225,7 @@
       const td = document.createElement("td");
       td.textContent = text;
       if (cls) td.className = cls;
+      if (cls === "player") td.title = text;
       tr.appendChild(td);
     });
     tr.className = s.agent === "player_0" ? "seat0" : "seat1";

@@ -101,3 +101,35 @@ def test_replay_page_in_headless_chromium(random_record, tmp_path):
         page.screenshot(path=str(out), full_page=True)
         assert out.stat().st_size > 10_000
     assert problems == []
+
+
+def test_shot_list_is_whole_at_1280_px_with_long_labels(tmp_path):
+    import agents
+    from evaluation.game import play_game
+    from pool_marl.settings import GameSettings
+
+    open_browser = _browser_or_skip()
+    long = ("benchmarks/results/selfplay/gen_004_with_a_much_longer_folder_name",
+            "my_research_players.module_with_a_long_name:AVeryLongPlayerClassName")
+    record = play_game((agents.make("random"), agents.make("random")), 0,
+                       GameSettings(layout={"cue": (0.5, 0.6), "1": (0.25, 1.5), "9": (0.75, 1.5), "8": (0.5, 1.75)}),
+                       names=long).to_dict()
+    page_path = write_replay_html(record, tmp_path / "long.html")
+    with open_browser() as b:
+        page = b.new_page(viewport={"width": 1280, "height": 800})
+        page.goto(page_path.as_uri())
+        page.wait_for_function("window.replay !== undefined")
+        fit = page.evaluate("""() => {
+            const log = document.getElementById("log");
+            const cells = [...document.querySelectorAll("#shots th, #shots td")];
+            return {page: document.documentElement.scrollWidth - window.innerWidth,
+                    log: log.scrollWidth - log.clientWidth,
+                    out: cells.filter((c) => c.getBoundingClientRect().right > window.innerWidth).length,
+                    cells: cells.length,
+                    titles: [...document.querySelectorAll("#shots td.player")].map((c) => c.title)};
+        }""")
+        assert fit["cells"] > 6 * len(record["shots"])
+        assert fit["page"] <= 0 and fit["log"] <= 0 and fit["out"] == 0, fit
+        assert {t.split(" ", 1)[1] for t in fit["titles"]} == set(long)  # the whole label on hover
+        ARTIFACTS.mkdir(exist_ok=True)
+        page.screenshot(path=str(ARTIFACTS / "replay-1280-long-labels.png"), full_page=True)
