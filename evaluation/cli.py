@@ -34,7 +34,7 @@ from evaluation.records import read_records, unique_by_game
 from evaluation.report import league_markdown, match_markdown, report_text
 from evaluation.runner import BACKENDS, Runner
 from pool_marl.physics import MAX_EVENTS
-from pool_marl.rules import ShotOutcome
+from pool_marl.rules import RULESETS, ShotOutcome
 from pool_marl.settings import DECISION_TIMEOUT, GameSettings
 from pool_marl.text import describe_shot
 
@@ -73,6 +73,10 @@ def _layout(text: str) -> dict:
     return layout
 
 
+RULES_HELP = (f"the ruleset: {' or '.join(sorted(RULESETS))} (default classroom: the course's rules; "
+              "standard: WPA-style 8-ball, docs/standard-rules.md)")
+
+
 def _common(p: argparse.ArgumentParser, games: int, out: str) -> None:
     p.add_argument("--games", type=int, default=games, help=f"games (per pair), a multiple of 4 (default {games})")
     p.add_argument("--workers", type=int, default=None, help="parallel games (default: number of cores)")
@@ -84,7 +88,7 @@ def _common(p: argparse.ArgumentParser, games: int, out: str) -> None:
                         "ray (needs the ray extra) or serial (in this process, unguarded: for debugging)")
     p.add_argument("--ray-address", default=None, help="Ray cluster address (default: $RAY_ADDRESS or local)")
     p.add_argument("--noise", type=_noise, default=True, help="on (default), off, or a scale of Table I")
-    p.add_argument("--rules", default="classroom")
+    p.add_argument("--rules", default="classroom", help=RULES_HELP)
     p.add_argument("--decision-timeout", type=_timeout, default=DECISION_TIMEOUT,
                    help=f"seconds per decision before a player forfeits (default {DECISION_TIMEOUT:g}; 0: none)")
     p.add_argument("--layout", type=_layout, default=None,
@@ -113,7 +117,7 @@ def _parser() -> argparse.ArgumentParser:
     pl.add_argument("--seed", type=int, default=7, help="game seed: rack, noise, players (default 7)")
     pl.add_argument("--group", choices=["solid", "stripe"], default="solid", help="the breaker's group")
     pl.add_argument("--noise", type=_noise, default=True, help="on (default), off, or a scale of Table I")
-    pl.add_argument("--rules", default="classroom")
+    pl.add_argument("--rules", default="classroom", help=RULES_HELP)
     pl.add_argument("--layout", type=_layout, default=None, help="start from this layout instead of a rack")
     m = sub.add_parser("match", help="play (or resume) a match between two players")
     m.add_argument("players", nargs=2,

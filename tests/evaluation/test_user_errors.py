@@ -59,3 +59,11 @@ def test_match_and_league_default_to_the_ignored_runs_folder(tmp_path, monkeypat
     assert main(["league", "random", "random", *common]) == 0
     assert (tmp_path / "runs" / "league" / "league.json").is_file()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["runs"]
+
+
+@pytest.mark.parametrize("command", ["play", "match", "league"])
+def test_rules_has_help_text(command, capsys):
+    with pytest.raises(SystemExit):
+        main([command, "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "--rules RULES the ruleset: classroom or standard" in text
