@@ -90,3 +90,22 @@ def test_selfplay_with_ppo_for_one_generation(tmp_path):
     history = run(settings, learner, pool, tmp_path, echo=lambda s: None)
     assert {h.label for h in history} == {"random", "gen_001"}
     assert sum(pool.games) > 2  # the learner's games were counted against the pool
+
+
+def test_selfplay_with_ppo_resumes_after_its_last_generation(tmp_path):
+    layout = {"cue": [0.5, 0.5], "1": [0.5, 1.2], "9": [0.3, 1.6], "8": [0.7, 1.6]}
+    settings = SelfPlaySettings(generations=1, steps=16, games=4, balls=1, seed=2, league_layout=layout)
+
+    def learner(pool):
+        return ppo.PPOLearner.for_selfplay(pool, balls=1, seed=2, hidden=(16,), rollouts=8)
+
+    pool = OpponentPool(settings.sampling, seed=0)
+    run(settings, learner(pool), pool, tmp_path, echo=lambda s: None)
+    assert (tmp_path / "gen_001" / ppo.AGENT_FILE).is_file()  # what a resume continues from
+    pool = OpponentPool(settings.sampling, seed=0)
+    resumed = learner(pool)
+    import attrs
+
+    run(attrs.evolve(settings, generations=2), resumed, pool, tmp_path, echo=lambda s: None, resume=True)
+    assert json.loads((tmp_path / "gen_002" / "settings.json").read_text())["steps_trained"] == 32
+    assert pool.labels == ["random", "gen_001", "gen_002"]
