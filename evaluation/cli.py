@@ -51,6 +51,16 @@ def _noise(text: str) -> bool | float:
         raise argparse.ArgumentTypeError(f"on, off or a scale of Table I, got {text!r}") from None
 
 
+def _seed(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        v = -1
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"a non-negative integer, got {text!r}")
+    return v
+
+
 def _timeout(text: str) -> float | None:
     try:
         v = float(text)
@@ -80,7 +90,7 @@ RULES_HELP = (f"the ruleset: {' or '.join(sorted(RULESETS))} (default classroom:
 def _common(p: argparse.ArgumentParser, games: int, out: str) -> None:
     p.add_argument("--games", type=int, default=games, help=f"games (per pair), a multiple of 4 (default {games})")
     p.add_argument("--workers", type=int, default=None, help="parallel games (default: number of cores)")
-    p.add_argument("--seed", type=int, default=None,
+    p.add_argument("--seed", type=_seed, default=None,
                    help="match seed (default: the stored one when resuming, else a fresh one)")
     p.add_argument("--out", default=out, help=f"output directory (default {out})")
     p.add_argument("--backend", choices=BACKENDS, default=None,
@@ -114,7 +124,7 @@ def _parser() -> argparse.ArgumentParser:
     pl.add_argument("players", nargs="*", default=list(PLAY_DEFAULT),
                     help=f"two players (default: {' '.join(PLAY_DEFAULT)}, NewAgent vs BasicAgentPro)")
     pl.add_argument("--random", action="store_true", help="two random players instead (a game in seconds)")
-    pl.add_argument("--seed", type=int, default=7, help="game seed: rack, noise, players (default 7)")
+    pl.add_argument("--seed", type=_seed, default=7, help="game seed: rack, noise, players (default 7)")
     pl.add_argument("--group", choices=["solid", "stripe"], default="solid", help="the breaker's group")
     pl.add_argument("--noise", type=_noise, default=True, help="on (default), off, or a scale of Table I")
     pl.add_argument("--rules", default="classroom", help=RULES_HELP)

@@ -18,8 +18,18 @@ def _one_line_error(capsys) -> str:
 def test_a_negative_seed_is_refused_before_anything_is_written(tmp_path, capsys, command):
     out = tmp_path / "run"
     assert main([command, "random", "random", "--games", "4", "--seed", "-1", "--out", str(out), "--no-progress"]) == 2
-    assert "seed: a non-negative integer, got -1" in _one_line_error(capsys)
+    assert "--seed: a non-negative integer, got '-1'" in _one_line_error(capsys)
     assert not out.exists()
+    assert main(["play", "--random", "--seed", "-1"]) == 2
+    assert "--seed: a non-negative integer" in _one_line_error(capsys)
+
+
+def test_a_negative_seed_from_python_is_refused_before_anything_is_written(tmp_path):
+    import evaluation
+
+    with pytest.raises(ValueError, match="seed: a non-negative integer, got -1"):
+        evaluation.play_match("random", "random", games=4, seed=-1, out=tmp_path / "run")
+    assert not (tmp_path / "run").exists()
 
 
 def test_a_layout_nested_too_deep_is_one_line(tmp_path, capsys):
