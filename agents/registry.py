@@ -12,6 +12,7 @@ import functools
 import importlib
 import inspect
 import json
+import traceback
 from collections.abc import Callable
 from importlib import metadata
 from pathlib import Path
@@ -88,6 +89,8 @@ def _import(target: str, spec: str) -> Callable[..., Policy]:
         return getattr(importlib.import_module(module), attr)
     except (ImportError, AttributeError) as e:
         raise ValueError(f"cannot load player {spec!r}: {e}") from e
+    except (Exception, SystemExit) as e:  # noqa: BLE001 - the module itself is broken (SyntaxError, raises)
+        raise ValueError(f"cannot load player {spec!r}: importing {module} raised {_error_line(e)}") from e
 
 
 def resolve(spec: str) -> Callable[..., Policy]:
@@ -104,6 +107,13 @@ def resolve(spec: str) -> Callable[..., Policy]:
     if ":" not in target:
         raise ValueError(f"unknown player {spec!r}: use one of {sorted(REGISTRY) + sorted(VARIANTS)} or 'module:Class'")
     return _import(target, spec)
+
+
+def _error_line(e: BaseException) -> str:
+    """``Type: message at file:line`` (the innermost frame), on one line."""
+    frames = traceback.extract_tb(e.__traceback__)[-1:] if e.__traceback__ else []
+    where = f" at {frames[0].filename}:{frames[0].lineno}" if frames and not isinstance(e, SyntaxError) else ""
+    return " ".join(f"{type(e).__name__}: {e}{where}".split())
 
 
 def _directory_player(path: Path) -> Callable[..., Policy]:

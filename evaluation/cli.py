@@ -2,13 +2,13 @@
 
     pool-arena play --seed 7              # NewAgent vs BasicAgentPro, one game shot by shot
     pool-arena play --random              # the same with two random players (seconds)
-    pool-arena match new basic --games 120 --workers 2 --seed 7 --out results/
-    pool-arena league new basic basic_pro random --games 40 --out league/
-    pool-arena report results/            # the tables again, from the records
-    pool-arena report results/ --html     # an HTML report (the rendering part)
-    pool-arena replay results/ --game 3 --out game3.html
-    pool-arena migrate results/           # a folder of an older pool_marl, in the current format
-    pool-arena verify results/            # replay every recorded game and check its record
+    pool-arena match new basic --games 120 --workers 2 --seed 7 --out runs/new-basic
+    pool-arena league new basic basic_pro random --games 40 --out runs/four
+    pool-arena report runs/new-basic      # the tables again, from the records
+    pool-arena report runs/new-basic --html   # an HTML report (the rendering part)
+    pool-arena replay runs/new-basic --game 3 --out game3.html
+    pool-arena migrate runs/new-basic     # a folder of an older pool_marl, in the current format
+    pool-arena verify runs/new-basic      # replay every recorded game and check its record
 
 Re-running a ``match`` or ``league`` command on the same ``--out`` resumes it. Every
 setting is checked before anything is written; a wrong one (or a folder that cannot
@@ -40,7 +40,7 @@ from evaluation.runner import BACKENDS, Runner
 from evaluation.sandbox import MODES, Isolation
 from evaluation.verify import verify_folder
 from pool_marl.physics import MAX_EVENTS
-from pool_marl.rules import ShotOutcome
+from pool_marl.rules import RULESETS, ShotOutcome
 from pool_marl.settings import DECISION_TIMEOUT, GameSettings
 from pool_marl.text import describe_shot
 
@@ -55,6 +55,16 @@ def _noise(text: str) -> bool | float:
         return float(t)
     except ValueError:
         raise argparse.ArgumentTypeError(f"on, off or a scale of Table I, got {text!r}") from None
+
+
+def _seed(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        v = -1
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"a non-negative integer, got {text!r}")
+    return v
 
 
 def _timeout(text: str) -> float | None:
@@ -72,15 +82,21 @@ def _layout(text: str) -> dict:
         layout = json.loads(raw)
     except (OSError, json.JSONDecodeError) as e:
         raise argparse.ArgumentTypeError(f"not a JSON layout or file ({e})") from None
+    except RecursionError:
+        raise argparse.ArgumentTypeError("not a layout: JSON nested too deep") from None
     if not isinstance(layout, dict):
         raise argparse.ArgumentTypeError("expected {ball_id: [x, y], ...}")
     return layout
 
 
+RULES_HELP = (f"the ruleset: {' or '.join(sorted(RULESETS))} (default classroom: the course's rules; "
+              "standard: WPA-style 8-ball, docs/standard-rules.md)")
+
+
 def _common(p: argparse.ArgumentParser, games: int, out: str) -> None:
     p.add_argument("--games", type=int, default=games, help=f"games (per pair), a multiple of 4 (default {games})")
     p.add_argument("--workers", type=int, default=None, help="parallel games (default: number of cores)")
-    p.add_argument("--seed", type=int, default=None,
+    p.add_argument("--seed", type=_seed, default=None,
                    help="match seed (default: the stored one when resuming, else a fresh one)")
     p.add_argument("--out", default=out, help=f"output directory (default {out})")
     p.add_argument("--backend", choices=BACKENDS, default=None,
@@ -88,7 +104,7 @@ def _common(p: argparse.ArgumentParser, games: int, out: str) -> None:
                         "ray (needs the ray extra) or serial (in this process, unguarded: for debugging)")
     p.add_argument("--ray-address", default=None, help="Ray cluster address (default: $RAY_ADDRESS or local)")
     p.add_argument("--noise", type=_noise, default=True, help="on (default), off, or a scale of Table I")
-    p.add_argument("--rules", default="classroom")
+    p.add_argument("--rules", default="classroom", help=RULES_HELP)
     p.add_argument("--decision-timeout", type=_timeout, default=DECISION_TIMEOUT,
                    help=f"seconds per decision before a player forfeits (default {DECISION_TIMEOUT:g}; 0: none)")
     p.add_argument("--layout", type=_layout, default=None,
@@ -124,19 +140,19 @@ def _parser() -> argparse.ArgumentParser:
     pl.add_argument("players", nargs="*", default=list(PLAY_DEFAULT),
                     help=f"two players (default: {' '.join(PLAY_DEFAULT)}, NewAgent vs BasicAgentPro)")
     pl.add_argument("--random", action="store_true", help="two random players instead (a game in seconds)")
-    pl.add_argument("--seed", type=int, default=7, help="game seed: rack, noise, players (default 7)")
+    pl.add_argument("--seed", type=_seed, default=7, help="game seed: rack, noise, players (default 7)")
     pl.add_argument("--group", choices=["solid", "stripe"], default="solid", help="the breaker's group")
     pl.add_argument("--noise", type=_noise, default=True, help="on (default), off, or a scale of Table I")
-    pl.add_argument("--rules", default="classroom")
+    pl.add_argument("--rules", default="classroom", help=RULES_HELP)
     pl.add_argument("--layout", type=_layout, default=None, help="start from this layout instead of a rack")
     m = sub.add_parser("match", help="play (or resume) a match between two players")
     m.add_argument("players", nargs=2,
                    help="registry names (random, basic, basic_pro, new, champion, champion-no-safety ...), "
                         "module:Class or a player directory")
-    _common(m, 120, "results")
+    _common(m, 120, "runs/match")
     lg = sub.add_parser("league", help="play (or resume) a round robin of several players")
     lg.add_argument("players", nargs="+", help="two or more players")
-    _common(lg, 40, "league")
+    _common(lg, 40, "runs/league")
     r = sub.add_parser("report", help="print the tables of a match or league directory")
     r.add_argument("results", help="a match or league output directory")
     r.add_argument("--html", nargs="?", const="", default=None, metavar="PATH",

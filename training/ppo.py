@@ -1,6 +1,6 @@
 """PPO from skrl (JAX) on the discrete, masked candidate-shot mode (the RL extra).
 
-``python -m training.ppo --steps 30000 --seed 0 --out training/checkpoints/ppo_pot``
+``python -m training.ppo --steps 30000 --seed 0 --out runs/ppo_pot``
 trains a policy on the one-shot potting task (``PotTaskEnv``: 1-7 own balls, 0-7 of the
 other group and the 8, Table I execution noise; ``--noise-ramp`` raises it from 0 over a
 part of the run instead), with a progress bar; every ``--stage`` steps it writes the
@@ -29,6 +29,8 @@ import numpy as np
 from pool_marl.curriculum import LinearSchedule
 from pool_marl.wrappers import PotTaskEnv
 from pool_marl.seeding import derive_seed
+from evaluation.plot import integer_ticks
+from agents.registry import PLAYER_FILE
 from training.learned import SETTINGS, save_checkpoint
 from training.pickled import TRUST_HELP, check_pickle, read_sidecar, write_sidecar
 
@@ -260,11 +262,18 @@ class PPOLearner:
                 for i in range(len(self.hidden) + 1)]
 
     def save(self, path: Path, settings: dict[str, Any]) -> Path:
-        """The current policy as a checkpoint (player directory)."""
+        """The current policy as a checkpoint (player directory), with skrl's agent
+        beside it (:data:`AGENT_FILE`, what :meth:`restore` continues from)."""
         meta = {"library": "skrl (JAX) PPO", "seed": self.seed, "hidden": list(self.hidden),
                 "network": "per_candidate" if self.per_candidate else "mlp", **self.hyper,
                 "steps_trained": self.timestep, "name": Path(path).name, **settings}
+        Path(path).mkdir(parents=True, exist_ok=True)
+        self.save_agent(Path(path) / AGENT_FILE)  # before player.json, which marks the checkpoint saved
         return save_checkpoint(path, self.layers(), self.env.unwrapped.view, meta)
+
+    def restore(self, path: Path) -> None:
+        """Continue from the checkpoint :meth:`save` wrote in ``path``."""
+        self.restore_agent(Path(path) / AGENT_FILE)
 
 
 def plot_curve(rows: Sequence[tuple[int, float, float, float]], path: Path, window: int = 200) -> None:
@@ -281,6 +290,7 @@ def plot_curve(rows: Sequence[tuple[int, float, float, float]], path: Path, wind
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.plot(steps[w - 1:], 100 * smooth, label=f"potting rate, last {w} shots (%)")
     ax.plot(steps, 100 * noise, "--", color="grey", label="noise scale (% of Table I)")
+    integer_ticks(ax.xaxis)
     ax.set_xlabel("training steps (shots)")
     ax.set_ylim(0, 100)
     ax.grid(alpha=0.3)
@@ -299,7 +309,6 @@ def read_curve(path: Path) -> list[tuple[int, float, float, float]]:
 def write_outputs(learner: PPOLearner, env: EpisodeLog, out: Path, settings: dict[str, Any]) -> None:
     """The checkpoint, skrl's agent (to resume), ``curve.csv`` and ``curve.png``."""
     learner.save(out, settings)
-    learner.save_agent(out / AGENT_FILE)
     with open(out / "curve.csv", "w") as f:
         f.write("step,return,potted,noise_scale\n")
         f.writelines(f"{s},{r},{int(pt)},{n}\n" for s, r, pt, n in env.rows)
@@ -324,9 +333,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--resume", action="store_true",
                    help="continue the run saved in --out (unpickles its skrl_agent.pkl: runs code stored in it)")
     p.add_argument("--trust", action="store_true", help=TRUST_HELP)
-    p.add_argument("--out", default="training/checkpoints/ppo_pot")
+    p.add_argument("--out", default="runs/ppo_pot",
+                   help="the checkpoint folder (default runs/ppo_pot); a fresh run refuses one that holds a checkpoint")
     p.add_argument("--no-progress", action="store_true")
     a = p.parse_args(argv)
+    if not a.resume and (Path(a.out) / PLAYER_FILE).exists():
+        print(f"training.ppo: {a.out} already holds a checkpoint: --resume continues it, or choose another --out",
+              file=sys.stderr)
+        return 2
     if a.resume:
         try:
             check_pickle(Path(a.out) / AGENT_FILE, trust=a.trust)
