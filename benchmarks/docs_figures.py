@@ -83,14 +83,6 @@ def cold_jit() -> Run:
 
 
 @functools.cache
-def warm_start() -> Run:
-    cold_jit()
-    code = "from pool_marl import Action, simulate, get_ruleset; import numpy as np; " \
-           "simulate(get_ruleset('classroom').initial_state(np.random.default_rng(0), {}), Action(8.0, 90.0))"
-    return python("-c", code, env={"NUMBA_CACHE_DIR": str(scratch() / "numba")})
-
-
-@functools.cache
 def play_seed_7() -> Run:
     arena("play", "--random")  # warm: the figure is the game, not the first compilation
     return arena("play", "--seed", "7")
@@ -171,16 +163,14 @@ def minutes(s: float) -> str:
 
 
 FIGURES = [
-    Figure("first simulation in a fresh environment, CPU s", "README.md", r"numba, (\d+) s of CPU",
+    Figure("first simulation in a fresh environment, CPU s", "README.md", r"numba: (\d+) s of CPU",
            lambda: f"{cold_jit().cpu_s:.0f}", TIME),
-    Figure("a later process's first simulation, CPU s", "README.md", r"later runs start in (?:about )?([\d.]+) s",
-           lambda: f"{warm_start().cpu_s:.1f}", TIME),
-    Figure("`pool-arena play --seed 7`: shots", "README.md", r"pool-arena play --seed 7`: (\d+) shots",
+    Figure("`pool-arena play --seed 7`: shots", "README.md", r"The game\s+above then played (\d+) shots",
            lambda: find(r"after (\d+) shots", play_seed_7().out), MACHINE,
-           "NewAgent and BasicAgentPro decide through numpy's vector math"),
-    Figure("`pool-arena play --seed 7`: CPU s", "README.md", r"(\d+) s user time",
+           "NewAgent and BasicAgentPro decide through numpy's vector math; pooltool's strike too"),
+    Figure("`pool-arena play --seed 7`: CPU s", "README.md", r"played \d+ shots in (\d+) s of CPU",
            lambda: f"{play_seed_7().cpu_s:.0f}", TIME),
-    Figure("tests in the default run", "README.md", r"The test run\s+\((\d+) tests\)",
+    Figure("tests in the default run", "README.md", r"the test run is (\d+) tests",
            lambda: find(r"(\d+)(?:/\d+)? tests? collected", collected_tests().out), PORTABLE),
     Figure("env_overhead.py, classroom, 8 games seed 0: shots", "benchmarks/results/env_overhead.md",
            r"noise on\) \| (\d+) in 8 games", lambda: find(r"noise on\) \| (\d+) in 8 games", env_overhead().out), MACHINE,
@@ -192,7 +182,7 @@ FIGURES = [
            "the learned player's network runs on numpy's vector math (tanh) and BLAS"),
     Figure("replay demo, game 0: shots", "docs/rendering.md", r"Game 0 of that demo \((\d+) shots\)",
            lambda: demo_replay().out, MACHINE, "a seeded game: pooltool's strike (numpy's float64 sin, cos, arctan2)"),
-    Figure("the default test run, min", "README.md", r"took (\d+) min here with the machine nearly idle",
+    Figure("the default test run, min", "README.md", r"the test run is \d+ tests, (\d+) min",
            lambda: minutes(test_run().wall_s), TIME, long=True),
     Figure("the README's five evaluation commands at --games 4, min", "README.md",
            r"these five commands with `--games 4` each took (\d+) min",

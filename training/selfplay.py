@@ -306,9 +306,30 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--resume", action="store_true",
                    help="continue the run in --out after its last finished generation (same settings)")
     a = p.parse_args(argv)
-from pool_marl.seeding import derive_seed
-from evaluation.interrupt import first_only
-from evaluation.plot import integer_ticks
+    if a.init is not None:
+        try:
+            check_pickle(Path(a.init) / AGENT_FILE, trust=a.trust)
+        except ValueError as e:
+            print(f"training.selfplay: {e}", file=sys.stderr)
+            return 2
+    settings = SelfPlaySettings(a.generations, a.steps, a.sampling, a.games, a.balls or None, tuple(a.anchors), a.seed,
+                                observation=a.observation, init=a.init)
+    with first_only(exiting=True):
+        try:
+            from training.ppo import PPOLearner
+
+            pool = OpponentPool(settings.sampling, seed=derive_seed(settings.seed, 7))
+            learner = PPOLearner.for_selfplay(pool, balls=settings.balls, seed=settings.seed, noise=settings.noise,
+                                              observation=settings.observation, init=settings.init, trust=a.trust)
+            run(settings, learner, pool, a.out, resume=a.resume)
+        except KeyboardInterrupt:
+            n = finished_generations(a.out)
+            print(f"\ninterrupted: {n} finished generation{'s' * (n != 1)} kept in {a.out}; "
+                  "the same command with --resume continues", file=sys.stderr)
+            return 130
+        except (ValueError, OSError) as e:
+            print(f"training.selfplay: {e}", file=sys.stderr)
+            return 2
     return 0
 
 
