@@ -8,6 +8,7 @@
     pool-arena report results/ --html     # an HTML report (the rendering part)
     pool-arena replay results/ --game 3 --out game3.html
     pool-arena migrate results/           # a folder of an older pool_marl, in the current format
+    pool-arena verify results/            # replay every recorded game, check every shot and result
 
 Re-running a ``match`` or ``league`` command on the same ``--out`` resumes it. Every
 setting is checked before anything is written; a wrong one (or a folder that cannot
@@ -35,6 +36,7 @@ from evaluation.migrate import migrate
 from evaluation.records import read_records, unique_by_game
 from evaluation.report import league_markdown, match_markdown, report_text
 from evaluation.runner import BACKENDS, Runner
+from evaluation.verify import verify_folder
 from pool_marl.physics import MAX_EVENTS
 from pool_marl.rules import ShotOutcome
 from pool_marl.settings import DECISION_TIMEOUT, GameSettings
@@ -136,6 +138,9 @@ def _parser() -> argparse.ArgumentParser:
     mg = sub.add_parser("migrate", help="rewrite a results folder of an older pool_marl in the current format "
                                         "(each rewritten file kept as NAME.bak)")
     mg.add_argument("results", help="a match or league output directory")
+    vf = sub.add_parser("verify", help="replay every recorded game from its seed and actions and check every "
+                                       "shot and result against its record (exit code 1 if one differs)")
+    vf.add_argument("results", help="a match or league output directory")
     return ap
 
 
@@ -245,6 +250,12 @@ def _run(args: argparse.Namespace) -> int:
         print("\n".join(f"migrated: {p} (the old one: {p.name}.bak)" for p in changed)
               or f"{args.results}: already in the current format")
         return 0
+    if args.command == "verify":
+        verdict = verify_folder(args.results)
+        for d in verdict.differences:
+            print(d)
+        print(verdict.summary())
+        return 0 if verdict.ok else 1
     raise AssertionError(args.command)
 
 
