@@ -3,6 +3,7 @@
     pool-arena play --seed 7              # NewAgent vs BasicAgentPro, one game shot by shot
     pool-arena play --random              # the same with two random players (seconds)
     pool-arena match new basic --games 120 --workers 2 --seed 7 --out results/
+    pool-arena match champion basic_pro --sprt 0,100 --games 400   # stop once decided
     pool-arena league new basic basic_pro random --games 40 --out league/
     pool-arena report results/            # the tables again, from the records
     pool-arena report results/ --html     # an HTML report (the rendering part)
@@ -36,6 +37,7 @@ from evaluation.migrate import migrate
 from evaluation.records import read_records, unique_by_game
 from evaluation.report import league_markdown, match_markdown, report_text
 from evaluation.runner import BACKENDS, Runner
+from evaluation.sprt import Sprt
 from evaluation.verify import verify_folder
 from pool_marl.physics import MAX_EVENTS
 from pool_marl.rules import ShotOutcome
@@ -122,6 +124,11 @@ def _parser() -> argparse.ArgumentParser:
                    help="registry names (random, basic, basic_pro, new, champion, champion-no-safety ...), "
                         "module:Class or a player directory")
     _common(m, 120, "results")
+    m.add_argument("--sprt", default=None, metavar="ELO0,ELO1",
+                   help="sequential test of the first player being ELO0 (H0) or ELO1 (H1) Elo stronger: the match "
+                        "stops starting games once it is decided (--games is then the most it plays)")
+    m.add_argument("--alpha", type=float, default=0.05, help="with --sprt: the rate of accepting H1 under H0 (0.05)")
+    m.add_argument("--beta", type=float, default=0.05, help="with --sprt: the rate of accepting H0 under H1 (0.05)")
     lg = sub.add_parser("league", help="play (or resume) a round robin of several players")
     lg.add_argument("players", nargs="+", help="two or more players")
     _common(lg, 40, "league")
@@ -218,7 +225,8 @@ def _run(args: argparse.Namespace) -> int:
     if args.command == "play":
         return _play(args)
     if args.command == "match":
-        result = play_match(*args.players, **_run_options(args))
+        sprt = None if args.sprt is None else Sprt.parse(args.sprt, args.alpha, args.beta)
+        result = play_match(*args.players, **_run_options(args), sprt=sprt)
         print(match_markdown(result))
         print(f"records: {Path(args.out) / 'games.jsonl'}; summary: {Path(args.out) / 'summary.md'}, "
               f"summary.json, winrate.png")

@@ -3,7 +3,10 @@
 ``play_match`` plays the games on a :class:`~evaluation.runner.Runner`, appends each
 finished game to ``OUT/games.jsonl`` and writes ``summary.md``, ``summary.json`` and
 ``winrate.png`` next to it. Calling it again with the same output folder resumes: only
-games not yet recorded are played, and the result is the same as one run.
+games not yet recorded are played, and the result is the same as one run. With an
+:class:`~evaluation.sprt.Sprt`, no new game starts once the test is decided (the games
+already being played finish and are recorded; the decision is over every recorded
+pair, so a rerun of a decided folder plays nothing).
 :func:`drive` is the loop a match and a league share.
 """
 
@@ -14,6 +17,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+import attrs
+
 from evaluation import records as rec_io
 from evaluation.config import MATCH_CONFIG, GameTask, MatchConfig, PlayerSpec, prepare
 from evaluation.interrupt import Interrupted, deferred, first_only
@@ -21,6 +26,7 @@ from evaluation.progress import Progress
 from evaluation.report import write_match_summary
 from evaluation.results import MatchResult, match_result
 from evaluation.runner import Runner
+from evaluation.sprt import Sprt, SprtStatus, pair_counts
 from evaluation.stats import Tally, result_of, seat_of
 from pool_marl.settings import GameSettings
 
@@ -34,8 +40,10 @@ class MatchSession:
     :func:`evaluation.config.prepare` before) and reads the records already there.
     """
 
-    def __init__(self, config: MatchConfig, out: str | Path | None, key: str = ""):
+    def __init__(self, config: MatchConfig, out: str | Path | None, key: str = "", sprt: Sprt | None = None):
         self.out = None if out is None else Path(out)
+        self.sprt = sprt
+        self._scores: dict[int, float] = {}  # agent 0's score per game, for the SPRT
         self.key = key or (str(self.out) if self.out else "match")
         self.config = config
         self.records: dict[int, dict[str, Any]] = {}
@@ -51,11 +59,22 @@ class MatchSession:
             self._count(r)
 
     def _count(self, record: dict[str, Any]) -> None:
-        self._tally = self._tally.add(result_of(record, seat_of(record, self.config.labels[0])))
+        score = result_of(record, seat_of(record, self.config.labels[0]))
+        self._tally = self._tally.add(score)
+        self._scores[int(record["meta"]["game"])] = score
+
+    @property
+    def sprt_status(self) -> SprtStatus | None:
+        """The sequential test over the recorded pairs (None without a test)."""
+        return None if self.sprt is None else self.sprt.status(pair_counts(self._scores))
 
     def pending(self) -> Any:
-        """The games still to play, built lazily."""
-        return self.config.tasks(self.key, skip=frozenset(self.records))
+        """The games still to play, built lazily; none once the SPRT is decided."""
+        for task in self.config.tasks(self.key, skip=frozenset(self.records)):
+            status = self.sprt_status
+            if status is not None and status.decision is not None:
+                return
+            yield task
 
     def add(self, record: dict[str, Any]) -> None:
         i = int(record["meta"]["game"])
@@ -72,10 +91,12 @@ class MatchSession:
         if not t.games:
             return ""
         lo, hi = t.interval
-        return f"{self.config.labels[0]} {100 * t.win_rate:.0f}% [{100 * lo:.0f}-{100 * hi:.0f}]"
+        status = self.sprt_status
+        return (f"{self.config.labels[0]} {100 * t.win_rate:.0f}% [{100 * lo:.0f}-{100 * hi:.0f}]"
+                + ("" if status is None else f" {status.short()}"))
 
     def result(self) -> MatchResult:
-        return match_result(self.config, list(self.records.values()), self.out)
+        return attrs.evolve(match_result(self.config, list(self.records.values()), self.out), sprt=self.sprt_status)
 
     def close(self) -> None:
         if self._writer is not None:
@@ -122,6 +143,7 @@ def play_match(
     runner: Runner | None = None,
     progress: bool = False,
     on_game: OnGame | None = None,
+    sprt: Sprt | None = None,
 ) -> MatchResult:
     """Play (or resume) a match of ``games`` games between two players.
 
@@ -138,6 +160,9 @@ def play_match(
             processes, one per core).
         progress: show a progress bar / progress lines on stderr.
         on_game: called with each newly finished record (in this process).
+        sprt: a sequential test of agent 0 against agent 1: the match stops starting
+            games once it is decided (``games`` is then the most it plays); the result's
+            ``sprt`` says where it stands.
 
     Everything (players, games, settings, the folder and what it holds) is checked
     before anything is written; see :func:`evaluation.config.prepare`.
@@ -147,7 +172,7 @@ def play_match(
     """
     config = prepare("match", [agent_a, agent_b], games, seed, settings or GameSettings(), out)
     out = None if out is None else Path(out)
-    session = MatchSession(config, out)
+    session = MatchSession(config, out, sprt=sprt)
     drive([session], runner or Runner(), title=" vs ".join(config.labels), out=out, progress=progress,
           on_game=on_game)
     result = session.result()

@@ -44,10 +44,14 @@ def match_markdown(result: MatchResult, *, title: bool = True, plot: str | None 
         specs += f" --noise {'off' if s.noise in (False, 0) else s.noise}"
     if s.decision_timeout != defaults.decision_timeout:
         specs += f" --decision-timeout {s.decision_timeout or 0:g}"
+    if result.sprt is not None:
+        t = result.sprt.test
+        specs += f" --sprt {t.elo0:g},{t.elo1:g} --alpha {t.alpha:g} --beta {t.beta:g}"
     lines += [
         f"Seed {c.seed}; {len(result.records)} of {c.games} games recorded; {noise_text(s.noise)}; "
         f"rules {md_text(s.rules)}; decision time limit {timeout}.",
         "",
+        *([] if result.sprt is None else [f"{result.sprt}.", ""]),
         "Resume or reproduce: " + md_code(f"pool-arena match {specs} --games {c.games} --seed {c.seed} --out DIR"),
         "",
         result.stats.to_markdown(),
@@ -63,7 +67,8 @@ def write_match_summary(out: Path, result: MatchResult) -> None:
     has_plot = plot_curve(result.stats.curve, out / PLOT, label=c.labels[0], opponent=c.labels[1])
     (out / SUMMARY_MD).write_text(match_markdown(result, plot=PLOT if has_plot else None), encoding="utf-8")
     rec_io.write_json(out / SUMMARY_JSON, {"schema_version": SCHEMA_VERSION, "config": c.to_dict(),
-                                           "complete": result.complete, "stats": result.stats.to_dict()})
+                                           "complete": result.complete, "stats": result.stats.to_dict(),
+                                           **({} if result.sprt is None else {"sprt": result.sprt.to_dict()})})
 
 
 def league_markdown(result: LeagueResult, *, plot: str | None = None) -> str:

@@ -33,12 +33,15 @@ class MatchResult:
         records: the game records, in game-index order.
         stats: the statistics of those records.
         out: the output directory, or None if nothing was written.
+        sprt: the sequential test the match was played under
+            (:class:`~evaluation.sprt.SprtStatus`), or None.
     """
 
     config: MatchConfig
     records: list[dict[str, Any]]
     stats: MatchStats
     out: Path | None = None
+    sprt: Any = None
 
     @property
     def win_rate(self) -> float:
