@@ -95,6 +95,8 @@ class Verdict:
         return not self.differences
 
     def summary(self) -> str:
+        if not self.games:
+            return f"{self.folder}: no recorded games to replay"
         if self.ok:
             return (f"{self.folder}: {self.games} games, {self.shots} shots replayed; "
                     "every shot and result agrees with its record")
