@@ -9,10 +9,16 @@ shot path) with noise drawn from that generator. Two things are checked at once:
 - the noise: the action the replay plays (requested + the seeded draw, clipped) must be
   the recorded *played* action, so a record cannot claim a luckier shot than the seed
   gave;
-- the physics and the judge: the played action, simulated from the replayed table,
-  must give the recorded outcome (first contact, pocketed balls, fouls, whether the
-  shooter keeps the table, groups, the end and winner, the table after it), and the
-  game must end where and how the record says.
+- the physics and the judge: the played action must give the recorded outcome (first
+  contact, pocketed balls, fouls, whether the shooter keeps the table, groups, the end
+  and winner, where the balls stopped and the table after it), and the game must end
+  where and how the record says.
+
+Each shot starts from the table the record says it started from (the previous shot's
+``after``, itself checked against the replay within :data:`TOLERANCE`), with the turn,
+groups and counts of the replay: a last-bit difference between the build that played
+the game and the one verifying it then stays a last-bit difference, instead of growing
+shot after shot into another game.
 
 The environment is portable across machines (docs/environment.md, "Same seed, same
 game"), so a folder verifies anywhere the lock's dependencies are installed. A record

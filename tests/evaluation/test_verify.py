@@ -140,3 +140,29 @@ def test_not_a_results_folder_is_one_line(tmp_path, capsys):
     assert main(["verify", str(tmp_path)]) == 2
     assert "not a pool-arena results folder" in capsys.readouterr().err
     assert main(["verify", str(tmp_path / "missing")]) == 2
+
+
+def test_an_edited_requested_action_is_caught_by_the_seeded_noise(played, tmp_path):
+    """The played action must be requested + the seed's draw: a record claiming another
+    request for the same played shot is caught."""
+    def edit(records):
+        records[0]["shots"][1]["requested"][0] += 0.01
+        edit.game, edit.recorded = records[0]["meta"]["game"], records[0]["shots"][1]["action"]
+
+    [d] = verify_folder(_edited(played["match"], tmp_path, edit)).differences
+    assert (d.game, d.shot, d.field, d.recorded) == (edit.game, 2, "action", edit.recorded)
+
+
+def test_a_moved_ball_is_caught_and_a_last_digit_is_not(played, tmp_path):
+    def edit(by):
+        def apply(records):
+            shot = records[2]["shots"][0]
+            ball = next(iter(shot["after"]))
+            shot["after"][ball][0] += by
+            apply.game = records[2]["meta"]["game"]
+        return apply
+
+    moved = edit(1e-6)
+    [d] = verify_folder(_edited(played["match"], tmp_path / "a", moved)).differences
+    assert (d.game, d.shot, d.field) == (moved.game, 1, "after")
+    assert verify_folder(_edited(played["match"], tmp_path / "b", edit(1e-12))).ok
