@@ -126,7 +126,8 @@ def _parser() -> argparse.ArgumentParser:
     _common(m, 120, "results")
     m.add_argument("--sprt", default=None, metavar="ELO0,ELO1",
                    help="sequential test of the first player being ELO0 (H0) or ELO1 (H1) Elo stronger: the match "
-                        "stops starting games once it is decided (--games is then the most it plays)")
+                        "stops starting games once it is decided (--games is then the most it plays); a negative "
+                        "ELO0 needs the = form: --sprt=-100,0")
     m.add_argument("--alpha", type=float, default=0.05, help="with --sprt: the rate of accepting H1 under H0 (0.05)")
     m.add_argument("--beta", type=float, default=0.05, help="with --sprt: the rate of accepting H0 under H1 (0.05)")
     lg = sub.add_parser("league", help="play (or resume) a round robin of several players")
@@ -225,6 +226,8 @@ def _run(args: argparse.Namespace) -> int:
     if args.command == "play":
         return _play(args)
     if args.command == "match":
+        if args.sprt is None and (args.alpha, args.beta) != (0.05, 0.05):
+            raise ValueError("--alpha / --beta: they set the error rates of --sprt, which is not given")
         sprt = None if args.sprt is None else Sprt.parse(args.sprt, args.alpha, args.beta)
         result = play_match(*args.players, **_run_options(args), sprt=sprt)
         print(match_markdown(result))

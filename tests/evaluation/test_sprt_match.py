@@ -58,7 +58,7 @@ def test_cli_sprt_progress_and_summary(tmp_path, capsys):
 
 
 def test_cli_refuses_a_bad_sprt_in_one_line(tmp_path, capsys):
-    for bad in (["--sprt", "100,0"], ["--sprt", "x"], ["--sprt", "0,100", "--alpha", "0.7"]):
+    for bad in (["--sprt", "100,0"], ["--sprt", "x"], ["--sprt", "0,100", "--alpha", "0.7"], ["--beta", "0.1"]):
         assert main(["match", "random", "random", "--out", str(tmp_path / "m"), *bad]) == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and err[0].startswith("pool-arena: ")
