@@ -133,7 +133,7 @@ def _shot_difference(recorded: ShotRecord, outcome: ShotOutcome) -> tuple[str, A
     want = recorded.to_dict()
     got = ShotRecord.from_outcome(outcome).to_dict()
     for key in [*got, *(k for k in want if k not in got)]:
-        if key in _UNCHECKED:
+        if key in _UNCHECKED or (key == "rest" and want.get(key) is None):  # rest: not kept by older records
             continue
         if not _close(want.get(key), got.get(key)):
             return key, want.get(key), got.get(key)

@@ -166,3 +166,20 @@ def test_a_moved_ball_is_caught_and_a_last_digit_is_not(played, tmp_path):
     [d] = verify_folder(_edited(played["match"], tmp_path / "a", moved)).differences
     assert (d.game, d.shot, d.field) == (moved.game, 1, "after")
     assert verify_folder(_edited(played["match"], tmp_path / "b", edit(1e-12))).ok
+
+
+def test_a_record_without_rest_tables_is_checked_on_the_rest(played, tmp_path):
+    """Older records kept no ``rest``: the other fields are still replayed and checked."""
+    def drop_rest(records):
+        for r in records:
+            for s in r["shots"]:
+                s["rest"] = None
+
+    assert verify_folder(_edited(played["match"], tmp_path / "a", drop_rest)).ok
+
+    def and_edit(records):
+        drop_rest(records)
+        records[0]["shots"][0]["fouls"] = ["no_rail"]
+
+    [d] = verify_folder(_edited(played["match"], tmp_path / "b", and_edit)).differences
+    assert (d.shot, d.field, d.recorded) == (1, "fouls", ["no_rail"])
