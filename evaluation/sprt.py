@@ -23,6 +23,11 @@ decreases in ``lam``). With ``s0``, ``s1`` the expected scores of ``elo0``, ``el
 outcome stays possible. The test accepts H1 when the ratio reaches
 ``log((1 - beta) / alpha)`` and H0 when it falls to ``log(beta / (1 - alpha))`` (Wald's
 bounds). ``benchmarks/sprt_error_rates.py`` checks the error rates by simulation.
+
+The test assumes nothing about how the two games of a pair relate, and pays for it at
+lopsided results: while no pair has scored 0, every pair adds about ``log(s1 / s0)``
+whatever it scored (the likeliest distribution of mean ``s0`` puts the missing mass on
+the unseen score 0), so ``[0, 100]`` takes 12 pairs (24 games) or more to accept H1.
 """
 
 from __future__ import annotations
