@@ -3,6 +3,7 @@
     pool-arena play --seed 7              # NewAgent vs BasicAgentPro, one game shot by shot
     pool-arena play --random              # the same with two random players (seconds)
     pool-arena match new basic --games 120 --workers 2 --seed 7 --out runs/new-basic
+    pool-arena match champion basic_pro --sprt 0,100 --games 400   # stop once decided
     pool-arena league new basic basic_pro random --games 40 --out runs/four
     pool-arena report runs/new-basic      # the tables again, from the records
     pool-arena report runs/new-basic --html   # an HTML report (the rendering part)
@@ -38,6 +39,7 @@ from evaluation.remote import RemotePlayer
 from evaluation.report import league_markdown, match_markdown, report_text
 from evaluation.runner import BACKENDS, Runner
 from evaluation.sandbox import MODES, Isolation
+from evaluation.sprt import Sprt
 from evaluation.verify import verify_folder
 from pool_marl.physics import MAX_EVENTS
 from pool_marl.rules import RULESETS, ShotOutcome
@@ -150,6 +152,12 @@ def _parser() -> argparse.ArgumentParser:
                    help="registry names (random, basic, basic_pro, new, champion, champion-no-safety ...), "
                         "module:Class or a player directory")
     _common(m, 120, "runs/match")
+    m.add_argument("--sprt", default=None, metavar="ELO0,ELO1",
+                   help="sequential test of the first player being ELO0 (H0) or ELO1 (H1) Elo stronger: the match "
+                        "stops starting games once it is decided (--games is then the most it plays); a negative "
+                        "ELO0 needs the = form: --sprt=-100,0")
+    m.add_argument("--alpha", type=float, default=0.05, help="with --sprt: the rate of accepting H1 under H0 (0.05)")
+    m.add_argument("--beta", type=float, default=0.05, help="with --sprt: the rate of accepting H0 under H1 (0.05)")
     lg = sub.add_parser("league", help="play (or resume) a round robin of several players")
     lg.add_argument("players", nargs="+", help="two or more players")
     _common(lg, 40, "runs/league")
@@ -159,8 +167,6 @@ def _parser() -> argparse.ArgumentParser:
                    help="also write an HTML report (default RESULTS/report.html)")
     r.add_argument("--no-replays", action="store_true",
                    help="with --html: do not write a replay page for every game (faster)")
-    v = sub.add_parser("verify", help="replay every recorded game of a match or league folder and check its record")
-    v.add_argument("results", help="a match or league output directory")
     rp = sub.add_parser("replay", help="write one recorded game as an HTML replay")
     rp.add_argument("records", help="a games.jsonl file or a match directory")
     rp.add_argument("--game", type=int, required=True, help="game index (meta.game)")
@@ -168,6 +174,9 @@ def _parser() -> argparse.ArgumentParser:
     mg = sub.add_parser("migrate", help="rewrite a results folder of an older pool_marl in the current format "
                                         "(each rewritten file kept as NAME.bak)")
     mg.add_argument("results", help="a match or league output directory")
+    vf = sub.add_parser("verify", help="replay every recorded game from its seed and actions and check every "
+                                       "shot and result against its record (exit code 1 if one differs)")
+    vf.add_argument("results", help="a match or league output directory")
     return ap
 
 
@@ -267,7 +276,10 @@ def _run(args: argparse.Namespace) -> int:
     if args.command == "play":
         return _play(args)
     if args.command == "match":
-        result = play_match(*args.players, **_run_options(args))
+        if args.sprt is None and (args.alpha, args.beta) != (0.05, 0.05):
+            raise ValueError("--alpha / --beta: they set the error rates of --sprt, which is not given")
+        sprt = None if args.sprt is None else Sprt.parse(args.sprt, args.alpha, args.beta)
+        result = play_match(*args.players, **_run_options(args), sprt=sprt)
         print(match_markdown(result))
         print(f"records: {Path(args.out) / 'games.jsonl'}; summary: {Path(args.out) / 'summary.md'}, "
               f"summary.json, winrate.png")
@@ -285,14 +297,6 @@ def _run(args: argparse.Namespace) -> int:
             write(args.results, path, replays=not args.no_replays)
             print(f"html report: {path}")
         return 0
-    if args.command == "verify":
-        audit = verify_folder(args.results)
-        for folder, game, diff in audit.differences:
-            print(f"{folder}: game {game}: {diff}")
-        bad = len(audit.differences)
-        print(f"verify: {audit.checked} games replayed, " + (f"{bad} differ from their record" if bad else
-                                                             "every record matches its replay"))
-        return 1 if bad else 0
     if args.command == "replay":
         games = unique_by_game(read_records(args.records))
         if args.game not in games:
@@ -307,6 +311,12 @@ def _run(args: argparse.Namespace) -> int:
         print("\n".join(f"migrated: {p} (the old one: {p.name}.bak)" for p in changed)
               or f"{args.results}: already in the current format")
         return 0
+    if args.command == "verify":
+        verdict = verify_folder(args.results)
+        for d in verdict.differences:
+            print(d)
+        print(verdict.summary())
+        return 0 if verdict.ok else 1
     raise AssertionError(args.command)
 
 
