@@ -184,8 +184,8 @@ FIGURES = [
            lambda: demo_replay().out, MACHINE, "a seeded game: pooltool's strike (numpy's float64 sin, cos, arctan2)"),
     Figure("the default test run, min", "README.md", r"the test run is \d+ tests, (\d+) min",
            lambda: minutes(test_run().wall_s), TIME, long=True),
-    Figure("the README's five evaluation commands at --games 4, min", "README.md",
-           r"these five commands with `--games 4` each took (\d+) min",
+    Figure("the README's evaluation commands at --games 4, min", "README.md",
+           r"these commands with `--games 4` each \([^)]*\) took (\d+) min",
            lambda: minutes(readme_evaluation().wall_s), TIME, long=True),
 ]
 

@@ -59,7 +59,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--orders", type=int, default=10)
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)
-    test = Sprt.parse(args.sprt)
+    test = Sprt.from_text(args.sprt)
     print(f"| match | recorded games | agent 0 score | SPRT {test.elo0:g},{test.elo1:g} in game order | "
           f"over {args.orders} resampled orders: games (min / mean / max) |")
     print("|---|---|---|---|---|")

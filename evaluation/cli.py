@@ -278,7 +278,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.command == "match":
         if args.sprt is None and (args.alpha, args.beta) != (0.05, 0.05):
             raise ValueError("--alpha / --beta: they set the error rates of --sprt, which is not given")
-        sprt = None if args.sprt is None else Sprt.parse(args.sprt, args.alpha, args.beta)
+        sprt = None if args.sprt is None else Sprt.from_text(args.sprt, args.alpha, args.beta)
         result = play_match(*args.players, **_run_options(args), sprt=sprt)
         print(match_markdown(result))
         print(f"records: {Path(args.out) / 'games.jsonl'}; summary: {Path(args.out) / 'summary.md'}, "

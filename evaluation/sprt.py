@@ -104,7 +104,7 @@ class Sprt:
                 raise ValueError(f"{name}: expected an error rate in (0, 0.5), got {v!r}")
 
     @classmethod
-    def parse(cls, text: str, alpha: float = 0.05, beta: float = 0.05) -> Sprt:
+    def from_text(cls, text: str, alpha: float = 0.05, beta: float = 0.05) -> Sprt:
         """``"elo0,elo1"`` (e.g. ``"0,100"``)."""
         try:
             elo0, elo1 = (float(v) for v in text.split(","))

@@ -43,6 +43,7 @@ import numpy as np
 
 from evaluation.config import LeagueConfig, MatchConfig, load_config
 from evaluation.records import read_records
+from pool_marl import eight_ball_v0
 from pool_marl.records import GameRecord, ShotRecord
 from pool_marl.rules import ShotOutcome
 from pool_marl.settings import GameSettings
@@ -160,7 +161,7 @@ def verify_game(record: GameRecord, settings: GameSettings, folder: str = "") ->
     n = 0
     if record.meta.get("max_events", settings.max_events) != settings.max_events:
         return diff(None, "meta.max_events", record.meta["max_events"], settings.max_events)
-    env = settings.make_env()
+    env = eight_ball_v0.env(**settings.env_kwargs())
     env.reset(seed=record.seed, options=settings.reset_options(record.groups[SEATS[0]]))
     raw = env.unwrapped
     if record.noise != (raw.noise is not None):

@@ -1,8 +1,10 @@
 """The README runs as written: its blocks, in order, in a fresh copy of the checkout.
 
-The default run executes the blocks marked ``fast`` (in this environment); ``-m slow``
-runs every block from the README's own set-up commands, and the pip route of
-DEVELOPERS.md. ``.ci/run`` runs the whole page with ``tests/readme_runner.py``.
+The default run checks the page's directives and the runner itself; ``-m slow`` runs the
+blocks marked ``fast`` (in this environment, about two minutes), every block from the
+README's own set-up commands, and the pip route of DEVELOPERS.md. ``.ci/run`` runs the
+whole page with ``tests/readme_runner.py`` (every block, and every Python block pasted
+into ``python -i`` too).
 """
 
 from __future__ import annotations
@@ -61,6 +63,7 @@ def test_readme_directives_and_commands_are_well_formed():
                 assert word in ("", "uv", "pip"), f"{b.describe()}: {part.strip()!r} without uv run"
 
 
+@pytest.mark.slow
 def test_readme_fast_blocks_run_in_order(tmp_path):
     ran = rr.run_page(README, fast=True, workdir=tmp_path, timeout=600, log=lambda *_: None)
     assert ran >= 5

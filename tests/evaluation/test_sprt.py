@@ -27,7 +27,7 @@ def test_hypotheses_must_be_ordered(bad):
 @pytest.mark.parametrize("text", ["0", "a,b", "0,100,200", ""])
 def test_parse_refuses_garbage_in_one_line(text):
     with pytest.raises(ValueError, match="sprt: expected elo0,elo1"):
-        Sprt.parse(text)
+        Sprt.from_text(text)
 
 
 @pytest.mark.parametrize("alpha", [0, 0.5, -0.1, float("nan")])
