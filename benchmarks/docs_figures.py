@@ -231,6 +231,8 @@ def main(argv: list[str] | None = None) -> int:
             print(rows[-1], flush=True)
     finally:
         shutil.rmtree(scratch(), ignore_errors=True)
+    rows.append(f"\nLoad average {os.getloadavg()[0]:.2f} at the end.")
+    print(rows[-1])
     if args.out:
         args.out.write_text("# The docs' figures, measured again\n\n" + "\n".join(head + rows) + "\n")
     return 1 if bad else 0
