@@ -37,17 +37,14 @@ def _config_text(path: Path, kind: str) -> tuple[str, object]:
 
 def _records_text(path: Path, match: MatchConfig) -> str:
     """The upgraded records' text (complete lines only; a line cut short is dropped)."""
-    data = path.read_bytes()
     out = []
-    for k, line in enumerate(data[: data.rfind(b"\n") + 1].split(b"\n")):
-        if not line.strip():
-            continue
+    for n, line in rec_io.complete_lines(path.read_bytes()):
         try:
             d = rec_io.check_match_record(upgrade_record(json.loads(line)))
             rec_io.check_belongs(d, match)
             out.append(rec_io.dumps(GameRecord.from_dict(d).to_dict()))
         except (ValueError, RecursionError) as e:
-            raise ValueError(f"{path}:{k + 1}: cannot migrate ({e})") from None
+            raise ValueError(f"{path}:{n}: cannot migrate ({e})") from None
     return "".join(line + "\n" for line in out)
 
 

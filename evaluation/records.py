@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -129,20 +129,25 @@ def read_records(path: str | os.PathLike, match: Any = None) -> list[dict[str, A
         path = path / RECORDS
     if not path.exists():
         return []
-    data = path.read_bytes()
     out = []
-    for k, line in enumerate(data[: data.rfind(b"\n") + 1].split(b"\n")):
-        if not line.strip():
-            continue
+    for n, line in complete_lines(path.read_bytes()):
         try:
             d = check_match_record(json.loads(line))
             if match is not None:
                 check_belongs(d, match)
         except (ValueError, RecursionError) as e:  # JSONDecodeError is a ValueError
             what = f"corrupt record ({e})" if isinstance(e, json.JSONDecodeError) else str(e)
-            raise ValueError(f"{path}:{k + 1}: {what}") from None
+            raise ValueError(f"{path}:{n}: {what}") from None
         out.append(d)
     return out
+
+
+def complete_lines(data: bytes) -> Iterator[tuple[int, bytes]]:
+    """``(line number, line)`` of every non-blank complete line of a records file's
+    bytes; bytes after the last newline (a write cut short) are left out."""
+    for k, line in enumerate(data[: data.rfind(b"\n") + 1].split(b"\n")):
+        if line.strip():
+            yield k + 1, line
 
 
 def unique_by_game(records: Iterable[dict[str, Any]]) -> dict[int, dict[str, Any]]:

@@ -215,15 +215,6 @@ def test_training_refuses_a_foreign_pickle_in_one_line(tmp_path, capsys, command
 # -- records read back -----------------------------------------------------------------------------------
 
 
-@pytest.fixture(scope="module")
-def played(tmp_path_factory):
-    """A finished 4-game match folder (random vs random on a small table)."""
-    out = tmp_path_factory.mktemp("played") / "m"
-    evaluation.play_match("random", "random", games=4, seed=5, settings=SMALL_SETTINGS, runner=SERIAL, out=out,
-                          progress=False)
-    return out
-
-
 def _copy(played: Path, tmp_path: Path) -> Path:
     out = tmp_path / "m"
     shutil.copytree(played, out)

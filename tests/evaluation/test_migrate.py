@@ -9,19 +9,10 @@ import shutil
 from pathlib import Path
 
 import pytest
-from arena_helpers import SERIAL, SMALL_SETTINGS
 
 import evaluation
 from evaluation.cli import main
 from evaluation.report import report_text
-
-
-@pytest.fixture(scope="module")
-def played(tmp_path_factory):
-    out = tmp_path_factory.mktemp("played") / "m"
-    evaluation.play_match("random", "random", games=4, seed=5, settings=SMALL_SETTINGS, runner=SERIAL, out=out,
-                          progress=False)
-    return out
 
 
 def _files(folder: Path) -> dict[str, bytes]:
