@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from gymnasium import spaces
@@ -34,6 +34,12 @@ class Policy(Protocol):
     """
 
     def act(self, observation: np.ndarray) -> np.ndarray: ...
+
+
+def reset_player(player: Any, seed: int | None) -> None:
+    """``player.reset(seed)`` where the player has one (``reset`` is optional)."""
+    if callable(getattr(player, "reset", None)):
+        player.reset(seed)
 
 
 class BasePolicy:

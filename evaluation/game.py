@@ -9,7 +9,7 @@ from collections.abc import Callable
 from typing import Any
 
 
-from agents.core import Policy
+from agents.core import Policy, reset_player
 from evaluation.deadline import DecisionTimeout, decision, player_may_interrupt
 from pool_marl import eight_ball_v0
 from pool_marl.records import GameRecord
@@ -108,8 +108,7 @@ def play_game(
         t0 = time.perf_counter()
         try:
             with decision(seat, 0, limit):
-                if callable(getattr(p, "reset", None)):  # optional: a player may have only act
-                    p.reset(derive_seed(seed, seat + 1))
+                reset_player(p, derive_seed(seed, seat + 1))
         except BaseException as e:  # noqa: BLE001 - any failure of a player forfeits its game
             kind, reason = failure_of(e, time.perf_counter() - t0, limit)
             forfeit(record, seat, kind, f"reset: {reason}")

@@ -24,6 +24,7 @@ from typing import Any, BinaryIO
 import numpy as np
 
 import agents
+from agents.core import reset_player
 from evaluation import protocol
 from evaluation.game import failure_of
 from pool_marl.action import FIELDS, Action
@@ -97,7 +98,7 @@ def serve(spec: str, params: dict[str, Any], rules: str, wire: _Wire) -> int:
             return 0
         if kind == "new_game":
             try:
-                policy.reset(msg.get("seed"))
+                reset_player(policy, msg.get("seed"))
                 reply = {"type": "ready"}
             except BaseException as e:  # noqa: BLE001
                 reply = _error(e, t0)

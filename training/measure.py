@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 import agents
+from agents.core import reset_player
 import evaluation
 from pool_marl.seeding import derive_seed
 from evaluation.stats import wilson
@@ -47,7 +48,7 @@ def potting_rate(player: Any, shots: int, seed: int, noise: float = 1.0) -> dict
     for k in range(shots):
         obs, _ = env.reset(seed=derive_seed(seed, k))
         if hasattr(player, "reset"):
-            player.reset(derive_seed(seed, k, 1))
+            reset_player(player, derive_seed(seed, k, 1))
         potted += int(env.step(player.act(obs))[4]["potted"])
     lo, hi = wilson(potted, shots)
     return {"shots": shots, "potted": potted, "rate": potted / shots, "ci95": [lo, hi]}

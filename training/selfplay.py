@@ -30,6 +30,7 @@ import numpy as np
 
 import agents
 import evaluation
+from agents.core import reset_player
 from agents.registry import PLAYER_FILE
 from evaluation import PlayerSpec, Runner
 from pool_marl.seeding import derive_seed
@@ -103,8 +104,7 @@ class OpponentPool:
     def reset(self, seed: int | None = None) -> None:
         self.current = int(self.rng.choice(len(self.players), p=self.probabilities()))
         player = self.players[self.current]
-        if hasattr(player, "reset"):
-            player.reset(seed)
+        reset_player(player, seed)
 
     def act(self, observation: np.ndarray) -> Any:
         return self.players[self.current].act(observation)

@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 import re
 
+import pytest
+
 from arena_helpers import SERIAL, TINY, OnlyAct
 
 import evaluation
@@ -19,10 +21,11 @@ def test_a_player_with_only_act_plays_a_game():
     assert r.players["player_0"] == "OnlyAct"
 
 
-def test_a_class_with_only_act_plays_a_match_from_the_command_line(tmp_path, capsys):
+@pytest.mark.parametrize("isolation", ["none", "auto"])  # auto: the CLI's default, a player process each
+def test_a_class_with_only_act_plays_a_match_from_the_command_line(tmp_path, capsys, isolation):
     out = tmp_path / "m"
     rc = main(["match", "arena_helpers:OnlyAct", "random", "--games", "4", "--workers", "1", "--seed", "1",
-               "--layout", json.dumps(TINY), "--out", str(out), "--no-progress"])
+               "--layout", json.dumps(TINY), "--out", str(out), "--no-progress", "--isolation", isolation])
     assert rc == 0
     records = [json.loads(line) for line in (out / "games.jsonl").read_text().splitlines()]
     assert len(records) == 4 and not any(r["forfeit"] for r in records)
