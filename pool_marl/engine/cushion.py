@@ -28,8 +28,8 @@ closed forms) are called as they are; the Python parts (``make_kiss``, the model
 1-D solve, ``toms748``) are written out with the same operations in the same order.
 ``np.dot`` stays ``np.dot`` (BLAS ``ddot``, as in stock). Python's and numpy's scalar
 ``x**2`` call libm's ``pow``, which differs from ``x*x`` in the last bit for about one
-value in a thousand; LLVM rewrites ``pow(x, 2.0)`` as ``x*x``, so ``_pow`` calls libm's
-``pow`` under another name. ``math.sin/cos/acos/sqrt`` are libm's, as in Python.
+value in a thousand; LLVM rewrites ``pow(x, 2.0)`` as ``x*x``, so ``_squared`` calls
+libm's ``pow`` under another name. ``math.sin/cos/acos/sqrt`` are libm's, as in Python.
 """
 
 from __future__ import annotations
@@ -59,6 +59,14 @@ FALLBACK = 1
 _POW_SYMBOL = "pool_marl_engine_libm_pow"
 _llvm.add_symbol(_POW_SYMBOL, ctypes.cast(ctypes.CDLL(ctypes.util.find_library("m")).pow, ctypes.c_void_p).value)
 _pow = types.ExternalFunction(_POW_SYMBOL, types.float64(types.float64, types.float64))
+
+
+
+@njit(cache=True, nogil=True)
+def _squared(x):
+    """``x**2`` as Python and numpy scalars compute it: libm's ``pow(x, 2.0)``."""
+    return _pow(x, 2.0)
+
 
 _EPS = 2.220446049250313e-16  # np.finfo(float).eps
 _XTOL = 2e-12  # scipy.optimize toms748's defaults: xtol, rtol, maxiter
@@ -423,9 +431,9 @@ def _kiss_circular(rvw, s, R, center, radius):
         c = np.array([center[0], center[1], r[2]])
         diff = r - c
         target = R + radius + spacer
-        alpha = _pow(v[0], 2.0) + _pow(v[1], 2.0)
+        alpha = _squared(v[0]) + _squared(v[1])
         beta = 2 * (diff[0] * v[0] + diff[1] * v[1])
-        gamma = _pow(diff[0], 2.0) + _pow(diff[1], 2.0) - _pow(target, 2.0)
+        gamma = _squared(diff[0]) + _squared(diff[1]) - _squared(target)
         roots = solve_complex(alpha, beta, gamma)
         t = np.nan
         best = np.inf
@@ -453,7 +461,7 @@ def _stronge_model(rvw, normal, R, m, f_c, e_c, omega_ratio):
     v_n_0, v_t_0, tangent = decompose_normal_tangent(relative_contact_velocity, normal, True)
     beta_t_by_beta_n = _BETA_T / _BETA_N
     v_t_f, v_n_f, code = stronge_1d(
-        v_t_0, v_n_0, m, _BETA_T, _BETA_N, f_c, e_c, _K_N, beta_t_by_beta_n / _pow(omega_ratio, 2.0)
+        v_t_0, v_n_0, m, _BETA_T, _BETA_N, f_c, e_c, _K_N, beta_t_by_beta_n / _squared(omega_ratio)
     )
     if code != OK:
         return code
