@@ -13,6 +13,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 import pooltool as pt
 from pooltool.objects.ball.datatypes import BallParams, BallState
@@ -213,3 +214,61 @@ def stock_1d(args: tuple):
 def compiled_1d(args: tuple):
     v_t_f, v_n_f, code = compiled_cushion.stronge_1d(*args)
     return ("raised", "FALLBACK") if code == compiled_cushion.FALLBACK else (v_t_f, v_n_f)
+
+
+def as_arrays(cases: list[Case]) -> tuple[np.ndarray, ...]:
+    """The cases as the arrays :func:`resolve_arrays` takes: linear (bool), rvw, s,
+    P (R, m, f_c, e_c), G (p1, p2 of a linear cushion; centre, radius of a circular
+    one), omega_ratio."""
+    G = np.zeros((len(cases), 6))
+    for k, c in enumerate(cases):
+        G[k] = [*c.cushion.p1, *c.cushion.p2] if c.linear else [*c.cushion.center, c.cushion.radius, 0.0, 0.0]
+    return (np.array([c.linear for c in cases]), np.array([c.rvw for c in cases]),
+            np.array([c.s for c in cases]),
+            np.array([[c.params.R, c.params.m, c.params.f_c, c.params.e_c] for c in cases]), G,
+            np.array([c.omega_ratio for c in cases]))
+
+
+@njit(cache=True, nogil=True)
+def resolve_arrays(linear, rvw, s, P, G, omega_ratio):
+    """Every case resolved inside one compiled loop, as the compiled event loop calls
+    the resolvers: the new states and the codes."""
+    out = np.empty_like(rvw)
+    codes = np.empty(rvw.shape[0], dtype=np.int64)
+    for k in range(rvw.shape[0]):
+        if linear[k]:
+            res, _, code = compiled_cushion.resolve_linear(rvw[k], s[k], P[k, 0], P[k, 1], P[k, 2], P[k, 3],
+                                                           G[k, 0:3], G[k, 3:6], omega_ratio[k])
+        else:
+            res, _, code = compiled_cushion.resolve_circular(rvw[k], s[k], P[k, 0], P[k, 1], P[k, 2], P[k, 3],
+                                                             G[k, 0:3], G[k, 3], omega_ratio[k])
+        out[k] = res
+        codes[k] = code
+    return out, codes
+
+
+def edge_cases() -> list[Case]:
+    """Hand-made corner cases on one linear and one circular cushion of the default
+    table: NaN and infinite states, a ball at rest in sliding state, moving exactly
+    along the cushion, exactly head-on without spin (no tangential slip: the solve's
+    shortcut), tiny (subnormal) and huge speeds, pure spin."""
+    lin = next(iter(TABLE.cushion_segments.linear.values()))
+    circ = next(iter(TABLE.cushion_segments.circular.values()))
+    R = BALL_PARAMS.R
+    sliding = pt.constants.sliding
+    cases = []
+    for c in (lin, circ):
+        if isinstance(c, LinearCushionSegment):
+            n, foot = c.normal, (c.p1 + c.p2) / 2
+        else:
+            n, foot = np.array([1.0, 0.0, 0.0]), c.center + c.radius * np.array([1.0, 0.0, 0.0])
+        pos = np.array([foot[0], foot[1], R]) + R * np.array([n[0], n[1], 0.0])
+        t = np.array([-n[1], n[0], 0.0])
+        for v, w in [
+            (-n, np.zeros(3)), (-n * 1e-300, np.zeros(3)), (-n * 5e-324, np.zeros(3)), (-n * 1e3, np.zeros(3)),
+            (t * 2.0, np.zeros(3)), (np.zeros(3), np.zeros(3)), (np.zeros(3), np.array([0.0, 0.0, 30.0])),
+            (-n, np.array([np.nan, 0.0, 0.0])), (np.array([np.nan, 0.0, 0.0]), np.zeros(3)),
+            (-n * np.inf, np.zeros(3)), (-n + 1e-12 * t, np.zeros(3)), (-n, t * 1e3),
+        ]:
+            cases.append(Case(np.array([pos, v, w]), sliding, BALL_PARAMS, c))
+    return cases

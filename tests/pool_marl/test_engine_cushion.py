@@ -14,7 +14,11 @@ results are computed in the same run, never stored.
 from __future__ import annotations
 
 import collections
+import os
+import subprocess
+import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -23,6 +27,17 @@ import scipy.optimize
 from pool_marl.engine import cushion
 
 from benchmarks import cushion_cases as cc
+
+ROOT = Path(__file__).resolve().parents[2]
+# numpy's dispatch without these features (as tests/pool_marl/test_portable.py reduces it)
+REDUCED = "AVX512F AVX512CD AVX512_KNL AVX512_KNM AVX512_SKX AVX512_CLX AVX512_CNL AVX512_ICL AVX512_SPR AVX2 FMA3 F16C AVX"
+_CHILD = """
+import sys, numpy as np
+from benchmarks import cushion_cases as cc
+d = np.load(sys.argv[1])
+out, codes = cc.resolve_arrays(*(d[k] for k in ("linear", "rvw", "s", "P", "G", "omega")))
+np.savez(sys.argv[2], out=out, codes=codes)
+"""
 
 
 @pytest.fixture(autouse=True)
@@ -84,6 +99,11 @@ def test_adversarial_balls(root_calls):
     assert root_calls["slip_time_for_stick"] > 50 and root_calls["slip_time_for_initial_stick"] > 20, root_calls
 
 
+def test_corner_cases():
+    seen = check(cc.edge_cases())
+    assert seen["resolved"] >= 6 and seen["raised"] >= 6, seen
+
+
 def test_one_dimensional_solve():
     raised = check_1d(cc.collisions_1d(3000, seed=0))
     assert 0 < raised < 600  # some borders fail stock's own assertions (and fall back)
@@ -121,3 +141,35 @@ def test_many_adversarial_balls_and_collisions():
     seen = check(cc.adversarial(30000, seed=1))
     assert seen["resolved"] > 15000, seen
     check_1d(cc.collisions_1d(60000, seed=1))
+
+
+def _other_cpu_env() -> dict[str, str]:
+    """This environment switched to the other build: numba's generic x86-64 target and
+    reduced numpy dispatch if this process is the host's, the host's otherwise."""
+    env = dict(os.environ)
+    if env.get("NUMBA_CPU_NAME") == "generic" or env.get("NPY_DISABLE_CPU_FEATURES"):
+        env.pop("NUMBA_CPU_NAME", None)
+        env.pop("NPY_DISABLE_CPU_FEATURES", None)
+    else:
+        env.update(NUMBA_CPU_NAME="generic", NPY_DISABLE_CPU_FEATURES=REDUCED)
+    return env
+
+
+@pytest.mark.slow
+def test_the_same_floats_when_built_for_another_cpu(tmp_path):
+    """The compiled resolvers give the same bytes built for numba's generic x86-64 target
+    as for this host (or the other way round), on cases where they equal stock here.
+    Slow: the other build compiles from scratch the first time."""
+    cases = cc.real(n_breaks=2, n_layouts=4, n_clusters=3, n_jaws=5, n_games=0, seed=3) + cc.adversarial(2000, seed=4)
+    arrays = cc.as_arrays(cases)
+    here, codes = cc.resolve_arrays(*arrays)
+    for k, case in enumerate(cases):  # what is compared is stock's result
+        want = cc.stock(case)
+        assert cc.same(want, ("raised",) if codes[k] else (here[k], want[1])), k
+    np.savez(tmp_path / "in.npz", **dict(zip(("linear", "rvw", "s", "P", "G", "omega"), arrays)))
+    subprocess.run([sys.executable, "-c", _CHILD, str(tmp_path / "in.npz"), str(tmp_path / "out.npz")],
+                   cwd=ROOT, env=_other_cpu_env(), check=True, timeout=900)
+    there = np.load(tmp_path / "out.npz")
+    assert there["codes"].tobytes() == codes.tobytes()
+    ok = codes == cushion.OK
+    assert ok.sum() > 1000 and there["out"][ok].tobytes() == here[ok].tobytes()
