@@ -30,6 +30,17 @@ closed forms) are called as they are; the Python parts (``make_kiss``, the model
 ``x**2`` call libm's ``pow``, which differs from ``x*x`` in the last bit for about one
 value in a thousand; LLVM rewrites ``pow(x, 2.0)`` as ``x*x``, so ``_squared`` calls
 libm's ``pow`` under another name. ``math.sin/cos/acos/sqrt`` are libm's, as in Python.
+No numpy vector math (``np.sin``, ``np.exp``, ...) is on the path.
+
+Nothing found so far is out of reach: ``tests/pool_marl/test_engine_cushion.py`` finds
+every captured and adversarial case equal, and ``FALLBACK`` exactly where stock raises.
+What the floats depend on is what stock's depend on, in the same process: glibc's
+``pow``, ``sin``, ``cos``, ``acos`` (which pick FMA variants on CPUs that have FMA), and
+OpenBLAS's ``ddot`` for the dot products of 3-vectors (numpy's and scipy's builds, both
+OpenBLAS 0.3.30 with the same runtime kernel choice: sequential sums of products on
+this Haswell-class CPU; a kernel that fuses them would change stock and this module
+alike, as long as numpy's and scipy's pick the same kernel). Numba's code itself gives
+the same bytes built for the generic x86-64 target as for the host (tested).
 """
 
 from __future__ import annotations
@@ -59,7 +70,6 @@ FALLBACK = 1
 _POW_SYMBOL = "pool_marl_engine_libm_pow"
 _llvm.add_symbol(_POW_SYMBOL, ctypes.cast(ctypes.CDLL(ctypes.util.find_library("m")).pow, ctypes.c_void_p).value)
 _pow = types.ExternalFunction(_POW_SYMBOL, types.float64(types.float64, types.float64))
-
 
 
 @njit(cache=True, nogil=True)

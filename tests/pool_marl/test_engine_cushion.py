@@ -130,7 +130,7 @@ def test_squares_are_libm_pow_not_a_product():
 
 @pytest.mark.slow
 def test_five_thousand_cushion_events_of_real_shots():
-    cases = cc.real(n_breaks=40, n_layouts=120, n_clusters=60, n_jaws=100, n_games=4, seed=11)
+    cases = cc.real(n_breaks=50, n_layouts=160, n_clusters=80, n_jaws=120, n_games=6, seed=11)
     assert len(cases) >= 5000, len(cases)
     seen = check(cases)
     assert seen["circular"] >= 200, seen
