@@ -272,3 +272,53 @@ def edge_cases() -> list[Case]:
         ]:
             cases.append(Case(np.array([pos, v, w]), sliding, BALL_PARAMS, c))
     return cases
+
+
+def brackets(n: int, seed: int) -> list[tuple]:
+    """Root-finding problems for ``toms748`` on the two slip-time functions with
+    arbitrary parameters: ``(kind, p, a, b)``, ``[a, b]`` a sign change of the function
+    or, more often, one end within a hair (an ulp to a millionth) of a root, where
+    toms748 takes its rarer steps (the far end's value 2**50 times the near one's)."""
+    import scipy.optimize
+
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < n:
+        kind = int(rng.integers(2))
+        p = tuple(float(x) for x in rng.uniform(-3, 3, 9) * 10 ** rng.uniform(-3, 3, 9))
+        ts = np.sort(rng.uniform(0, 5, 40))
+        fs = [compiled_cushion._slip_f(kind, p, float(t)) for t in ts]
+        change = [i for i in range(39) if fs[i] * fs[i + 1] < 0]
+        if not change:
+            continue
+        a, b = float(ts[change[0]]), float(ts[change[0] + 1])
+        if rng.random() < 0.7:
+            try:
+                r = scipy.optimize.toms748(lambda t: compiled_cushion._slip_f(kind, p, t), a, b)
+            except (ValueError, RuntimeError):
+                continue
+            d = float(rng.choice([5e-324, 1e-300, 1e-20, 1e-16 * max(abs(r), 1e-300), 1e-12, 1e-9, 1e-6]))
+            near = float(np.nextafter(r, -np.inf if rng.random() < 0.5 else np.inf))
+            if rng.random() < 0.5:
+                a = near - d if near < r else r - d * int(rng.integers(1, 5)) * (1 + abs(r))
+            else:
+                b = near + d if near > r else r + d * int(rng.integers(1, 5)) * (1 + abs(r))
+            if not a < b:
+                continue
+        out.append((kind, p, a, b))
+    return out
+
+
+def stock_root(problem: tuple):
+    import scipy.optimize
+
+    kind, p, a, b = problem
+    try:
+        return (scipy.optimize.toms748(lambda t: compiled_cushion._slip_f(kind, p, t), a, b),)
+    except (ValueError, RuntimeError) as e:
+        return ("raised", type(e).__name__)
+
+
+def compiled_root(problem: tuple):
+    root, ok = compiled_cushion._toms748(*problem)
+    return (root,) if ok else ("raised", "FALLBACK")

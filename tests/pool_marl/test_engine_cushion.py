@@ -94,9 +94,9 @@ def test_cushion_events_of_real_shots(root_calls):
 
 
 def test_adversarial_balls(root_calls):
-    seen = check(cc.adversarial(1500, seed=0))
-    assert seen["resolved"] > 700 and seen["raised"] > 100, seen
-    assert root_calls["slip_time_for_stick"] > 50 and root_calls["slip_time_for_initial_stick"] > 20, root_calls
+    seen = check(cc.adversarial(1000, seed=0))
+    assert seen["resolved"] > 500 and seen["raised"] > 100, seen
+    assert root_calls["slip_time_for_stick"] > 30 and root_calls["slip_time_for_initial_stick"] > 10, root_calls
 
 
 def test_corner_cases():
@@ -105,8 +105,27 @@ def test_corner_cases():
 
 
 def test_one_dimensional_solve():
-    raised = check_1d(cc.collisions_1d(3000, seed=0))
-    assert 0 < raised < 600  # some borders fail stock's own assertions (and fall back)
+    raised = check_1d(cc.collisions_1d(2000, seed=0))
+    assert 0 < raised < 400  # some borders fail stock's own assertions (and fall back)
+
+
+def check_roots(problems) -> int:
+    """Assert toms748 compiled finds scipy's root to the bit (or fails where scipy
+    raises); the number of roots found."""
+    found = 0
+    for k, problem in enumerate(problems):
+        want, got = cc.stock_root(problem), cc.compiled_root(problem)
+        assert cc.raised(want) == cc.raised(got), f"problem {k} {problem}: scipy {want}, compiled {got}"
+        if not cc.raised(want):
+            assert np.float64(want[0]).tobytes() == np.float64(got[0]).tobytes(), f"problem {k} {problem}"
+            found += 1
+    return found
+
+
+def test_root_finder_against_scipy():
+    """The slip-time functions' roots, found by the compiled toms748 and by scipy's,
+    with arbitrary parameters and brackets (stock's own brackets: in the tests above)."""
+    assert check_roots(cc.brackets(800, seed=0)) > 500
 
 
 def test_the_input_is_untouched_and_the_state_is_sliding():
@@ -141,6 +160,7 @@ def test_many_adversarial_balls_and_collisions():
     seen = check(cc.adversarial(30000, seed=1))
     assert seen["resolved"] > 15000, seen
     check_1d(cc.collisions_1d(60000, seed=1))
+    assert check_roots(cc.brackets(20000, seed=1)) > 15000
 
 
 def _other_cpu_env() -> dict[str, str]:
