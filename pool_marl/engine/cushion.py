@@ -22,11 +22,15 @@ cushion, a slip time outside its bracket, the model's final ``np.allclose`` chec
 real root): the caller then hands the event to stock pooltool, whose error is its own.
 Then ``rvw_out`` and ``s_out`` are meaningless.
 
-What makes it exact: pooltool's numba kernels (``cross``, ``unit_vector``,
-``surface_velocity``, ``decompose_normal_tangent``, ``solve_complex``, the Stronge
-closed forms) are called as they are; the Python parts (``make_kiss``, the model, the
-1-D solve, ``toms748``) are written out with the same operations in the same order.
-``np.dot`` stays ``np.dot`` (BLAS ``ddot``, as in stock). Python's and numpy's scalar
+What makes it exact: pooltool's numba kernels (``cross``, ``norm3d``, ``unit_vector``,
+``surface_velocity``, ``solve_complex``, the Stronge closed forms) are called as they
+are; the Python parts (``make_kiss``, the model, the 1-D solve, ``toms748``) and the
+kernels that call BLAS are written out with the same operations in the same order.
+``np.dot`` of 3-vectors is OpenBLAS's ``ddot``, which on this machine's kernels
+(Haswell, and Zen and Sandybridge forced with ``OPENBLAS_CORETYPE``) sums the products
+first to last from a zero, unfused; ``_dot`` does that, the same on every CPU (an
+OpenBLAS built for another kernel, e.g. forced to Prescott, sums otherwise: there stock
+would differ from this module in the last bit of some dot products). Python's and numpy's scalar
 ``x**2`` call libm's ``pow``, which differs from ``x*x`` in the last bit for about one
 value in a thousand; LLVM rewrites ``pow(x, 2.0)`` as ``x*x``, so ``_squared`` calls
 libm's ``pow`` under another name. ``math.sin/cos/acos/sqrt`` are libm's, as in Python.
@@ -34,13 +38,10 @@ No numpy vector math (``np.sin``, ``np.exp``, ...) is on the path.
 
 Nothing found so far is out of reach: ``tests/pool_marl/test_engine_cushion.py`` finds
 every captured and adversarial case equal, and ``FALLBACK`` exactly where stock raises.
-What the floats depend on is what stock's depend on, in the same process: glibc's
-``pow``, ``sin``, ``cos``, ``acos`` (which pick FMA variants on CPUs that have FMA), and
-OpenBLAS's ``ddot`` for the dot products of 3-vectors (numpy's and scipy's builds, both
-OpenBLAS 0.3.30 with the same runtime kernel choice: sequential sums of products on
-this Haswell-class CPU; a kernel that fuses them would change stock and this module
-alike, as long as numpy's and scipy's pick the same kernel). Numba's code itself gives
-the same bytes built for the generic x86-64 target as for the host (tested).
+Besides ``ddot`` above, the floats depend on what stock's depend on, in the same
+process: glibc's ``pow``, ``sin``, ``cos`` and ``acos`` (which pick FMA variants on CPUs
+that have FMA). Numba's code itself gives the same bytes built for the generic x86-64
+target as for the host (tested).
 """
 
 from __future__ import annotations
@@ -55,14 +56,7 @@ from numba import njit, types
 from pooltool.constants import MIN_DIST, pocketed, sliding, spinning, stationary
 from pooltool.physics.resolve import stronge_compliant as _sc
 from pooltool.ptmath.roots.quadratic import solve_complex
-from pooltool.ptmath.utils import (
-    cross,
-    decompose_normal_tangent,
-    norm3d,
-    point_on_line_closest_to_point,
-    surface_velocity,
-    unit_vector,
-)
+from pooltool.ptmath.utils import cross, norm3d, surface_velocity, unit_vector
 
 OK = 0
 FALLBACK = 1
@@ -393,6 +387,23 @@ def stronge_1d(v_t_0, v_n_0, m, beta_t, beta_n, mu, e_n, k_n, eta_squared):
 
 
 @_jit
+def _dot(x, y):
+    """``np.dot`` of two 3-vectors as OpenBLAS's ``ddot`` sums them here (from a
+    zero, first to last, each product rounded: also the sign of a zero sum)."""
+    return 0.0 + x[0] * y[0] + x[1] * y[1] + x[2] * y[2]
+
+
+@_jit
+def _decompose_normal_tangent(v, n):
+    """``ptmath.decompose_normal_tangent(v, n, flip_tangent_direction=True)``."""
+    v_n = _dot(n, v)
+    n_cross_v = cross(n, v)
+    v_t = -norm3d(n_cross_v)
+    t = cross(n_cross_v, n) / v_t if v_t != 0 else np.zeros(3)
+    return v_n, v_t, t
+
+
+@_jit
 def _nontranslating(s):
     return s == stationary or s == spinning or s == pocketed
 
@@ -410,24 +421,30 @@ def _linear_normal(p1, p2):
 
 @_jit
 def _kiss_linear(rvw, s, R, p1, p2, normal):
-    """``CoreBallLCushionCollision.make_kiss`` on ``rvw`` in place."""
+    """``CoreBallLCushionCollision.make_kiss`` on ``rvw`` in place: False where stock
+    raises."""
     spacer = MIN_DIST
     r = rvw[0]
     v = rvw[1]
     if not _nontranslating(s):
-        n = normal if np.dot(normal, v) > 0 else -normal
-        d0 = np.dot(r - p1, n)
-        vn = np.dot(v, n)
+        n = normal if _dot(normal, v) > 0 else -normal
+        d0 = _dot(r - p1, n)
+        vn = _dot(v, n)
         t1 = (R + spacer - d0) / vn
         t2 = (-(R + spacer) - d0) / vn
         t = t1 if abs(t1) < abs(t2) else t2
         if not norm3d(t * v) > 5 * spacer:
             rvw[0] = r + t * v
-            return
-    c = point_on_line_closest_to_point(p1, p2, rvw[0])
+            return True
+    diff = p2 - p1  # ptmath.point_on_line_closest_to_point(p1, p2, rvw[0])
+    length2 = _dot(diff, diff)
+    if length2 == 0:  # a segment of no length: stock divides by zero and raises
+        return False
+    c = p1 + diff * (-_dot(p1 - rvw[0], diff) / length2)
     c[2] = rvw[0, 2]
     direction = unit_vector(rvw[0] - c)
     rvw[0] = c + (R + spacer) * direction
+    return True
 
 
 @_jit
@@ -468,7 +485,7 @@ def _kiss_circular(rvw, s, R, center, radius):
 def _stronge_model(rvw, normal, R, m, f_c, e_c, omega_ratio):
     """The model's ``_solve`` on the kissing ``rvw`` (in place): the code."""
     relative_contact_velocity = surface_velocity(rvw, -normal, R)
-    v_n_0, v_t_0, tangent = decompose_normal_tangent(relative_contact_velocity, normal, True)
+    v_n_0, v_t_0, tangent = _decompose_normal_tangent(relative_contact_velocity, normal)
     beta_t_by_beta_n = _BETA_T / _BETA_N
     v_t_f, v_n_f, code = stronge_1d(
         v_t_0, v_n_0, m, _BETA_T, _BETA_N, f_c, e_c, _K_N, beta_t_by_beta_n / _squared(omega_ratio)
@@ -495,9 +512,10 @@ def resolve_linear(rvw, s, R, m, f_c, e_c, p1, p2, omega_ratio):
     ``p1``-``p2``: ``(rvw_out, s_out, code)``."""
     out = rvw.copy()
     normal, unit_axis = _linear_normal(p1, p2)
-    _kiss_linear(out, s, R, p1, p2, normal)
+    if not _kiss_linear(out, s, R, p1, p2, normal):
+        return out, sliding, FALLBACK
     r = out[0] - p1
-    normal_3d = unit_vector(r - np.dot(r, unit_axis) * unit_axis)
+    normal_3d = unit_vector(r - _dot(r, unit_axis) * unit_axis)
     code = _stronge_model(out, normal_3d, R, m, f_c, e_c, omega_ratio)
     return out, sliding, code
 

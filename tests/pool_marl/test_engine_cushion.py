@@ -147,6 +147,18 @@ def test_squares_are_libm_pow_not_a_product():
     assert all(cushion._squared(np.float64(x)) == np.float64(x) ** 2 for x in differ)
 
 
+def test_dot_products_sum_as_blas_does():
+    """``np.dot`` of 3-vectors (stock's, numpy's BLAS) sums from a zero, first to last:
+    ``_dot`` assumes it. Where this fails, this machine's OpenBLAS kernel sums otherwise
+    and stock differs from the compiled resolver in the last bits of some dot products."""
+    rng = np.random.default_rng(0)
+    xs = rng.standard_normal((20000, 3)) * 10.0 ** rng.uniform(-5, 5, (20000, 1))
+    ys = rng.standard_normal((20000, 3))
+    xs[:50], ys[:50] = -0.0, 1.0  # a zero sum's sign
+    assert all(cushion._dot(x, y).hex() == np.dot(x, y).hex() for x, y in zip(xs, ys))
+    assert any(cushion._dot(x, y) != x[0] * y[0] + (x[1] * y[1] + x[2] * y[2]) for x, y in zip(xs, ys))
+
+
 @pytest.mark.slow
 def test_five_thousand_cushion_events_of_real_shots():
     cases = cc.real(n_breaks=50, n_layouts=160, n_clusters=80, n_jaws=120, n_games=6, seed=11)
