@@ -5,10 +5,14 @@ Inputs: every linear and circular cushion event of stock simulations of the shot
 (breaks, random and 3-ball layouts, clusters, jaws, noise on and off; ``-m slow`` adds
 the tables of random games), captured by wrapping the resolvers; adversarial balls on
 the cushions (grazing, heavy spin, airborne, nearly still, leaving the cushion, other
-ball parameters and omega ratios); and the 1-D solve alone over wide ranges. Every
-result must be stock's to the bit (states as bytes, so even the sign of a zero), and
-the compiled resolver must report ``FALLBACK`` exactly where stock raises. Stock's
-results are computed in the same run, never stored.
+ball parameters and omega ratios); corner cases (NaN, infinite, subnormal); the 1-D
+solve alone over wide ranges; the compiled toms748 against scipy's on arbitrary
+brackets. Every result must be stock's to the bit (states as bytes, so even the sign of
+a zero), and the compiled resolver must report ``FALLBACK`` exactly where stock raises.
+Stock's results are computed in the same run, never stored. Two assumptions about this
+machine are checked on their own (``np.dot``'s summation order, Python's ``x**2`` being
+libm's ``pow``), and ``-m slow`` compares a build for numba's generic x86-64 target with
+the host's.
 """
 
 from __future__ import annotations
@@ -54,8 +58,6 @@ def root_calls(monkeypatch):
     original = scipy.optimize.toms748
 
     def counted(f, a, b, *args, **kwargs):
-        import sys
-
         calls[sys._getframe(1).f_code.co_name] += 1
         return original(f, a, b, *args, **kwargs)
 
