@@ -19,7 +19,7 @@ import time
 
 import agents
 from pool_marl import eight_ball_v0
-from pool_marl.settings import DECISION_TIMEOUT
+from evaluation.settings import DECISION_TIMEOUT
 from timing import report
 
 

@@ -18,6 +18,7 @@ import time
 from datetime import datetime, timezone
 
 import evaluation
+from pool_marl.config import GameConfig
 
 
 def _load() -> str:
@@ -49,7 +50,7 @@ def main() -> None:
     # Start and warm the pool's fork server (paid once per process, not per match).
     tiny = {"cue": (0.5, 0.5), "1": (0.5, 1.2), "9": (0.3, 1.5), "8": (0.7, 1.6)}
     evaluation.play_match("random", "random", games=4, seed=0, runner=evaluation.Runner(workers=max(args.workers)),
-                          settings=evaluation.GameSettings(layout=tiny))
+                          settings=evaluation.GameSettings(GameConfig(layout=tiny)))
 
     rows = []
     for w in args.workers:

@@ -52,7 +52,7 @@ def main() -> None:
     from evaluation.config import PlayerSpec
     from evaluation.sandbox import Isolation, namespaces_error
     from pool_marl import eight_ball_v0
-    from pool_marl.settings import GameSettings
+    from evaluation.settings import GameSettings
 
     settings = GameSettings()
     env = eight_ball_v0.env()

@@ -5,7 +5,7 @@
 ...                                runner=evaluation.Runner(workers=1))  # doctest: +SKIP
 >>> result.stats.agents[0].as_breaker.win_rate  # doctest: +SKIP
 
-See :func:`play_match`, :func:`run_league`, :class:`pool_marl.settings.GameSettings`
+See :func:`play_match`, :func:`run_league`, :class:`evaluation.settings.GameSettings`
 (how games are played), :class:`Runner` (where) and the ``pool-arena`` command.
 """
 
@@ -17,7 +17,7 @@ from evaluation.match import play_match
 from evaluation.results import LeagueResult, MatchResult, load_league, load_match
 from evaluation.runner import Runner
 from evaluation.stats import MatchStats
-from pool_marl.settings import GameSettings
+from evaluation.settings import GameSettings
 
 __all__ = [
     "GameRecord", "GameSettings", "GameTask", "Interrupted", "LeagueConfig", "LeagueResult", "MatchConfig",

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import json
 import os
 import sys
 import time
@@ -39,24 +38,12 @@ from evaluation.remote import RemotePlayer
 from evaluation.report import league_markdown, match_markdown, report_text
 from evaluation.runner import BACKENDS, Runner
 from evaluation.sandbox import MODES, Isolation
+from evaluation.settings import GameSettings, add_settings_options
 from evaluation.sprt import Sprt
 from evaluation.verify import verify_folder
-from pool_marl.physics import MAX_EVENTS
-from pool_marl.rules import RULESETS, ShotOutcome
-from pool_marl.settings import DECISION_TIMEOUT, GameSettings
+from pool_marl.config import GameConfig, add_game_options
+from pool_marl.rules import ShotOutcome
 from pool_marl.text import describe_shot
-
-
-def _noise(text: str) -> bool | float:
-    t = text.strip().lower()
-    if t in ("on", "true", "yes", "1"):
-        return True
-    if t in ("off", "false", "no", "0"):
-        return False
-    try:
-        return float(t)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"on, off or a scale of Table I, got {text!r}") from None
 
 
 def _seed(text: str) -> int:
@@ -69,32 +56,6 @@ def _seed(text: str) -> int:
     return v
 
 
-def _timeout(text: str) -> float | None:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"seconds, or 0 for none, got {text!r}") from None
-    return None if v == 0 else v
-
-
-def _layout(text: str) -> dict:
-    """A ``{ball: [x, y]}`` layout as JSON text or a JSON file."""
-    try:
-        raw = Path(text).read_text() if Path(text).is_file() else text
-        layout = json.loads(raw)
-    except (OSError, json.JSONDecodeError) as e:
-        raise argparse.ArgumentTypeError(f"not a JSON layout or file ({e})") from None
-    except RecursionError:
-        raise argparse.ArgumentTypeError("not a layout: JSON nested too deep") from None
-    if not isinstance(layout, dict):
-        raise argparse.ArgumentTypeError("expected {ball_id: [x, y], ...}")
-    return layout
-
-
-RULES_HELP = (f"the ruleset: {' or '.join(sorted(RULESETS))} (default classroom: the course's rules; "
-              "standard: WPA-style 8-ball, docs/standard-rules.md)")
-
-
 def _common(p: argparse.ArgumentParser, games: int, out: str) -> None:
     p.add_argument("--games", type=int, default=games, help=f"games (per pair), a multiple of 4 (default {games})")
     p.add_argument("--workers", type=int, default=None, help="parallel games (default: number of cores)")
@@ -105,16 +66,7 @@ def _common(p: argparse.ArgumentParser, games: int, out: str) -> None:
                    help="process (default: games in guarded worker processes, --workers 1 included), "
                         "ray (needs the ray extra) or serial (in this process, unguarded: for debugging)")
     p.add_argument("--ray-address", default=None, help="Ray cluster address (default: $RAY_ADDRESS or local)")
-    p.add_argument("--noise", type=_noise, default=True, help="on (default), off, or a scale of Table I")
-    p.add_argument("--rules", default="classroom", help=RULES_HELP)
-    p.add_argument("--decision-timeout", type=_timeout, default=DECISION_TIMEOUT,
-                   help=f"seconds per decision before a player forfeits (default {DECISION_TIMEOUT:g}; 0: none)")
-    p.add_argument("--layout", type=_layout, default=None,
-                   help='start every game from this layout (JSON {"cue": [x, y], ...} or a file) instead of a rack')
-    p.add_argument("--max-events", type=int, default=MAX_EVENTS,
-                   help=f"pooltool events a shot may take before it is judged where it stands (default {MAX_EVENTS})")
-    p.add_argument("--time-per-game", type=_timeout, default=None,
-                   help="seconds of decisions each player has for a whole game, as a chess clock (default: none)")
+    add_settings_options(p)
     p.add_argument("--isolation", choices=MODES, default=os.environ.get("POOL_ARENA_ISOLATION") or "auto",
                    help="where players run ($POOL_ARENA_ISOLATION sets the default): "
                         "auto (default: each in a process of its own behind the engine protocol, "
@@ -144,9 +96,7 @@ def _parser() -> argparse.ArgumentParser:
     pl.add_argument("--random", action="store_true", help="two random players instead (a game in seconds)")
     pl.add_argument("--seed", type=_seed, default=7, help="game seed: rack, noise, players (default 7)")
     pl.add_argument("--group", choices=["solid", "stripe"], default="solid", help="the breaker's group")
-    pl.add_argument("--noise", type=_noise, default=True, help="on (default), off, or a scale of Table I")
-    pl.add_argument("--rules", default="classroom", help=RULES_HELP)
-    pl.add_argument("--layout", type=_layout, default=None, help="start from this layout instead of a rack")
+    add_game_options(pl)
     m = sub.add_parser("match", help="play (or resume) a match between two players")
     m.add_argument("players", nargs=2,
                    help="registry names (random, basic, basic_pro, new, champion, champion-no-safety ...), "
@@ -195,9 +145,7 @@ def _lazy(module: str, attr: str, what: str) -> Any:
 def _run_options(args: argparse.Namespace) -> dict[str, Any]:
     """What ``play_match`` / ``run_league`` take besides the players; every check here
     or in their own :func:`evaluation.config.prepare` runs before anything is written."""
-    settings = GameSettings(noise=args.noise, rules=args.rules, layout=args.layout,
-                            decision_timeout=args.decision_timeout, max_events=args.max_events,
-                            time_per_game=args.time_per_game)
+    settings = GameSettings.from_args(args)
     isolation = Isolation(args.isolation, memory_mb=args.player_memory)
     isolation.check()
     runner = Runner(workers=args.workers, backend=args.backend or "process", ray_address=args.ray_address,
@@ -233,7 +181,7 @@ PLAY_DEFAULT = ("new", "basic_pro")
 def _local(spec: PlayerSpec, seat: int, settings: GameSettings) -> Any:
     """A player of ``play``: built in this process, or an ``exec:`` player's process."""
     if not spec.is_exec:
-        return spec.build(settings.rules)
+        return spec.build(settings.game.rules_name)
     player = RemotePlayer(spec.command(), seat, settings, Isolation("auto"), spec.label)
     try:
         player.start()
@@ -248,12 +196,12 @@ def _play(args: argparse.Namespace) -> int:
     players = ["random", "random"] if args.random else args.players
     if len(players) != 2:
         raise ValueError(f"players: a game has two players, got {len(players)}")
-    settings = GameSettings(noise=args.noise, rules=args.rules, layout=args.layout, decision_timeout=None)
+    settings = GameSettings(GameConfig.from_args(args), decision_timeout=None)
     specs = unique_labels([PlayerSpec.of(p) for p in players])
     policies = tuple(_local(p, seat, settings) for seat, p in enumerate(specs))
     labels = {seat: p.label for seat, p in zip(SEATS, specs)}
     other = "stripe" if args.group == "solid" else "solid"
-    print(f"8-ball, {settings.rules} rules, seed {args.seed}: {labels[SEATS[0]]} ({SEATS[0]}, {args.group}s, breaks) "
+    print(f"8-ball, {settings.game.rules_name} rules, seed {args.seed}: {labels[SEATS[0]]} ({SEATS[0]}, {args.group}s, breaks) "
           f"vs {labels[SEATS[1]]} ({SEATS[1]}, {other}s)", flush=True)
     t0 = time.perf_counter()
 

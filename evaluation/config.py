@@ -27,7 +27,8 @@ from evaluation.protocol import EXEC, exec_command
 from evaluation.sandbox import Isolation
 from evaluation.schedule import check_games, slot
 from pool_marl.records import OLD_FORM, SCHEMA_VERSION, check_schema_version
-from pool_marl.settings import GameSettings
+from evaluation.settings import FIELDS as SETTINGS_FIELDS
+from evaluation.settings import GameSettings
 
 MATCH_CONFIG = "match.json"
 LEAGUE_CONFIG = "league.json"
@@ -177,7 +178,7 @@ def upgrade_config(d: Any) -> Any:
     schema version 1 kept at the top level move under ``settings``."""
     if not isinstance(d, dict) or "settings" in d:
         return d
-    fields = attrs.fields_dict(GameSettings)
+    fields = SETTINGS_FIELDS
     return {**{k: v for k, v in d.items() if k not in fields}, "settings": {k: d[k] for k in fields if k in d}}
 
 
@@ -199,7 +200,7 @@ def _from_dict(d: dict[str, Any], kind: str) -> dict[str, Any]:
     seed = d.get("seed")
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ValueError(f"seed: expected an integer >= 0, got {seed!r}")
-    if "settings" not in d and set(d) & set(attrs.fields_dict(GameSettings)):
+    if "settings" not in d and set(d) & set(SETTINGS_FIELDS):
         raise ValueError(f"settings at the top level ({OLD_FORM})")
     settings = d.get("settings")
     if not isinstance(settings, dict):
@@ -229,6 +230,16 @@ class MatchConfig:
 
     def to_dict(self) -> dict[str, Any]:
         return _to_dict(self, "match")
+
+    def command(self) -> list[str] | None:
+        """The ``pool-arena match`` arguments (``--out`` aside) that define this match
+        again, or None when the command line cannot name its players (constructor
+        parameters, in-memory players, labels of their own)."""
+        specs = [PlayerSpec(p.spec) for p in self.players]
+        if any(p.params or p.obj is not None for p in self.players) or unique_labels(specs) != self.players:
+            return None
+        return ["match", *(p.spec for p in self.players), "--games", str(self.games), "--seed", str(self.seed),
+                *self.settings.to_args()]
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> MatchConfig:

@@ -15,7 +15,7 @@ from pool_marl import eight_ball_v0
 from pool_marl.records import GameRecord
 from pool_marl.rules import ShotOutcome
 from pool_marl.seeding import derive_seed
-from pool_marl.settings import GameSettings
+from evaluation.settings import GameSettings
 from pool_marl.table_state import SEATS, Group
 
 
@@ -43,8 +43,8 @@ def start_game(
     names: tuple[str, str],
 ) -> tuple[Any, GameRecord]:
     """The reset environment of a game and its record before the first shot."""
-    env = eight_ball_v0.env(**settings.env_kwargs())
-    env.reset(seed=seed, options=settings.reset_options(group))
+    env = eight_ball_v0.env(config=settings.game)
+    env.reset(seed=seed, options=settings.game.reset_options(group))
     raw = env.unwrapped
     g0 = Group(group)
     meta = {**(meta or {}), "max_events": raw.max_events}  # the cap a replay must use

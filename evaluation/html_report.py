@@ -18,7 +18,7 @@ from urllib.parse import quote
 
 from evaluation import records as rec_io
 from evaluation.config import folder_kind
-from evaluation.report import noise_text
+from evaluation.report import noise_words, reproduce_command
 from evaluation.results import load_league, load_match
 from evaluation.stats import Tally, game_time_cell
 from pool_marl.replay import write_replay_html
@@ -131,10 +131,12 @@ def _match_section(result: Any, links: dict[int, str], *, heading: bool = True) 
     """Tables, plot and game list of one match (under an ``h2`` naming the pair)."""
     c, st = result.config, result.stats
     a, b = st.agents
+    command = reproduce_command(result)
     out = [f"<h2>{_e(c.labels[0])} vs {_e(c.labels[1])}</h2>"] if heading else []
     out += [f'<p class="meta">Seed {c.seed}; {len(result.records)} of {c.games} games recorded; '
-           f"{_e(noise_text(c.settings.noise))}; rules {_e(c.settings.rules)}. Reproduce: <code>pool-arena match "
-           f"{_e(' '.join(p.spec for p in c.players))} --games {c.games} --seed {c.seed} --out DIR</code></p>"]
+           f"{_e(noise_words(c.settings.game.noise))}; rules {_e(c.settings.game.rules_name)}. "
+           + ("Reproduce: from Python (the players have parameters or are objects)" if command is None
+              else f"Reproduce: <code>{_e(command)}</code>") + "</p>"]
     rows = []
     for s in st.agents:
         o = s.overall

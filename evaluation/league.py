@@ -18,7 +18,7 @@ from evaluation.match import MatchSession, drive
 from evaluation.report import write_league_summary
 from evaluation.results import LeagueResult, league_result
 from evaluation.runner import Runner
-from pool_marl.settings import GameSettings
+from evaluation.settings import GameSettings
 
 
 def run_league(

@@ -28,7 +28,7 @@ from evaluation.results import MatchResult, match_result
 from evaluation.runner import Runner
 from evaluation.sprt import Sprt, SprtStatus, pair_counts
 from evaluation.stats import Tally, result_of, seat_of
-from pool_marl.settings import GameSettings
+from evaluation.settings import GameSettings
 
 OnGame = Callable[[dict[str, Any]], None]
 

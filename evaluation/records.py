@@ -104,8 +104,8 @@ def check_belongs(d: dict[str, Any], match: Any) -> None:
         raise ValueError(f"record: seed {d['seed']} is not game {meta['game']}'s of the match seeded {match.seed}")
     if d["groups"]["player_0"] != s.group:
         raise ValueError(f"record: player_0 owns {d['groups']['player_0']!r}; game {meta['game']} gives it {s.group!r}")
-    if d["rules"] != match.settings.rules:
-        raise ValueError(f"record: rules {d['rules']!r}, the match plays {match.settings.rules!r}")
+    if d["rules"] != match.settings.game.rules_name:
+        raise ValueError(f"record: rules {d['rules']!r}, the match plays {match.settings.game.rules_name!r}")
 
 
 def _short(v: Any) -> str:

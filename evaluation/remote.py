@@ -28,8 +28,7 @@ from evaluation.deadline import DecisionTimeout, current
 from evaluation.game import PlayerFailure
 from evaluation.protocol import ProtocolError
 from evaluation.sandbox import Isolation, describe_exit, end, player_env
-from pool_marl.noise import NoiseModel
-from pool_marl.settings import GameSettings
+from evaluation.settings import GameSettings
 
 LOG_CAP = 64 * 1024
 """Bytes of a player's stderr kept per game (the rest is counted, not kept)."""
@@ -109,8 +108,8 @@ class RemotePlayer:
 
     # -- Policy ------------------------------------------------------------------
     def reset(self, seed: int | None = None) -> None:
-        noise = NoiseModel.from_spec(self.settings.noise)
-        self._send({"type": "new_game", "seed": seed, "seat": self.seat, "rules": self.settings.rules,
+        noise = self.settings.game.noise
+        self._send({"type": "new_game", "seed": seed, "seat": self.seat, "rules": self.settings.game.rules_name,
                     "noise": None if noise is None else dict(zip(("V0", "phi", "theta", "a", "b"), noise.sigma)),
                     "decision_timeout": self.settings.decision_timeout,
                     "time_per_game": self.settings.time_per_game}, _deadline())
@@ -131,7 +130,7 @@ class RemotePlayer:
         except ProtocolError as e:
             raise self._bad(e) from None
         arr = np.array(strike, dtype=np.float64)
-        if self.settings.rules == "classroom" and cue is None and pocket is None:
+        if self.settings.game.rules_name == "classroom" and cue is None and pocket is None:
             return arr
         out: dict[str, Any] = {"shot": arr}
         if cue is not None:

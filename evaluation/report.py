@@ -14,6 +14,7 @@ from evaluation.config import LEAGUE_CONFIG, MATCH_CONFIG, folder_kind
 from evaluation.markdown import md_code, md_text
 from evaluation.plot import plot_curve, plot_ratings
 from evaluation.results import LeagueResult, MatchResult, load_league, load_match
+from pool_marl.noise import NoiseModel, noise_text
 from pool_marl.records import SCHEMA_VERSION
 
 SUMMARY_MD = "summary.md"
@@ -22,12 +23,31 @@ PLOT = "winrate.png"
 RATINGS_PLOT = "ratings.png"
 
 
-def noise_text(noise: Any) -> str:
-    if noise is True:
-        return "noise on (Table I)"
-    if noise in (False, None, 0):
+def noise_words(noise: NoiseModel | None) -> str:
+    """The noise in words: on (Table I), off, or what :func:`noise_text` writes."""
+    if noise is None:
         return "noise off"
-    return f"noise {noise!r}"
+    return "noise on (Table I)" if noise == NoiseModel() else f"noise {noise_text(noise)}"
+
+
+def reproduce_command(result: MatchResult) -> str | None:
+    """The command that resumes the match into its folder, or plays it again into
+    another (``DIR``): the stored config's own options; None if the command line cannot
+    name its players."""
+    argv = result.config.command()
+    if argv is None:
+        return None
+    if result.sprt is not None:
+        t = result.sprt.test
+        argv += [f"--sprt={t.elo0!r},{t.elo1!r}", "--alpha", repr(t.alpha), "--beta", repr(t.beta)]
+    return shlex.join(["pool-arena", *argv, "--out", "DIR"])
+
+
+def reproduce_line(result: MatchResult) -> str:
+    command = reproduce_command(result)
+    if command is None:
+        return "Resume or reproduce: from Python (the players have parameters or are objects)."
+    return "Resume or reproduce: " + md_code(command)
 
 
 def match_markdown(result: MatchResult, *, title: bool = True, plot: str | None = None) -> str:
@@ -38,26 +58,13 @@ def match_markdown(result: MatchResult, *, title: bool = True, plot: str | None 
     if title:
         lines += [f"# Match: {md_text(c.labels[0])} vs {md_text(c.labels[1])}", ""]
     timeout = "none" if not s.decision_timeout else f"{s.decision_timeout:g} s"
-    specs = " ".join(shlex.quote(p.spec) for p in c.players)
-    defaults = type(s)()
-    if s.rules != defaults.rules:
-        specs += f" --rules {s.rules}"
-    if s.noise != defaults.noise:
-        specs += f" --noise {'off' if s.noise in (False, 0) else s.noise}"
-    if s.decision_timeout != defaults.decision_timeout:
-        specs += f" --decision-timeout {s.decision_timeout or 0:g}"
-    if s.time_per_game is not None:
-        specs += f" --time-per-game {s.time_per_game:g}"
-    if result.sprt is not None:
-        t = result.sprt.test
-        specs += f" --sprt {t.elo0:g},{t.elo1:g} --alpha {t.alpha:g} --beta {t.beta:g}"
     lines += [
-        f"Seed {c.seed}; {len(result.records)} of {c.games} games recorded; {noise_text(s.noise)}; "
-        f"rules {md_text(s.rules)}; decision time limit {timeout}"
+        f"Seed {c.seed}; {len(result.records)} of {c.games} games recorded; {noise_words(s.game.noise)}; "
+        f"rules {md_text(s.game.rules_name)}; decision time limit {timeout}"
         f"{'' if s.time_per_game is None else f', {s.time_per_game:g} s of decisions a game'}.",
         "",
         *([] if result.sprt is None else [f"{result.sprt}.", ""]),
-        "Resume or reproduce: " + md_code(f"pool-arena match {specs} --games {c.games} --seed {c.seed} --out DIR"),
+        reproduce_line(result),
         "",
         result.stats.to_markdown(),
     ]

@@ -136,7 +136,7 @@ def host_command(spec: PlayerSpec, rules: str) -> list[str]:
 def _build(spec: PlayerSpec, seat: int, task: GameTask) -> Any:
     """The player of ``seat``: a started :class:`RemotePlayer`, or an in-process one."""
     if spec.is_exec or (task.isolation.isolated and spec.obj is None):
-        argv = spec.command() if spec.is_exec else host_command(spec, task.settings.rules)
+        argv = spec.command() if spec.is_exec else host_command(spec, task.settings.game.rules_name)
         protect = [] if task.log_dir is None else [str(Path(task.log_dir).parent)]
         player = RemotePlayer(argv, seat, task.settings, task.isolation, spec.label, protect)
         try:
@@ -146,7 +146,7 @@ def _build(spec: PlayerSpec, seat: int, task: GameTask) -> Any:
             raise
         return player
     with decision(seat, 0, task.settings.decision_timeout):
-        return spec.build(task.settings.rules)
+        return spec.build(task.settings.game.rules_name)
 
 
 def run_task(task: GameTask) -> dict[str, Any]:

@@ -46,7 +46,7 @@ from evaluation.records import read_records
 from pool_marl import eight_ball_v0
 from pool_marl.records import GameRecord, ShotRecord
 from pool_marl.rules import ShotOutcome
-from pool_marl.settings import GameSettings
+from evaluation.settings import GameSettings
 from pool_marl.shot import play_shot
 from pool_marl.table_state import BALL_INDEX, SEATS, TableState
 
@@ -159,10 +159,11 @@ def verify_game(record: GameRecord, settings: GameSettings, folder: str = "") ->
         return Difference(folder, game, shot, field, recorded, replayed), n
 
     n = 0
-    if record.meta.get("max_events", settings.max_events) != settings.max_events:
-        return diff(None, "meta.max_events", record.meta["max_events"], settings.max_events)
-    env = eight_ball_v0.env(**settings.env_kwargs())
-    env.reset(seed=record.seed, options=settings.reset_options(record.groups[SEATS[0]]))
+    game_config = settings.game
+    if record.meta.get("max_events", game_config.max_events) != game_config.max_events:
+        return diff(None, "meta.max_events", record.meta["max_events"], game_config.max_events)
+    env = eight_ball_v0.env(config=game_config)
+    env.reset(seed=record.seed, options=game_config.reset_options(record.groups[SEATS[0]]))
     raw = env.unwrapped
     if record.noise != (raw.noise is not None):
         return diff(None, "noise", record.noise, raw.noise is not None)
@@ -182,7 +183,7 @@ def verify_game(record: GameRecord, settings: GameSettings, folder: str = "") ->
         try:
             last, _ = play_shot(state, shot.requested if seeded else shot.action, rules=raw.rules,
                                 rng=raw.np_random, noise=raw.noise if seeded else None,
-                                max_events=settings.max_events, clip=False)
+                                max_events=game_config.max_events, clip=False)
         except (ValueError, TypeError) as e:
             return diff(k, "requested" if seeded else "action", shot.to_dict()["requested" if seeded else "action"],
                         f"refused by the {raw.rules.name} rules ({e})")

@@ -15,9 +15,12 @@ The public API for environments, agents and evaluation:
 - :func:`decode_observation`: an observation back into a :class:`TableState`.
 - :mod:`pool_marl.rewards`: the agents' per-shot reward tables.
 - :func:`derive_seed`: a seed from seeds (a match's game, a game's seat).
+- :class:`GameConfig`: how a game is played (noise, rules, layout, event cap, reward), one
+  value for the environment, the adapters, the evaluator and training.
 """
 
 from pool_marl.action import Action
+from pool_marl.config import GameConfig
 from pool_marl.noise import NoiseModel
 from pool_marl.observation import decode as decode_observation
 from pool_marl.observation import encode as encode_observation
@@ -29,7 +32,7 @@ from pool_marl.shot import play_shot, simulate_and_judge
 from pool_marl.table_state import BALL_IDS, POCKETS, SEATS, R, TABLE, Group, TableState, rack
 
 __all__ = [
-    "Action", "BALL_IDS", "EndReason", "Foul", "GameRecord", "Group", "MAX_EVENTS", "NoiseModel",
+    "Action", "BALL_IDS", "EndReason", "Foul", "GameConfig", "GameRecord", "Group", "MAX_EVENTS", "NoiseModel",
     "POCKETS", "R", "Ruleset", "SEATS", "ShotConstraints", "ShotEvents", "ShotOutcome", "ShotRecord", "TABLE",
     "TableState", "decode_observation", "derive_seed", "encode_observation", "get_ruleset", "play_shot", "rack",
     "simulate", "simulate_and_judge",

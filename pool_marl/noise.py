@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import json
+import math
 from collections.abc import Mapping
+from typing import Any
 
 import attrs
 import numpy as np
@@ -25,24 +28,39 @@ class NoiseModel:
     sigma: tuple[float, float, float, float, float] = tuple(TABLE_I[f] for f in FIELDS)
 
     @classmethod
-    def from_spec(cls, spec: bool | float | Mapping[str, float] | NoiseModel | None) -> NoiseModel | None:
-        """``True`` Table I, ``False``/``None`` off, a float scales Table I, a mapping
-        sets per-field sigmas (fields not named keep Table I)."""
-        if isinstance(spec, NoiseModel):
+    def from_spec(cls, spec: Any) -> NoiseModel | None:
+        """The one reader of every way noise is written: a ``NoiseModel``; ``True``
+        (Table I); ``False`` / ``None`` (off); a scale >= 0 of Table I; a
+        ``{field: sigma}`` mapping (fields not named keep Table I); or the same as
+        command-line text (``on``, ``off``, ``0.5``, ``{"V0": 0.2}``).
+
+        Raises:
+            ValueError: one line naming the field, e.g. ``noise: nan is not a scale >= 0``.
+        """
+        if isinstance(spec, NoiseModel) or spec is None:
             return spec
-        if spec is None or spec is False:
-            return None
-        if spec is True:
-            return cls()
+        if isinstance(spec, str):
+            spec = _from_text(spec)
+        if isinstance(spec, bool):
+            return cls() if spec else None
         if isinstance(spec, Mapping):
-            unknown = set(spec) - set(FIELDS)
+            unknown = set(map(str, spec)) - set(FIELDS)
             if unknown:
                 raise ValueError(f"noise: unknown fields {sorted(unknown)}; use {FIELDS}")
-            sig = {**TABLE_I, **{k: float(v) for k, v in spec.items()}}
+            sig = {**TABLE_I, **{str(k): _sigma(v, f"noise[{str(k)!r}]") for k, v in spec.items()}}
             return cls(tuple(sig[f] for f in FIELDS))
-        if isinstance(spec, (int, float)) and spec >= 0:
-            return cls(tuple(float(spec) * TABLE_I[f] for f in FIELDS))
-        raise ValueError(f"noise: expected bool, a scale >= 0 or {{field: sigma}}, got {spec!r}")
+        scale = _sigma(spec, "noise")
+        return cls(tuple(scale * TABLE_I[f] for f in FIELDS))
+
+    def to_spec(self) -> bool | float | dict[str, float]:
+        """As JSON: ``True`` for Table I, the scale of Table I it is, else every field's
+        sigma; :meth:`from_spec` reads it back to an equal model."""
+        if self == NoiseModel():
+            return True
+        scale = self.sigma[0] / TABLE_I[FIELDS[0]]
+        if NoiseModel.from_spec(scale) == self:
+            return scale
+        return dict(zip(FIELDS, self.sigma))
 
     _scale: NDArray[np.float64] = attrs.field(init=False, eq=False, repr=False)
 
@@ -55,3 +73,49 @@ class NoiseModel:
         """The action actually played: ``action`` plus noise, clipped. The draws are
         ``rng.normal(0.0, sigma)``'s, bit for bit (its ``0.0 + sigma * z``), faster."""
         return clip(action + (0.0 + self._scale * rng.standard_normal(5)))
+
+
+def _sigma(value: Any, field: str) -> float:
+    if isinstance(value, bool):
+        raise ValueError(f"{field}: expected a scale >= 0, got {value!r}")
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{field}: expected true, false, a scale >= 0 or {{field: sigma}}, got {value!r}") from None
+    if not math.isfinite(v) or v < 0:
+        raise ValueError(f"{field}: {v!r} is not a scale >= 0 (use true, false, a finite scale or {{field: sigma}})")
+    return v
+
+
+_WORDS = {"on": True, "true": True, "yes": True, "off": False, "false": False, "no": False, "none": False, "0": False}
+
+
+def _from_text(text: str) -> bool | float | dict:
+    t = text.strip()
+    if t.lower() in _WORDS:
+        return _WORDS[t.lower()]
+    if t.startswith("{"):
+        try:
+            d = json.loads(t)
+        except (json.JSONDecodeError, RecursionError):
+            raise ValueError(f"noise: not a JSON object of sigmas: {text!r}") from None
+        if not isinstance(d, dict):
+            raise ValueError(f"noise: not a JSON object of sigmas: {text!r}")
+        return d
+    try:
+        return float(t)
+    except ValueError:
+        raise ValueError(f"noise: on, off, a scale of Table I or {{field: sigma}} as JSON, got {text!r}") from None
+
+
+def noise_spec(model: NoiseModel | None) -> bool | float | dict[str, float]:
+    """A model (or None: off) as the JSON value :meth:`NoiseModel.from_spec` reads back."""
+    return False if model is None else model.to_spec()
+
+
+def noise_text(model: NoiseModel | None) -> str:
+    """A model as command-line text (``on``, ``off``, ``0.5``, ``{"V0": 0.2, ...}``)."""
+    spec = noise_spec(model)
+    if isinstance(spec, bool):
+        return "on" if spec else "off"
+    return json.dumps(spec, separators=(",", ":")) if isinstance(spec, dict) else repr(spec)

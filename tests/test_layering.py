@@ -102,8 +102,9 @@ def test_evaluation_imports_itself_at_the_top_only():
         assert not {m for m in inner if m.startswith("evaluation")}, f"{name} imports evaluation inside a function"
 
 
-def test_the_settings_do_not_build_the_environment():
-    top, inner, entries = imports(ROOT / "pool_marl" / "settings.py")
+@pytest.mark.parametrize("path", ["pool_marl/config.py", "evaluation/settings.py"])
+def test_the_settings_do_not_build_the_environment(path):
+    top, inner, entries = imports(ROOT / path)
     assert not {m for m in top | inner | entries if m.startswith(("pool_marl.envs", "pool_marl.eight_ball_v0"))}
     assert "eight_ball_v0" not in {n.split(".")[-1] for n in top | inner}
 

@@ -33,10 +33,12 @@ import evaluation
 from agents.core import reset_player
 from agents.registry import PLAYER_FILE
 from evaluation import PlayerSpec, Runner
+from pool_marl.config import GameConfig, add_game_options
+from pool_marl.noise import noise_spec
 from pool_marl.seeding import derive_seed
 from evaluation.interrupt import first_only
 from evaluation.plot import integer_ticks
-from pool_marl.settings import GameSettings
+from evaluation.settings import GameSettings
 from training.pickled import TRUST_HELP, check_pickle
 from training.ppo import AGENT_FILE
 
@@ -196,7 +198,7 @@ class SelfPlaySettings:
     balls: int | None = 3
     anchors: tuple[str, ...] = ("random",)
     seed: int = 0
-    noise: bool | float = True
+    noise: bool | float | dict[str, float] = True
     league_layout: dict | None = None
     observation: str = "shots"
     init: str | None = None
@@ -244,7 +246,8 @@ def run(settings: SelfPlaySettings, learner: Learner, pool: OpponentPool, out: s
         done = min(finished_generations(out), settings.generations)
     out.mkdir(parents=True, exist_ok=True)
     stored.write_text(json.dumps(meta, indent=1))
-    league_settings = GameSettings(noise=settings.noise, layout=settings.league_layout, decision_timeout=None)
+    league_settings = GameSettings(GameConfig(noise=settings.noise, layout=settings.league_layout),
+                                   decision_timeout=None)
     players: list[PlayerSpec] = [PlayerSpec(name) for name in settings.anchors]
     for k, name in enumerate(settings.anchors):
         pool.add(name, agents.make(name, seed=derive_seed(settings.seed, 1000 + k)))
@@ -305,7 +308,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--out", default="runs/selfplay")
     p.add_argument("--resume", action="store_true",
                    help="continue the run in --out after its last finished generation (same settings)")
+    add_game_options(p, ("noise",))
     a = p.parse_args(argv)
+    try:
+        noise = noise_spec(GameConfig.from_args(a).noise)
+    except ValueError as e:
+        print(f"training.selfplay: {e}", file=sys.stderr)
+        return 2
     if a.init is not None:
         try:
             check_pickle(Path(a.init) / AGENT_FILE, trust=a.trust)
@@ -313,7 +322,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"training.selfplay: {e}", file=sys.stderr)
             return 2
     settings = SelfPlaySettings(a.generations, a.steps, a.sampling, a.games, a.balls or None, tuple(a.anchors), a.seed,
-                                observation=a.observation, init=a.init)
+                                noise=noise, observation=a.observation, init=a.init)
     with first_only(exiting=True):
         try:
             from training.ppo import PPOLearner

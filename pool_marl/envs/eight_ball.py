@@ -119,13 +119,19 @@ shot), `ball_in_hand` (the next shooter's: `"anywhere"`, `"kitchen"` or None) an
 `truncated`. The action played (`action`) carries `cue` (as asked) and `pocket` then.
 
 ## Arguments
+The game's arguments are the fields of one `pool_marl.config.GameConfig` (checked once,
+the same value the evaluator and training take): pass `config=GameConfig(...)`, the
+fields as keywords, or both (the keywords replace the config's fields).
+
 | Parameter      | Type                      | Default       | Description |
 |----------------|---------------------------|---------------|-------------|
-| `noise`        | bool, float, dict         | `True`        | Table I noise; a float scales it, `{field: sigma}` sets fields |
+| `config`       | `GameConfig`              | `GameConfig()`| the game's configuration (the fields below) |
+| `noise`        | bool, float, dict, `NoiseModel` | `True`  | Table I noise; a float scales it, `{field: sigma}` sets fields |
 | `rules`        | str or Ruleset            | `"classroom"` | `"classroom"`, `"standard"` or a Ruleset |
 | `reward`       | `"terminal"` / `"shaped"` | `"terminal"`  | opt-in per-shot shaped reward |
 | `shaped_scale` | float                     | `0.01`        | points to reward |
 | `max_events`   | int                       | `5000`        | pooltool event cap per shot |
+| `layout`       | `{ball_id: (x, y)}`       | `None`        | every `reset` starts from it (a rack when None; a `layout` reset option wins) |
 | `render_mode`  | `None` / `"ansi"` / `"rgb_array"` | `None` | text summary / top-down table image (uint8 HxWx3) with the last shot's paths; `"human"` (no window here) warns and renders nothing |
 
 ## Version History
@@ -141,14 +147,14 @@ from __future__ import annotations
 import warnings
 from typing import Any
 
+import attrs
 import numpy as np
 from gymnasium.utils import seeding
 from pettingzoo import AECEnv
 from pettingzoo.utils import wrappers
 
 from pool_marl import observation as obs_codec
-from pool_marl.noise import NoiseModel
-from pool_marl.physics import MAX_EVENTS
+from pool_marl.config import GameConfig
 from pool_marl.rewards import NEW_AGENT
 from pool_marl.rules import Ruleset, ShotOutcome, get_ruleset
 from pool_marl.shot import play_shot
@@ -209,12 +215,9 @@ class raw_env(AECEnv):
         self,
         render_mode: str | None = None,
         *,
-        noise: bool | float | dict = True,
-        rules: str | Ruleset = "classroom",
-        reward: str = "terminal",
-        shaped_scale: float = 0.01,
-        max_events: int = MAX_EVENTS,
+        config: GameConfig | None = None,
         clip_actions: bool = False,
+        **game: Any,
     ):
         super().__init__()
         if render_mode == "human":
@@ -225,14 +228,16 @@ class raw_env(AECEnv):
             render_mode = None
         elif render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode {render_mode!r} not in {self.metadata['render_modes']}")
-        if reward not in ("terminal", "shaped"):
-            raise ValueError(f"reward must be 'terminal' or 'shaped', got {reward!r}")
+        unknown = set(game) - set(attrs.fields_dict(GameConfig))
+        if unknown:
+            raise TypeError(f"raw_env: unknown arguments {sorted(unknown)} (the game's are GameConfig's fields)")
+        self.config = attrs.evolve(config or GameConfig(), **game)
         self.render_mode = render_mode
-        self.rules = get_ruleset(rules)
-        self.noise = NoiseModel.from_spec(noise)
-        self.reward_mode = reward
-        self.shaped_scale = float(shaped_scale)
-        self.max_events = int(max_events)
+        self.rules = get_ruleset(self.config.rules)
+        self.noise = self.config.noise
+        self.reward_mode = self.config.reward
+        self.shaped_scale = self.config.shaped_scale
+        self.max_events = self.config.max_events
         self.clip_actions = bool(clip_actions)
 
         self.possible_agents = list(SEATS)
@@ -280,6 +285,8 @@ class raw_env(AECEnv):
         if seed is not None or self.state_ is None:
             self.np_random, _ = seeding.np_random(seed)
         options = dict(options or {})
+        if self.config.layout is not None:
+            options.setdefault("layout", self.config.layout)
         # Unknown keys are ignored (PettingZoo's api_test passes some).
         self.state_ = self.rules.initial_state(self.np_random, options)
         self.last_outcome = None

@@ -61,9 +61,10 @@ discrete mode also `action_mask` (int8, (K,)).
 
 ## Arguments
 `opponent`, `seat="alternate"`, `group="random"`, `observation="raw"`, `actions="box"`,
-`candidates=CandidateShots()`, `layouts=None`, `rules="classroom"`, `reward="terminal"`,
-`noise=True`, `shaped_scale=0.01`, `max_events=5000`, `max_redeals=100`,
-`render_mode=None | "ansi" | "rgb_array"`.
+`candidates=CandidateShots()`, `layouts=None`, `config=GameConfig()` (the game: noise,
+rules, layout, event cap, reward; its fields may also be given as keywords, e.g.
+`rules="standard"`, `reward="shaped"`, `noise=False`, as to `eight_ball_v0.env`),
+`max_redeals=100`, `render_mode=None | "ansi" | "rgb_array"`.
 
 ## Version History
 * v0: initial release.
@@ -77,10 +78,10 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from pool_marl.config import GameConfig
 from pool_marl.curriculum import RandomLayout
 from pool_marl.envs.eight_ball import raw_env
-from pool_marl.physics import MAX_EVENTS
-from pool_marl.rules import Ruleset, ShotOutcome
+from pool_marl.rules import ShotOutcome
 from pool_marl.table_state import SEATS as AGENTS
 from pool_marl.table_state import Group
 from pool_marl.wrappers.candidates import CandidateShots
@@ -151,13 +152,10 @@ class SingleAgentEnv(gym.Env):
         actions: str = "box",
         candidates: CandidateShots | None = None,
         layouts: RandomLayout | Callable | None = None,
-        rules: str | Ruleset = "classroom",
-        reward: str = "terminal",
-        noise: bool | float | dict = True,
-        shaped_scale: float = 0.01,
-        max_events: int = MAX_EVENTS,
+        config: GameConfig | None = None,
         max_redeals: int = 100,
         render_mode: str | None = None,
+        **game: Any,
     ):
         self.opponent = opponent
         self._opponent_act = opponent_act(opponent)
@@ -165,8 +163,7 @@ class SingleAgentEnv(gym.Env):
         self.group_mode = _group_choice(group)
         self.layouts = layouts
         self.max_redeals = int(max_redeals)
-        self.game = raw_env(render_mode, noise=noise, rules=rules, reward=reward, shaped_scale=shaped_scale,
-                            max_events=max_events, clip_actions=True)
+        self.game = raw_env(render_mode, config=config, clip_actions=True, **game)
         self.render_mode = self.game.render_mode
         self.view = LearnerView(observation, actions, candidates or CandidateShots(), self.game.rules)
         self.observation_space = self.view.observation_space()

@@ -9,6 +9,7 @@ import pytest
 import agents
 from agents.placement import choose_spot
 from pool_marl import Action, EndReason, TableState, eight_ball_v0, encode_observation, get_ruleset, simulate_and_judge
+from pool_marl.config import GameConfig
 from pool_marl.table_state import HEAD_STRING, TABLE, BallInHand, Group
 from tests.agents.conftest import EIGHT_HANGER, MID_GAME
 
@@ -118,9 +119,9 @@ THREE_BALLS = {"cue": (0.5, 0.5), "3": (0.25, 1.5), "12": (0.75, 1.2), "8": (0.5
 
 def _champion_game(layout, seed):
     from evaluation.game import play_game
-    from pool_marl.settings import GameSettings
+    from evaluation.settings import GameSettings
 
-    settings = GameSettings(rules="standard", layout=layout, decision_timeout=60.0)
+    settings = GameSettings(GameConfig(rules="standard", layout=layout), decision_timeout=60.0)
     pair = (agents.make("champion", rules="standard"), agents.make("basic_pro", rules="standard"))
     record = play_game(pair, seed=seed, settings=settings, group="solid")
     assert record.forfeit is None and record.end is not None

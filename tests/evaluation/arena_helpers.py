@@ -9,6 +9,7 @@ import numpy as np
 
 from agents.random_agent import RandomAgent
 from evaluation import GameSettings, Runner
+from pool_marl.config import GameConfig
 
 
 class _Counting(RandomAgent):
@@ -79,7 +80,7 @@ SMALL = {"cue": (0.5, 0.5), "1": (0.5, 1.2), "2": (0.2, 0.9), "9": (0.3, 1.5), "
 TINY = {"cue": (0.5, 0.5), "1": (0.5, 1.2), "9": (0.3, 1.5), "8": (0.7, 1.6)}
 """One ball each and the 8: the cheapest real game."""
 
-SMALL_SETTINGS = GameSettings(layout=SMALL)
+SMALL_SETTINGS = GameSettings(GameConfig(layout=SMALL))
 SERIAL = Runner(backend="serial")
 """In this process: for tests of what the games give, not of how they are guarded."""
 

@@ -12,6 +12,7 @@ import evaluation
 from evaluation import GameSettings, Runner
 from agents.random_agent import RandomAgent
 from evaluation.game import play_game
+from pool_marl.config import GameConfig
 
 
 def test_crashing_policy_forfeits_and_the_match_completes(tmp_path):
@@ -30,7 +31,7 @@ def test_crashing_policy_forfeits_and_the_match_completes(tmp_path):
 
 def test_stalling_policy_forfeits_on_timeout():
     t0 = time.monotonic()
-    r = play_game((Sleeper(seconds=30), agents.make("random")), 4, GameSettings(layout=SMALL, decision_timeout=0.5))
+    r = play_game((Sleeper(seconds=30), agents.make("random")), 4, GameSettings(GameConfig(layout=SMALL), decision_timeout=0.5))
     assert time.monotonic() - t0 < 10  # the 30 s stall was cut
     assert r.end == "forfeit" and r.winner == "player_1"
     assert r.forfeit.seat == "player_0" and r.forfeit.kind == "timeout"
@@ -41,7 +42,7 @@ def test_stalling_policy_forfeits_on_timeout():
 def test_stalling_policy_forfeits_in_worker_processes():
     t0 = time.monotonic()
     res = evaluation.play_match("arena_helpers:Sleeper", "random", games=4, seed=8, runner=Runner(workers=2),
-                                settings=GameSettings(layout=SMALL, decision_timeout=0.5))
+                                settings=GameSettings(GameConfig(layout=SMALL), decision_timeout=0.5))
     assert time.monotonic() - t0 < 60
     sleeper = res.stats.agents[0]
     assert sleeper.forfeits.get("timeout", 0) >= 1
@@ -54,7 +55,7 @@ def test_late_decision_forfeits_even_without_an_alarm():
 
     out = {}
     th = threading.Thread(target=lambda: out.update(r=play_game(
-        (Sleeper(seconds=0.3), agents.make("random")), 4, GameSettings(layout=SMALL, decision_timeout=0.1))))
+        (Sleeper(seconds=0.3), agents.make("random")), 4, GameSettings(GameConfig(layout=SMALL), decision_timeout=0.1))))
     th.start()
     th.join(30)
     assert out["r"].forfeit.kind == "timeout"

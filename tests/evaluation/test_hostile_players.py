@@ -16,6 +16,7 @@ import evaluation
 from evaluation import GameSettings, Runner, deadline
 from evaluation.cli import main
 from evaluation.game import play_game
+from pool_marl.config import GameConfig
 
 CASES = {
     # spec: (forfeit kind, text in the reason)
@@ -80,7 +81,7 @@ def test_native_overrun_states_the_real_time():
     # The alarm reaches a native call only when it returns: the forfeit says how long
     # the decision really took, not the limit.
     player = NativeFor(iterations=4_000_000)
-    r = play_game((player, agents.make("random")), 5, GameSettings(layout=SMALL, decision_timeout=0.25))
+    r = play_game((player, agents.make("random")), 5, GameSettings(GameConfig(layout=SMALL), decision_timeout=0.25))
     assert player.native_seconds > 0.25
     f = r.forfeit
     assert f.kind == "timeout" and "over the 0.25 s limit" in f.reason and f.shot == 0
@@ -95,7 +96,7 @@ def test_native_stall_is_ended_by_the_watchdog(monkeypatch, workers):
     monkeypatch.setattr(deadline, "STALL_GRACE", 1.0)
     res = evaluation.play_match("arena_helpers:NativeStaller", "random", games=4, seed=8,
                                 runner=Runner(workers=workers),
-                                settings=GameSettings(layout=SMALL, decision_timeout=0.5))
+                                settings=GameSettings(GameConfig(layout=SMALL), decision_timeout=0.5))
     assert len(res.records) == 4
     stalls = [r["forfeit"] for r in res.records if r["forfeit"] and r["forfeit"].get("shots_lost")]
     assert stalls, [r["forfeit"] for r in res.records]

@@ -5,9 +5,10 @@ import pytest
 import agents
 import evaluation
 from agents.random_agent import RandomAgent
+from pool_marl.config import GameConfig
 
 SMALL = {"cue": [0.5, 0.5], "1": [0.5, 1.2], "9": [0.3, 1.6], "8": [0.7, 1.6]}
-SETTINGS = evaluation.GameSettings(layout=SMALL, noise=False)
+SETTINGS = evaluation.GameSettings(GameConfig(layout=SMALL, noise=False))
 SERIAL = evaluation.Runner(backend="serial")
 
 

@@ -20,6 +20,7 @@ from arena_helpers import GATE, SERIAL, SMALL, gate_seeds, strip_times
 import evaluation
 from evaluation import GameSettings
 from evaluation.records import read_records
+from pool_marl.config import GameConfig
 
 
 def _alive(pid: int) -> bool:
@@ -107,7 +108,7 @@ def _resume_and_compare(cmd, env, gate, out, kept):
     resumed = read_records(out)
     assert len(resumed) == 8 and resumed[:2] == kept  # nothing replayed or rewritten
     full = evaluation.play_match("arena_helpers:Gated", "random", games=8, seed=4, runner=SERIAL,
-                                 settings=GameSettings(layout=SMALL, decision_timeout=None))
+                                 settings=GameSettings(GameConfig(layout=SMALL), decision_timeout=None))
     assert strip_times(resumed) == strip_times(full.records)
 
 

@@ -13,10 +13,11 @@ import evaluation
 from evaluation import GameSettings
 from evaluation.cli import main
 from evaluation.game import play_game
+from pool_marl.config import GameConfig
 
 
 def test_a_player_with_only_act_plays_a_game():
-    r = play_game((OnlyAct(), evaluation.config.PlayerSpec("random").build()), 3, GameSettings(layout=TINY))
+    r = play_game((OnlyAct(), evaluation.config.PlayerSpec("random").build()), 3, GameSettings(GameConfig(layout=TINY)))
     assert r.forfeit is None and r.shots
     assert r.players["player_0"] == "OnlyAct"
 
@@ -40,7 +41,7 @@ def test_every_summary_table_row_has_its_header_s_columns(tmp_path):
     # Both players crash at their first decision: no shot played, so no foul kind either.
     crasher = evaluation.PlayerSpec("arena_helpers:Crasher", {"crash_at": 0})
     m = evaluation.play_match(crasher, crasher, games=4, seed=2, runner=SERIAL, out=tmp_path,
-                              settings=GameSettings(layout=TINY))
+                              settings=GameSettings(GameConfig(layout=TINY)))
     assert all(r["forfeit"] and not r["shots"] for r in m.records)
     text = (tmp_path / "summary.md").read_text()
     tables = re.findall(r"(?m)^(\|.*\|\n\|[-|]+\|\n(?:\|.*\|\n?)*)", text)
@@ -52,7 +53,7 @@ def test_every_summary_table_row_has_its_header_s_columns(tmp_path):
 
 def test_league_progress_lines_name_the_pair(tmp_path, capsys):
     evaluation.run_league(["random", "arena_helpers:OnlyAct", "arena_helpers:Crasher"], games=4, seed=1, out=tmp_path,
-                          settings=GameSettings(layout=TINY), runner=SERIAL, progress=True)
+                          settings=GameSettings(GameConfig(layout=TINY)), runner=SERIAL, progress=True)
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 12
     pairs = {"random vs arena_helpers:OnlyAct", "random vs arena_helpers:Crasher",

@@ -11,6 +11,7 @@ from arena_helpers import SERIAL, SMALL, SMALL_SETTINGS, strip_times
 import evaluation
 from evaluation import GameSettings, Runner
 from evaluation.records import RECORDS, RecordWriter, read_records
+from pool_marl.config import GameConfig
 
 
 OLD = Path(__file__).parents[1] / "pool_marl" / "data" / "games_v1.jsonl"
@@ -59,7 +60,7 @@ def _interrupt_after(n):
 
 @pytest.mark.parametrize("backend", ["serial", "process"])
 def test_interrupted_match_resumes_to_the_same_result(tmp_path, backend):
-    kw = dict(games=8, seed=21, settings=GameSettings(layout=SMALL))
+    kw = dict(games=8, seed=21, settings=GameSettings(GameConfig(layout=SMALL)))
     full = evaluation.play_match("random", "random", runner=Runner(backend="serial"), out=tmp_path / "full", **kw)
 
     out = tmp_path / "cut"

@@ -22,11 +22,12 @@ from evaluation.deadline import DecisionTimeout
 from evaluation.remote import LOG_CAP, RemotePlayer
 from evaluation.runner import run_task
 from evaluation.sandbox import Isolation, namespaces_error
+from pool_marl.config import GameConfig
 
 HERE = Path(__file__).parent
 ROOT = HERE.parents[1]
 ENGINE = f"exec:{sys.executable} {ROOT / 'examples' / 'straight_engine.py'}"
-SETTINGS = GameSettings(layout=TINY, decision_timeout=20.0)  # generous: a loaded machine is no player's fault
+SETTINGS = GameSettings(GameConfig(layout=TINY), decision_timeout=20.0)  # generous: a loaded machine is no player's fault
 needs_namespaces = pytest.mark.skipif(namespaces_error() is not None, reason=f"{namespaces_error()}")
 
 
@@ -69,7 +70,7 @@ def test_isolated_records_equal_in_process_ones():
 
 @pytest.mark.slow
 def test_isolated_records_equal_in_process_ones_for_a_planner():
-    untimed = GameSettings(layout=TINY, decision_timeout=None)
+    untimed = GameSettings(GameConfig(layout=TINY), decision_timeout=None)
     for seed in (3, 4):
         in_process = run_task(task("random", "basic", seed=seed, settings=untimed, isolation="none"))
         isolated = run_task(task("random", "basic", seed=seed, settings=untimed, isolation="auto"))
@@ -101,7 +102,7 @@ def test_array_that_raises_is_the_players_error():
 
 
 def test_array_that_sleeps_times_out_on_the_referees_clock():
-    r = run_task(task("referee_players:ArraySleeps", ENGINE, settings=GameSettings(layout=TINY, decision_timeout=2)))
+    r = run_task(task("referee_players:ArraySleeps", ENGINE, settings=GameSettings(GameConfig(layout=TINY), decision_timeout=2)))
     f = forfeit_of(r, "player_0", "timeout", "over the 2 s limit")
     took = float(re.search(r"took ([0-9.]+) s", f["reason"]).group(1))
     assert 2.0 <= took < 10.0
@@ -143,7 +144,7 @@ def test_player_processes_end_with_a_worker_that_dies():
     # The worker starts a player (which starts a child), then dies without ending it.
     assert not leftovers()
     code = ("import os, sys; from evaluation.remote import RemotePlayer; from evaluation.sandbox import Isolation; "
-            "from pool_marl.settings import GameSettings; "
+            "from evaluation.settings import GameSettings; "
             f"p = RemotePlayer([sys.executable, {str(HERE / 'bad_engine.py')!r}, 'orphan'], 0, GameSettings(), "
             "Isolation('auto'), 'x'); p.start(); os._exit(0)")
     subprocess.run([sys.executable, "-c", code], check=True, timeout=120, cwd=ROOT)
@@ -183,7 +184,7 @@ BAD = {
 @pytest.mark.parametrize("mode", sorted(BAD))
 def test_a_bad_engine_forfeits_with_a_one_line_reason(mode):
     kind, text = BAD[mode]
-    r = run_task(task(bad(mode), ENGINE, settings=GameSettings(layout=TINY, decision_timeout=2)))
+    r = run_task(task(bad(mode), ENGINE, settings=GameSettings(GameConfig(layout=TINY), decision_timeout=2)))
     forfeit_of(r, "player_0", kind, text)
 
 

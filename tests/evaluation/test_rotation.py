@@ -7,6 +7,7 @@ from arena_helpers import SERIAL, TINY
 
 import evaluation
 from evaluation import GameSettings
+from pool_marl.config import GameConfig
 from pool_marl.seeding import derive_seed
 from evaluation.config import MatchConfig, PlayerSpec
 from evaluation.schedule import rotation
@@ -46,7 +47,7 @@ def test_games_must_be_a_positive_multiple_of_4(games):
 
 
 def test_played_records_follow_the_rotation():
-    res = evaluation.play_match("random", "random", games=8, seed=11, runner=SERIAL, settings=GameSettings(layout=TINY))
+    res = evaluation.play_match("random", "random", games=8, seed=11, runner=SERIAL, settings=GameSettings(GameConfig(layout=TINY)))
     for i, r in enumerate(res.records):
         breaker, group = EXPECTED_8[i]
         assert r["meta"]["game"] == i and r["seed"] == derive_seed(11, i)

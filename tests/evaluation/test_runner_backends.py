@@ -7,10 +7,11 @@ from arena_helpers import SMALL, strip_times
 
 import evaluation
 from evaluation import GameSettings, Runner
+from pool_marl.config import GameConfig
 
 
 def test_process_pool_equals_serial():
-    kw = dict(games=8, seed=99, settings=GameSettings(layout=SMALL))
+    kw = dict(games=8, seed=99, settings=GameSettings(GameConfig(layout=SMALL)))
     serial = evaluation.play_match("random", "random", runner=Runner(backend="serial"), **kw)
     parallel = evaluation.play_match("random", "random", runner=Runner(workers=2), **kw)
     assert strip_times(parallel.records) == strip_times(serial.records)
@@ -27,7 +28,7 @@ def test_process_pool_equals_serial_on_full_racks():
 
 def test_ray_equals_serial_and_enforces_the_timeout():
     pytest.importorskip("ray")
-    kw = dict(games=4, seed=99, settings=GameSettings(layout=SMALL, decision_timeout=0.5))
+    kw = dict(games=4, seed=99, settings=GameSettings(GameConfig(layout=SMALL), decision_timeout=0.5))
     players = ("arena_helpers:Sleeper", "random")
     serial = evaluation.play_match(*players, runner=Runner(backend="serial"), **kw)
     distributed = evaluation.play_match(*players, runner=Runner(workers=2, backend="ray"), **kw)

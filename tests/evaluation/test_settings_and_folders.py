@@ -14,6 +14,7 @@ import evaluation
 from evaluation import GameSettings, Runner
 from evaluation.cli import main
 from evaluation.config import GameTask, MatchConfig, PlayerSpec, prepare
+from pool_marl.config import GameConfig
 
 LAYOUT = json.dumps(SMALL)
 
@@ -130,7 +131,7 @@ def test_a_huge_match_is_scheduled_lazily():
 
 def test_settings_travel_with_every_game():
     # One settings value from the config to every task and record, max_events included.
-    s = GameSettings(noise=False, layout=SMALL, decision_timeout=7, max_events=300)
+    s = GameSettings(GameConfig(noise=False, layout=SMALL, max_events=300), decision_timeout=7)
     config = MatchConfig(players=(PlayerSpec("random"), PlayerSpec("random", label="b")), games=4, seed=1, settings=s)
     assert MatchConfig.from_dict(json.loads(json.dumps(config.to_dict()))) == config
     tasks = list(config.tasks("m"))
@@ -147,7 +148,7 @@ def test_old_flat_match_json_is_refused_and_migrates(tmp_path):
            "games": 4, "seed": 2, "noise": False, "rules": "classroom", "decision_timeout": 60.0, "layout": None}
     with pytest.raises(ValueError, match="settings at the top level.*pool-arena migrate DIR"):
         MatchConfig.from_dict(old)
-    assert MatchConfig.from_dict(upgrade_config(old)).settings == GameSettings(noise=False, decision_timeout=60.0)
+    assert MatchConfig.from_dict(upgrade_config(old)).settings == GameSettings(GameConfig(noise=False), decision_timeout=60.0)
 
 
 def test_a_folder_in_use_by_another_run_is_one_line_and_untouched(tmp_path, capsys):

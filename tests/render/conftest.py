@@ -7,7 +7,8 @@ import pytest
 import agents
 from agents.core import BasePolicy
 from evaluation.game import play_game
-from pool_marl.settings import GameSettings
+from evaluation.settings import GameSettings
+from pool_marl.config import GameConfig
 
 SMALL = {"cue": (0.5, 0.6), "1": (0.25, 1.5), "9": (0.75, 1.5), "8": (0.5, 1.75)}
 POT = {"cue": (0.3, 0.3), "1": (0.15, 0.15), "9": (0.75, 1.5), "8": (0.5, 1.75)}
@@ -36,7 +37,7 @@ class Scripted(BasePolicy):
 @pytest.fixture(scope="session")
 def random_record() -> dict:
     """Random vs random with noise on, from a 4-ball layout (8 shots for seed 0)."""
-    return play_game((agents.make("random"), agents.make("random")), 0, GameSettings(layout=SMALL)).to_dict()
+    return play_game((agents.make("random"), agents.make("random")), 0, GameSettings(GameConfig(layout=SMALL))).to_dict()
 
 
 @pytest.fixture(scope="session")
@@ -44,5 +45,5 @@ def pot_record() -> dict:
     """Shot 1 pots the 1 into the bottom-left pocket (noise off); then two more shots."""
     p0 = Scripted([(2.0, 225.0, 0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0, 0.0)])
     p1 = Scripted([(1.2, 90.0, 0.0, 0.0, 0.0)])
-    rec = play_game((p0, p1), 3, GameSettings(layout=POT, noise=False))
+    rec = play_game((p0, p1), 3, GameSettings(GameConfig(layout=POT, noise=False)))
     return rec.to_dict()

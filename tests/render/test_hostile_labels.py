@@ -10,6 +10,7 @@ import re
 from evaluation import GameSettings, PlayerSpec, Runner, play_match
 from evaluation.html_report import write_html_report
 from evaluation.markdown import md_code, md_text
+from pool_marl.config import GameConfig
 from pool_marl.replay import replay_html, script_json, write_replay_html
 
 from .conftest import SMALL
@@ -69,7 +70,7 @@ def test_hostile_labels_in_summary_and_html_report(tmp_path):
     out = tmp_path / "match"
     players = [PlayerSpec("random", label=lab) for lab in HOSTILE]
     play_match(*players, games=4, seed=1, out=out, runner=Runner(backend="serial"),
-               settings=GameSettings(layout=SMALL))
+               settings=GameSettings(GameConfig(layout=SMALL)))
     summary = (out / "summary.md").read_text()
     assert not re.search(r"(?<!\\)[<>]", summary) and "xss:{{DATA}}\\<img src=x onerror=alert(1)\\>" in summary
     report = write_html_report(out)
@@ -89,8 +90,8 @@ def test_labels_that_look_like_formulas_still_get_their_plots(tmp_path):
     labels = ("a$\\frac{1}{$", "$^$ b")
     players = [PlayerSpec("random", label=lab) for lab in labels]
     out = tmp_path / "match"
-    play_match(*players, games=4, seed=1, out=out, runner=Runner(backend="serial"), settings=GameSettings(layout=SMALL))
+    play_match(*players, games=4, seed=1, out=out, runner=Runner(backend="serial"), settings=GameSettings(GameConfig(layout=SMALL)))
     assert (out / "winrate.png").stat().st_size > 1000 and "winrate.png" in (out / "summary.md").read_text()
     league = tmp_path / "league"
-    run_league(players, games=4, seed=1, out=league, runner=Runner(backend="serial"), settings=GameSettings(layout=SMALL))
+    run_league(players, games=4, seed=1, out=league, runner=Runner(backend="serial"), settings=GameSettings(GameConfig(layout=SMALL)))
     assert (league / "ratings.png").stat().st_size > 1000 and "ratings.png" in (league / "summary.md").read_text()

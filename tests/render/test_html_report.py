@@ -14,6 +14,7 @@ from evaluation.html_report import write_html_report
 from evaluation.results import load_league, load_match
 
 from .conftest import SMALL
+from pool_marl.config import GameConfig
 
 
 def _replay_links(page: str, base: Path) -> list[Path]:
@@ -27,7 +28,7 @@ def _embedded(path: Path) -> dict:
 
 def test_match_report(tmp_path):
     out = tmp_path / "match"
-    play_match("random", "random", games=4, seed=3, runner=Runner(backend="serial"), out=out, settings=GameSettings(layout=SMALL))
+    play_match("random", "random", games=4, seed=3, runner=Runner(backend="serial"), out=out, settings=GameSettings(GameConfig(layout=SMALL)))
     report = write_html_report(out)
     assert report == out / "report.html"
     page = report.read_text()
@@ -56,7 +57,7 @@ def test_match_report(tmp_path):
 
 def test_league_report(tmp_path):
     out = tmp_path / "league"
-    run_league(["random", "random"], games=4, seed=5, runner=Runner(backend="serial"), out=out, settings=GameSettings(layout=SMALL))
+    run_league(["random", "random"], games=4, seed=5, runner=Runner(backend="serial"), out=out, settings=GameSettings(GameConfig(layout=SMALL)))
     report = write_html_report(out, tmp_path / "site" / "index.html")
     page = report.read_text()
     res = load_league(out)

@@ -11,8 +11,9 @@ import pytest
 
 import agents
 from evaluation.game import play_game
+from pool_marl.config import GameConfig
 from pool_marl.replay import REST_TOLERANCE, replay_data, replay_html, write_replay_html
-from pool_marl.settings import GameSettings
+from evaluation.settings import GameSettings
 from pool_marl.table_state import POCKETS, R
 
 
@@ -73,7 +74,7 @@ def test_page_is_one_self_contained_file(random_record, tmp_path):
 
 def test_a_standard_game_replays_with_its_placements_and_calls():
     rec = play_game((agents.make("random", rules="standard"), agents.make("random", rules="standard")), 5,
-                    GameSettings(rules="standard")).to_dict()
+                    GameSettings(GameConfig(rules="standard"))).to_dict()
     data = replay_data(rec)
     assert data["warnings"] == [] and all(s["rest_error"] <= REST_TOLERANCE for s in data["shots"])
     placed = [s for s in data["shots"] if s["placed"] is not None]

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from pool_marl.config import GameConfig
 from pool_marl.replay import replay_data, write_replay_html
 from pool_marl.replay.screenshot import browser, chromium_path
 
@@ -106,13 +107,13 @@ def test_replay_page_in_headless_chromium(random_record, tmp_path):
 def test_shot_list_is_whole_at_1280_px_with_long_labels(tmp_path):
     import agents
     from evaluation.game import play_game
-    from pool_marl.settings import GameSettings
+    from evaluation.settings import GameSettings
 
     open_browser = _browser_or_skip()
     long = ("benchmarks/results/selfplay/gen_004_with_a_much_longer_folder_name",
             "my_research_players.module_with_a_long_name:AVeryLongPlayerClassName")
     record = play_game((agents.make("random"), agents.make("random")), 0,
-                       GameSettings(layout={"cue": (0.5, 0.6), "1": (0.25, 1.5), "9": (0.75, 1.5), "8": (0.5, 1.75)}),
+                       GameSettings(GameConfig(layout={"cue": (0.5, 0.6), "1": (0.25, 1.5), "9": (0.75, 1.5), "8": (0.5, 1.75)})),
                        names=long).to_dict()
     page_path = write_replay_html(record, tmp_path / "long.html")
     with open_browser() as b:

@@ -10,6 +10,7 @@ import pytest
 
 import agents
 import evaluation
+from pool_marl.config import GameConfig
 from pool_marl.curriculum import RandomLayout
 from pool_marl.wrappers import LearnerView, SingleAgentEnv
 from training import selfplay
@@ -105,7 +106,7 @@ SMALL = {"cue": [0.5, 0.5], "1": [0.5, 1.2], "9": [0.3, 1.6], "8": [0.7, 1.6]}
 
 def test_checkpoint_plays_a_match_by_its_path(tmp_path):
     path = save_checkpoint(tmp_path / "ck", random_layers(2), VIEW, {})
-    m = evaluation.play_match(str(path), "random", games=4, seed=3, settings=evaluation.GameSettings(layout=SMALL),
+    m = evaluation.play_match(str(path), "random", games=4, seed=3, settings=evaluation.GameSettings(GameConfig(layout=SMALL)),
                               runner=evaluation.Runner(workers=1))
     assert len(m.records) == 4 and not any(r["forfeit"] for r in m.records)
 
@@ -183,3 +184,23 @@ def test_resume_after_a_stop_in_the_league_keeps_the_saved_checkpoint(tmp_path):
     assert learner.restored == "gen_001" and learner.calls == 0
     assert (tmp_path / "gen_001" / "weights.npz").read_bytes() == weights
     assert selfplay.finished_generations(tmp_path) == 1
+
+
+def test_the_noise_option_is_the_games_and_reaches_the_learner(tmp_path, monkeypatch, capsys):
+    from training import ppo
+
+    out = tmp_path / "run"
+    assert selfplay.main(["--noise", "nan", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.splitlines() == [err] and "noise: nan" in err and not out.exists()
+    seen = {}
+
+    def learner(cls, pool, **kw):
+        seen.update(kw)
+        return StopAt(0, stop=1)
+
+    monkeypatch.setattr(ppo.PPOLearner, "for_selfplay", classmethod(learner))
+    assert selfplay.main(["--generations", "1", "--steps", "5", "--games", "4", "--noise", '{"V0": 0.3}',
+                          "--out", str(out)]) == 130
+    assert seen["noise"] == {"V0": 0.3, "phi": 0.1, "theta": 0.1, "a": 0.003, "b": 0.003}
+    assert json.loads((out / "selfplay.json").read_text())["noise"] == seen["noise"]
