@@ -33,7 +33,7 @@ import numpy as np
 
 from agents.registry import VARIANTS
 from evaluation.records import read_records, unique_by_game
-from evaluation.stats import result_of, seat_of, wilson
+from evaluation.stats import wilson
 from timing import report
 
 OUT = "benchmarks/results/strength"
@@ -68,7 +68,7 @@ def commands(games: int | None, seed: int, opponent: str) -> list[list[str]]:
 
 def _scores(folder: Path, label: str) -> dict[int, float]:
     """Game index -> the result of ``label`` (1, 0.5, 0) in a match folder's records."""
-    return {i: result_of(r, seat_of(r, label)) for i, r in unique_by_game(read_records(folder)).items()}
+    return {i: r.score(r.seat_of(label)) for i, r in unique_by_game(read_records(folder)).items()}
 
 
 def _sign_test(b: int, c: int) -> float:

@@ -30,9 +30,9 @@ def measure(players: list[str], games: int, workers: int, seed: int) -> dict:
     t0 = time.perf_counter()
     res = evaluation.play_match(*players, games=games, seed=seed, runner=evaluation.Runner(workers=workers))
     wall = time.perf_counter() - t0
-    shots = sum(len(r["shots"]) for r in res.records)
-    cpu = sum(r["meta"]["timing"]["cpu_s"] for r in res.records)
-    game_wall = sum(r["meta"]["timing"]["wall_s"] for r in res.records)
+    shots = sum(len(r.shots) for r in res.records)
+    cpu = sum(r.meta["timing"]["cpu_s"] for r in res.records)
+    game_wall = sum(r.meta["timing"]["wall_s"] for r in res.records)
     return {"workers": workers, "games": games, "wall": wall, "games_per_hour": games / wall * 3600,
             "shots": shots, "cpu_per_game": cpu / games, "core_share": cpu / game_wall,
             "load_before": load_before, "load_after": _load(), "win_rate": res.win_rate}

@@ -84,7 +84,7 @@ def main(argv=None) -> None:
     ap.add_argument("folder", type=Path, help="a match folder (holds games.jsonl)")
     ap.add_argument("players", nargs="*", help="players to report (default: both)")
     args = ap.parse_args(argv)
-    records = read_records(args.folder / "games.jsonl")
+    records = [r.to_dict() for r in read_records(args.folder / "games.jsonl")]
     names = args.players or sorted({p for r in records for p in r["players"].values()})
     print("\n".join(render(n, player_stats(records, n)) for n in names))
 

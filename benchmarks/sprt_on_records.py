@@ -24,7 +24,6 @@ if str(ROOT) not in sys.path:
 
 from evaluation.results import load_match  # noqa: E402
 from evaluation.sprt import Sprt, pair_counts  # noqa: E402
-from evaluation.stats import result_of, seat_of  # noqa: E402
 
 
 def stop_in_order(test: Sprt, scores: dict[int, float]) -> tuple[int | None, str | None]:
@@ -65,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
     print("|---|---|---|---|---|")
     for folder in args.folders:
         m = load_match(folder)
-        scores = {r["meta"]["game"]: result_of(r, seat_of(r, m.config.labels[0])) for r in m.records}
+        scores = {r.index: r.score(r.seat_of(m.config.labels[0])) for r in m.records}
         games, decision = stop_in_order(test, scores)
         pairs = np.array([int(round(2 * (scores[i] + scores[i + 1]))) for i in scores if i % 2 == 0 and i + 1 in scores])
         many = stop_resampled(test, pairs, args.orders, args.seed)

@@ -20,7 +20,8 @@ from evaluation import records as rec_io
 from evaluation.config import folder_kind
 from evaluation.report import noise_words, reproduce_command
 from evaluation.results import load_league, load_match
-from evaluation.stats import Tally, game_time_cell
+from evaluation.markdown import game_time_cell
+from evaluation.stats import Tally
 from pool_marl.replay import write_replay_html
 from pool_marl.table_state import SEATS
 
@@ -119,10 +120,10 @@ def _replays(result: Any, out_dir: Path, report_dir: Path, enabled: bool) -> dic
     stamp = records_file.stat().st_mtime if records_file is not None and records_file.exists() else None
     links = {}
     for r in result.records:
-        k = int(r["meta"]["game"])
+        k = r.index
         page = out_dir / f"game{k}.html"
         if not (page.exists() and stamp is not None and page.stat().st_mtime >= stamp):
-            write_replay_html(r, page, title=f"{r['players']['player_0']} vs {r['players']['player_1']}, game {k}")
+            write_replay_html(r, page, title=f"{r.players['player_0']} vs {r.players['player_1']}, game {k}")
         links[k] = quote(page.relative_to(report_dir).as_posix())  # league dirs hold '#'
     return links
 
@@ -169,13 +170,13 @@ def _match_section(result: Any, links: dict[int, str], *, heading: bool = True) 
     out.append(_table(["player", "shots", *kinds, "shots with a foul", "median decision (s)",
                        "max decision (s)", "decision time a game: median / 95th percentile / max (s)", "forfeits"], frows))
     grows = []
-    for r in sorted(result.records, key=lambda r: int(r["meta"]["game"])):
-        k = int(r["meta"]["game"])
-        p = r["players"]
-        winner = "draw" if r["winner"] is None else p[r["winner"]]
+    for r in sorted(result.records, key=lambda r: r.index):
+        k = r.index
+        p = r.players
+        winner = "draw" if r.winner is None else p[r.winner]
         link = ("html", f'<a href="{_e(links[k])}">replay</a>') if k in links else "-"
-        grows.append([k, p[SEATS[0]], f"{p[SEATS[1]]}", r["groups"][SEATS[0]], winner, r.get("end") or "-",
-                      len(r["shots"]), r["seed"], link])
+        grows.append([k, p[SEATS[0]], f"{p[SEATS[1]]}", r.groups[SEATS[0]], winner, r.end or "-",
+                      len(r.shots), r.seed, link])
     out.append("<h3>Games</h3>")
     out.append(f"<details{' open' if len(grows) <= 40 else ''}><summary>All {len(grows)} games "
                "(each links to its replay)</summary>")

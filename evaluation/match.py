@@ -27,10 +27,11 @@ from evaluation.report import write_match_summary
 from evaluation.results import MatchResult, match_result
 from evaluation.runner import Runner
 from evaluation.sprt import Sprt, SprtStatus, pair_counts
-from evaluation.stats import Tally, result_of, seat_of
 from evaluation.settings import GameSettings
+from evaluation.stats import Tally
+from pool_marl.records import GameRecord
 
-OnGame = Callable[[dict[str, Any]], None]
+OnGame = Callable[[GameRecord], None]
 
 
 class MatchSession:
@@ -46,7 +47,7 @@ class MatchSession:
         self._scores: dict[int, float] = {}  # agent 0's score per game, for the SPRT
         self.key = key or (str(self.out) if self.out else "match")
         self.config = config
-        self.records: dict[int, dict[str, Any]] = {}
+        self.records: dict[int, GameRecord] = {}
         self._writer: rec_io.RecordWriter | None = None
         if self.out is not None:
             self._writer = rec_io.RecordWriter(self.out / rec_io.RECORDS)  # first: another run there stops us
@@ -58,10 +59,10 @@ class MatchSession:
         for r in self.records.values():
             self._count(r)
 
-    def _count(self, record: dict[str, Any]) -> None:
-        score = result_of(record, seat_of(record, self.config.labels[0]))
+    def _count(self, record: GameRecord) -> None:
+        score = record.score(record.seat_of(self.config.labels[0]))
         self._tally = self._tally.add(score)
-        self._scores[int(record["meta"]["game"])] = score
+        self._scores[record.index] = score
 
     @property
     def sprt_status(self) -> SprtStatus | None:
@@ -77,8 +78,8 @@ class MatchSession:
                 return
             yield task if self.out is None else attrs.evolve(task, log_dir=str(self.out / "logs"))
 
-    def add(self, record: dict[str, Any]) -> None:
-        i = int(record["meta"]["game"])
+    def add(self, record: GameRecord) -> None:
+        i = record.index
         if i in self.records:
             return
         with deferred():  # on disk and counted, or neither
@@ -123,7 +124,7 @@ def drive(sessions: Sequence[MatchSession], runner: Runner, *, title: str, out: 
     with first_only():
         try:
             with Progress(total, sum(len(s.records) for s in sessions), title=title, enabled=progress) as bar:
-                def on_record(task: GameTask, record: dict[str, Any]) -> None:
+                def on_record(task: GameTask, record: GameRecord) -> None:
                     session = by_key[task.key]
                     session.add(record)
                     bar.advance(session.running_status() if len(sessions) == 1 else session.pair_status())

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from evaluation import records as rec_io
 from evaluation.config import KINDS, LEAGUE_CONFIG, MATCH_CONFIG, MatchConfig, folder_kind, upgrade_config
-from pool_marl.records import GameRecord, upgrade_record
+from pool_marl.records import upgrade_record
 
 BACKUP = ".bak"
 
@@ -40,9 +40,9 @@ def _records_text(path: Path, match: MatchConfig) -> str:
     out = []
     for n, line in rec_io.complete_lines(path.read_bytes()):
         try:
-            d = rec_io.check_match_record(upgrade_record(json.loads(line)))
-            rec_io.check_belongs(d, match)
-            out.append(rec_io.dumps(GameRecord.from_dict(d).to_dict()))
+            record = rec_io.check_match_record(upgrade_record(json.loads(line)))
+            rec_io.check_belongs(record, match)
+            out.append(rec_io.dumps(record.to_dict()))
         except (ValueError, RecursionError) as e:
             raise ValueError(f"{path}:{n}: cannot migrate ({e})") from None
     return "".join(line + "\n" for line in out)

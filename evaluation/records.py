@@ -1,5 +1,9 @@
 """Match records on disk: one JSON line per finished game, written so nothing is lost.
 
+The record type itself is :class:`pool_marl.records.GameRecord` (its schema and JSON
+form); this module holds a match's records files: reading them back as checked
+``GameRecord`` values, appending them, and what a match adds to a record's ``meta``.
+
 Each finished game is appended as one line and flushed to the disk (``fsync``) before
 the next is written, so a Ctrl-C, a crash or a power loss loses at most the games that
 were still being played. A line cut short by a crash is ignored when reading and cut
@@ -56,15 +60,15 @@ MAX_GAMES = 2**31
 """Game indices lie in ``[0, MAX_GAMES)``."""
 
 
-def check_match_record(d: Any) -> dict[str, Any]:
-    """A match's game record, checked: ``GameRecord``'s schema, and a ``meta`` holding
+def check_match_record(d: Any) -> GameRecord:
+    """A match's game record read from its JSON form, checked: ``GameRecord``'s schema, and a ``meta`` holding
     ``game`` (an index in ``[0, MAX_GAMES)``); ``match_seed``, ``breaker_agent`` and
     ``agents`` are checked when present (records of single games lack them).
 
     Raises:
         ValueError: one line naming the field (``record.meta.game: ...``).
     """
-    GameRecord.from_dict(d)
+    record = GameRecord.from_dict(d)
     meta = d.get("meta")
     if not isinstance(meta, dict):
         raise ValueError("record: missing field 'meta'" if meta is None else "record.meta: expected an object")
@@ -83,29 +87,29 @@ def check_match_record(d: Any) -> dict[str, Any]:
     seed = meta.get("match_seed")
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int)):
         raise ValueError(f"record.meta.match_seed: expected an integer, got {_short(seed)}")
-    if agents is not None and breaker is not None and d["players"]["player_0"] != agents[breaker]:
-        raise ValueError(f"record: player_0 is {d['players']['player_0']!r}, but meta says agent {breaker} "
+    if agents is not None and breaker is not None and record.players["player_0"] != agents[breaker]:
+        raise ValueError(f"record: player_0 is {record.players['player_0']!r}, but meta says agent {breaker} "
                          f"({agents[breaker]!r}) breaks")
-    return d
+    return record
 
 
-def check_belongs(d: dict[str, Any], match: Any) -> None:
+def check_belongs(record: GameRecord, match: Any) -> None:
     """``ValueError`` unless a checked record is a game of ``match`` (a
     :class:`~evaluation.config.MatchConfig`): its players, seats, group and seed are
     the ones the match's schedule gives its game index, its rules the match's."""
-    labels, meta = match.labels, d["meta"]
-    s = slot(match.seed, meta["game"])
+    labels, meta, game = match.labels, record.meta, record.index
+    s = slot(match.seed, game)
     seats = [labels[s.breaker], labels[1 - s.breaker]]
-    got = [d["players"]["player_0"], d["players"]["player_1"]]
+    got = [record.players["player_0"], record.players["player_1"]]
     if got != seats or meta.get("agents", list(labels)) != list(labels):
         raise ValueError(f"record: players {got} do not match the match's {list(labels)} "
-                         f"(game {meta['game']} seats {seats})")
-    if meta.get("match_seed", match.seed) != match.seed or d["seed"] != s.seed:
-        raise ValueError(f"record: seed {d['seed']} is not game {meta['game']}'s of the match seeded {match.seed}")
-    if d["groups"]["player_0"] != s.group:
-        raise ValueError(f"record: player_0 owns {d['groups']['player_0']!r}; game {meta['game']} gives it {s.group!r}")
-    if d["rules"] != match.settings.game.rules_name:
-        raise ValueError(f"record: rules {d['rules']!r}, the match plays {match.settings.game.rules_name!r}")
+                         f"(game {game} seats {seats})")
+    if meta.get("match_seed", match.seed) != match.seed or record.seed != s.seed:
+        raise ValueError(f"record: seed {record.seed} is not game {game}'s of the match seeded {match.seed}")
+    if record.groups["player_0"] != s.group:
+        raise ValueError(f"record: player_0 owns {record.groups['player_0']!r}; game {game} gives it {s.group!r}")
+    if record.rules != match.settings.game.rules_name:
+        raise ValueError(f"record: rules {record.rules!r}, the match plays {match.settings.game.rules_name!r}")
 
 
 def _short(v: Any) -> str:
@@ -113,7 +117,7 @@ def _short(v: Any) -> str:
     return text if len(text) <= 40 else text[:37] + "..."
 
 
-def read_records(path: str | os.PathLike, match: Any = None) -> list[dict[str, Any]]:
+def read_records(path: str | os.PathLike, match: Any = None) -> list[GameRecord]:
     """All complete records in ``path`` (a ``games.jsonl`` file or its directory), each
     checked by :func:`check_match_record` (and by :func:`check_belongs` against
     ``match``, the folder's MatchConfig, if given).
@@ -132,13 +136,13 @@ def read_records(path: str | os.PathLike, match: Any = None) -> list[dict[str, A
     out = []
     for n, line in complete_lines(path.read_bytes()):
         try:
-            d = check_match_record(json.loads(line))
+            record = check_match_record(json.loads(line))
             if match is not None:
-                check_belongs(d, match)
+                check_belongs(record, match)
         except (ValueError, RecursionError) as e:  # JSONDecodeError is a ValueError
             what = f"corrupt record ({e})" if isinstance(e, json.JSONDecodeError) else str(e)
             raise ValueError(f"{path}:{n}: {what}") from None
-        out.append(d)
+        out.append(record)
     return out
 
 
@@ -150,11 +154,11 @@ def complete_lines(data: bytes) -> Iterator[tuple[int, bytes]]:
             yield k + 1, line
 
 
-def unique_by_game(records: Iterable[dict[str, Any]]) -> dict[int, dict[str, Any]]:
+def unique_by_game(records: Iterable[GameRecord]) -> dict[int, GameRecord]:
     """Checked records keyed by game index (``meta["game"]``), the first of any duplicate."""
-    out: dict[int, dict[str, Any]] = {}
+    out: dict[int, GameRecord] = {}
     for r in records:
-        out.setdefault(r["meta"]["game"], r)
+        out.setdefault(r.index, r)
     return out
 
 
@@ -186,8 +190,8 @@ class RecordWriter:
         if keep != self.path.stat().st_size:
             self._f.truncate(keep)
 
-    def write(self, record: dict[str, Any]) -> None:
-        self._f.write(dumps(record) + "\n")
+    def write(self, record: GameRecord) -> None:
+        self._f.write(dumps(record.to_dict()) + "\n")
         self._f.flush()
         os.fsync(self._f.fileno())
 

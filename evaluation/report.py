@@ -11,7 +11,7 @@ from typing import Any
 
 from evaluation import records as rec_io
 from evaluation.config import LEAGUE_CONFIG, MATCH_CONFIG, folder_kind
-from evaluation.markdown import md_code, md_text
+from evaluation.markdown import match_tables, md_code, md_text
 from evaluation.plot import plot_curve, plot_ratings
 from evaluation.results import LeagueResult, MatchResult, load_league, load_match
 from pool_marl.noise import NoiseModel, noise_text
@@ -66,7 +66,7 @@ def match_markdown(result: MatchResult, *, title: bool = True, plot: str | None 
         *([] if result.sprt is None else [f"{result.sprt}.", ""]),
         reproduce_line(result),
         "",
-        result.stats.to_markdown(),
+        match_tables(result.stats),
     ]
     if plot:
         lines += [f"![win rate vs games]({plot})", ""]
@@ -107,7 +107,7 @@ def league_markdown(result: LeagueResult, *, plot: str | None = None) -> str:
         lines.append(f"| {md_text(lab)} | " + " | ".join(cells) + " |")
     for (i, j), m in result.matches.items():
         pair = f"## {md_text(c.labels[i])} vs {md_text(c.labels[j])} ({md_code(c.pair_dir(i, j) + '/')})"
-        lines += ["", pair, "", m.stats.to_markdown()]
+        lines += ["", pair, "", match_tables(m.stats)]
     return "\n".join(lines)
 
 

@@ -19,7 +19,8 @@ import numpy as np
 
 from evaluation import records as rec_io
 from evaluation.config import LEAGUE_CONFIG, MATCH_CONFIG, LeagueConfig, MatchConfig, folder_kind, load_config
-from evaluation.stats import Z95, MatchStats, Tally, agent_stats, result_of, seat_of
+from evaluation.stats import Z95, MatchStats, Tally, agent_stats
+from pool_marl.records import GameRecord
 
 ELO = 400 / math.log(10)
 
@@ -38,7 +39,7 @@ class MatchResult:
     """
 
     config: MatchConfig
-    records: list[dict[str, Any]]
+    records: list[GameRecord]
     stats: MatchStats
     out: Path | None = None
     sprt: Any = None
@@ -139,10 +140,10 @@ def league_result(config: LeagueConfig, matches: dict[tuple[int, int], MatchResu
     """Ratings and the head-to-head matrix from the pairs' matches."""
     k = len(config.players)
     score, games = np.zeros((k, k)), np.zeros((k, k))
-    records: list[list[dict]] = [[] for _ in range(k)]
+    records: list[list[GameRecord]] = [[] for _ in range(k)]
     for (i, j), m in matches.items():
         for r in m.records:
-            s = result_of(r, seat_of(r, config.labels[i]))
+            s = r.score(r.seat_of(config.labels[i]))
             score[i, j] += s
             score[j, i] += 1 - s
             games[i, j] += 1
@@ -158,9 +159,9 @@ def league_result(config: LeagueConfig, matches: dict[tuple[int, int], MatchResu
     return LeagueResult(config, matches, ratings, h2h, out)
 
 
-def match_result(config: MatchConfig, records: Sequence[dict[str, Any]], out: Path | None = None) -> MatchResult:
+def match_result(config: MatchConfig, records: Sequence[GameRecord], out: Path | None = None) -> MatchResult:
     """The result of ``config`` over its ``records`` (those of its first ``games`` games)."""
-    recs = sorted((r for r in records if r["meta"]["game"] < config.games), key=lambda r: r["meta"]["game"])
+    recs = sorted((r for r in records if r.index < config.games), key=lambda r: r.index)
     return MatchResult(config, recs, MatchStats.from_records(recs, config.labels), out)
 
 

@@ -55,10 +55,11 @@ from evaluation.deadline import Board, decision, guard_worker
 from evaluation.game import SEATS, failure_of, forfeit, play_game, start_game
 from evaluation.remote import RemotePlayer, write_log
 from evaluation.sandbox import Isolation
+from pool_marl.records import GameRecord
 
 BACKENDS = ("serial", "process", "ray")
 
-OnRecord = Callable[[GameTask, dict[str, Any]], None]
+OnRecord = Callable[[GameTask, GameRecord], None]
 
 
 def _workers(value: int | None) -> int:
@@ -149,8 +150,8 @@ def _build(spec: PlayerSpec, seat: int, task: GameTask) -> Any:
         return spec.build(task.settings.game.rules_name)
 
 
-def run_task(task: GameTask) -> dict[str, Any]:
-    """Play the task's game with freshly built players; the record as a dict.
+def run_task(task: GameTask) -> GameRecord:
+    """Play the task's game with freshly built players; its record.
 
     Building a player counts as its first decision: if it raises or runs out of time
     (a player process: its start, within ``task.isolation.startup_timeout``), the
@@ -184,11 +185,11 @@ def run_task(task: GameTask) -> dict[str, Any]:
                     write_log(task.log_dir, task.index, SEATS[seat], p.name, p.log())
     record.meta["timing"] = {"wall_s": time.perf_counter() - t0, "cpu_s": time.process_time() - c0,
                              "pid": os.getpid()}
-    return record.to_dict()
+    return record
 
 
 def lost_record(task: GameTask, board: dict[str, Any], exitcode: int | None, stall: str,
-                grace: float) -> dict[str, Any]:
+                grace: float) -> GameRecord:
     """The record of a game whose worker process ended (its shots are lost): a forfeit
     of the seat that was deciding (see :mod:`evaluation.deadline`)."""
     seat, elapsed, limit = board["seat"], board["elapsed"], board["limit"]
@@ -211,7 +212,7 @@ def lost_record(task: GameTask, board: dict[str, Any], exitcode: int | None, sta
     _, record = start_game(task.seed, task.settings, group=task.group, meta={**task.meta, "game": task.index},
                            names=task.labels)
     forfeit(record, seat, kind, reason, shot=board["shot"], shots_lost=True)
-    return record.to_dict()
+    return record
 
 
 def _worker_main(conn: Any, cells: Any, stall_path: str, grace: float) -> None:
@@ -273,7 +274,7 @@ class _Worker:
             pass
         return None
 
-    def lost(self) -> dict[str, Any]:
+    def lost(self) -> GameRecord:
         self.proc.join(timeout=5)
         stall = self.stall.read_text(errors="replace") if self.stall.exists() else ""
         return lost_record(self.task, self.board.read(), self.proc.exitcode, stall, self.grace)
@@ -292,7 +293,7 @@ class _Worker:
         self.conn.close()
 
 
-def _run_guarded(tasks: Iterator[GameTask], workers: int) -> Iterator[tuple[GameTask, dict[str, Any]]]:
+def _run_guarded(tasks: Iterator[GameTask], workers: int) -> Iterator[tuple[GameTask, GameRecord]]:
     """Play ``tasks`` on up to ``workers`` guarded worker processes (see the module
     docstring); yields ``(task, record)`` as games finish."""
     ctx = _mp_context()
@@ -334,7 +335,7 @@ def _run_guarded(tasks: Iterator[GameTask], workers: int) -> Iterator[tuple[Game
                 w.stop()
 
 
-def _ray_game(task: GameTask) -> dict[str, Any]:
+def _ray_game(task: GameTask) -> GameRecord:
     """One game in a guarded worker on this Ray node."""
     for _, record in _run_guarded(iter([task]), 1):
         return record

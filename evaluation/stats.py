@@ -1,4 +1,5 @@
 """Match statistics from game records: what the course's single win rate hides.
+(Their tables in Markdown: :func:`evaluation.markdown.match_tables`.)
 
 Score: a win is 1, a draw 0.5, a loss 0; win rate = score / games, with a Wilson 95 %
 interval (draws enter as half a success). Per agent: the same split by seat (breaker /
@@ -16,7 +17,7 @@ from typing import Any
 import attrs
 import numpy as np
 
-from evaluation.markdown import md_text
+from pool_marl.records import GameRecord
 from pool_marl.table_state import SEATS
 
 Z95 = 1.959963984540054
@@ -69,12 +70,6 @@ class Tally:
     def to_dict(self) -> dict[str, Any]:
         lo, hi = self.interval
         return {**attrs.asdict(self), "score": self.score, "win_rate": _num(self.win_rate), "ci95": [lo, hi]}
-
-    def cell(self) -> str:
-        """``"62.5% (5-0-3)"`` (W-D-L)."""
-        if not self.games:
-            return "-"
-        return f"{100 * self.win_rate:.1f}% ({self.wins}-{self.draws}-{self.losses})"
 
 
 def _num(x: float) -> float | None:
@@ -137,32 +132,7 @@ class AgentStats:
         return d
 
 
-def result_of(record: dict[str, Any], seat: str) -> float:
-    """1, 0.5 or 0 for the player in ``seat``."""
-    if record["winner"] is None:
-        return 0.5
-    return 1.0 if record["winner"] == seat else 0.0
-
-
-def seat_of(record: dict[str, Any], label: str) -> str:
-    for seat in SEATS:
-        if record["players"][seat] == label:
-            return seat
-    raise KeyError(f"{label!r} did not play game {record.get('meta', {}).get('game')}")
-
-
-def group_of(record: dict[str, Any], seat: str) -> str | None:
-    """The group ``seat`` owned: fixed at the start (classroom) or, when the shots say
-    (standard rules), the one it had after the last shot (None: the table stayed open)."""
-    for s in reversed(record["shots"]):
-        if "groups" in s:
-            return s["groups"][SEATS.index(seat)]
-    if record.get("rules") == "standard":
-        return None
-    return record["groups"][seat]
-
-
-def agent_stats(records: Iterable[dict[str, Any]], label: str) -> AgentStats:
+def agent_stats(records: Iterable[GameRecord], label: str) -> AgentStats:
     """Statistics of the agent named ``label`` over the records it played in."""
     t = {k: Tally() for k in ("overall", "as_breaker", "as_trailer", "as_solids", "as_stripes")}
     shots = fouled = 0
@@ -172,29 +142,30 @@ def agent_stats(records: Iterable[dict[str, Any]], label: str) -> AgentStats:
     times: list[float] = []
     per_game: list[float] = []
     for r in records:
-        seat = seat_of(r, label)
-        res = result_of(r, seat)
+        seat = r.seat_of(label)
+        res = r.score(seat)
         t["overall"] = t["overall"].add(res)
         k = "as_breaker" if seat == SEATS[0] else "as_trailer"
         t[k] = t[k].add(res)
-        g = group_of(r, seat)
+        g = r.final_group(seat)
         if g is not None:  # a standard game can end on an open table
             k = "as_solids" if g == "solid" else "as_stripes"
             t[k] = t[k].add(res)
         spent = 0.0
-        for s in r["shots"]:
-            if s["agent"] == seat:
+        for s in r.shots:
+            if s.agent == seat:
                 shots += 1
-                fouled += bool(s["fouls"])
-                fouls.update(s["fouls"])
-                times.append(float(s["decision_time"]))
-                spent += times[-1]
+                fouled += bool(s.fouls)
+                fouls.update(s.fouls)
+                if s.decision_time is not None:
+                    times.append(s.decision_time)
+                    spent += s.decision_time
         per_game.append(spent)
-        f = r.get("forfeit")
-        if f and f["seat"] == seat:
-            forfeits[f.get("kind", "error")] += 1
-            if f["reason"] not in reasons:
-                reasons.append(f["reason"])
+        f = r.forfeit
+        if f is not None and f.seat == seat:
+            forfeits[f.kind] += 1
+            if f.reason not in reasons:
+                reasons.append(f.reason)
     return AgentStats(label=label, shots=shots, fouled_shots=fouled, fouls=dict(sorted(fouls.items())),
                       forfeits=dict(sorted(forfeits.items())), forfeit_reasons=reasons,
                       decision_time=_summary(times), game_time=_per_game(per_game), **t)
@@ -227,25 +198,25 @@ class StandardStats:
         return attrs.asdict(self)
 
 
-def standard_stats(records: Iterable[dict[str, Any]], label: str) -> StandardStats:
+def standard_stats(records: Iterable[GameRecord], label: str) -> StandardStats:
     """:class:`StandardStats` of ``label`` over records of standard games (shots with a
     ``break`` key); games without shots count as ``open``."""
     n = Counter()
     groups: Counter[str] = Counter()
     for r in records:
-        seat = seat_of(r, label)
-        groups[group_of(r, seat) or "open"] += 1
-        for s in r["shots"]:
-            if s["agent"] != seat or "break" not in s:
+        seat = r.seat_of(label)
+        groups[r.final_group(seat) or "open"] += 1
+        for s in r.shots:
+            if s.agent != seat or "break" not in s.extra:
                 continue
-            if s["break"]:
+            if s.extra["break"]:
                 n["breaks"] += 1
-                n["legal_breaks"] += "illegal_break" not in s["fouls"]
-                n["break_pocketed"] += sum(b != "cue" for b, _ in s["pocketed"])
-                n["break_scratches"] += any(b == "cue" for b, _ in s["pocketed"])
-            elif s.get("placed") is not None:
+                n["legal_breaks"] += "illegal_break" not in s.fouls
+                n["break_pocketed"] += sum(b != "cue" for b, _ in s.pocketed)
+                n["break_scratches"] += any(b == "cue" for b, _ in s.pocketed)
+            elif s.extra.get("placed") is not None:
                 n["in_hand_turns"] += 1
-                n["in_hand_converted"] += bool(s["keeps_turn"] or s["winner"] == s["shooter"])
+                n["in_hand_converted"] += bool(s.keeps_turn or s.winner == s.shooter)
     return StandardStats(label, groups=dict(sorted(groups.items())), **n)
 
 
@@ -273,20 +244,20 @@ class MatchStats:
     standard: tuple[StandardStats, StandardStats] | None = None
 
     @classmethod
-    def from_records(cls, records: Sequence[dict[str, Any]], labels: tuple[str, str]) -> MatchStats:
-        records = sorted(records, key=lambda r: r["meta"].get("game", 0))
+    def from_records(cls, records: Sequence[GameRecord], labels: tuple[str, str]) -> MatchStats:
+        records = sorted(records, key=lambda r: r.index or 0)
         curve, score = [], 0.0
         for n, r in enumerate(records, 1):
-            score += result_of(r, seat_of(r, labels[0]))
+            score += r.score(r.seat_of(labels[0]))
             curve.append((n, score / n, *wilson(score, n)))
         return cls(
             agents=(agent_stats(records, labels[0]), agent_stats(records, labels[1])),
             games=len(records),
-            ends=dict(sorted(Counter(str(r["end"]) for r in records).items())),
-            shots_per_game=_summary([len(r["shots"]) for r in records]),
+            ends=dict(sorted(Counter(str(r.end) for r in records).items())),
+            shots_per_game=_summary([len(r.shots) for r in records]),
             curve=curve,
             standard=tuple(standard_stats(records, lab) for lab in labels)  # type: ignore[arg-type]
-            if any(r.get("rules") == "standard" for r in records) else None,
+            if any(r.rules == "standard" for r in records) else None,
         )
 
     def to_dict(self) -> dict[str, Any]:
@@ -294,71 +265,3 @@ class MatchStats:
                 "ends": dict(self.ends), "shots_per_game": dict(self.shots_per_game),
                 "curve": [list(c) for c in self.curve],
                 **({"standard": [s.to_dict() for s in self.standard]} if self.standard else {})}
-
-    def to_markdown(self) -> str:
-        """The match tables in Markdown."""
-        a, b = self.agents
-        lines = [
-            f"**{md_text(a.label)} vs {md_text(b.label)}**: {self.games} games.",
-            "",
-            "| player | games | wins | draws | losses | score | win rate | 95% interval |",
-            "|---|---|---|---|---|---|---|---|",
-        ]
-        for s in self.agents:
-            o = s.overall
-            lo, hi = o.interval
-            lines.append(f"| {md_text(s.label)} | {o.games} | {o.wins} | {o.draws} | {o.losses} | {o.score:g} | "
-                         f"{_pct(o.win_rate)} | {_pct(lo)} - {_pct(hi)} |")
-        lines += ["", "Per seat and group, win rate (wins-draws-losses):", "",
-                  "| player | as breaker | as trailer | as solids | as stripes |", "|---|---|---|---|---|"]
-        for s in self.agents:
-            lines.append(f"| {md_text(s.label)} | {s.as_breaker.cell()} | {s.as_trailer.cell()} | "
-                         f"{s.as_solids.cell()} | {s.as_stripes.cell()} |")
-        sp = self.shots_per_game
-        lines += ["", "How games ended:", "", "| end | games |", "|---|---|"]
-        lines += [f"| {md_text(k)} | {v} |" for k, v in self.ends.items()]
-        if sp["n"]:
-            lines += ["", f"Shots per game: mean {sp['mean']:.1f}, median {sp['median']:g}, "
-                          f"min {sp['min']:g}, max {sp['max']:g}."]
-        kinds = sorted(set(a.fouls) | set(b.fouls))
-        lines += ["", "Fouls by kind (a shot may commit several):", "", "| player | shots | " + " | ".join([*map(md_text, kinds), "shots with a foul"]) + " |",
-                  "|---|---|" + "---|" * (len(kinds) + 1)]
-        for s in self.agents:
-            rate = f"{100 * s.fouled_shots / s.shots:.0f}%" if s.shots else "-"
-            cells = [md_text(s.label), str(s.shots), *(str(s.fouls.get(k, 0)) for k in kinds), rate]
-            lines.append("| " + " | ".join(cells) + " |")
-        lines += ["", "| player | decisions | median decision (s) | max decision (s) | decision time a game: "
-                  "median / 95th percentile / max (s) | forfeits |", "|---|---|---|---|---|---|"]
-        for s in self.agents:
-            d = s.decision_time
-            ff = ", ".join(f"{md_text(k)} {v}" for k, v in s.forfeits.items()) or "0"
-            lines.append(f"| {md_text(s.label)} | {d['n']} | {_sec(d['median'])} | {_sec(d['max'])} | "
-                         f"{game_time_cell(s.game_time)} | {ff} |")
-        if self.standard:
-            lines += ["", "Standard rules: the break, the groups players ended with, ball in hand:", "",
-                      "| player | breaks | legal breaks | balls pocketed a break | scratches on the break "
-                      "| ended with | ball-in-hand turns converted |", "|---|---|---|---|---|---|---|"]
-            for s in self.standard:
-                per = f"{s.break_pocketed / s.breaks:.2f}" if s.breaks else "-"
-                ended = ", ".join(f"{md_text(k)} {v}" for k, v in s.groups.items())
-                conv = (f"{_pct(s.in_hand_converted / s.in_hand_turns)} ({s.in_hand_converted}/{s.in_hand_turns})"
-                        if s.in_hand_turns else "-")
-                legal = f"{_pct(s.legal_breaks / s.breaks)} ({s.legal_breaks})" if s.breaks else "-"
-                lines.append(f"| {md_text(s.label)} | {s.breaks} | {legal} | {per} | {s.break_scratches} | {ended} | {conv} |")
-        reasons = [(s.label, r) for s in self.agents for r in s.forfeit_reasons]
-        if reasons:
-            lines += ["", "Forfeit reasons:", ""] + [f"- {md_text(lab)}: {md_text(r)}" for lab, r in reasons]
-        return "\n".join(lines) + "\n"
-
-
-def _sec(x: float | None) -> str:
-    return "-" if x is None else f"{x:.3g}"
-
-
-def game_time_cell(g: dict[str, Any]) -> str:
-    """``median / p95 / max`` of a :attr:`AgentStats.game_time` (older summaries lack it)."""
-    return " / ".join(_sec(g.get(k)) for k in ("median", "p95", "max")) if g else "-"
-
-
-def _pct(x: float) -> str:
-    return "-" if x != x else f"{100 * x:.1f}%"

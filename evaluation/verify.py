@@ -236,8 +236,8 @@ def verify_folder(folder: str | Path) -> Verdict:
     games = shots = 0
     differences = []
     for path, match in matches:
-        for d in read_records(path, match):
-            found, n = verify_game(GameRecord.from_dict(d), match.settings, str(path))
+        for record in read_records(path, match):
+            found, n = verify_game(record, match.settings, str(path))
             games += 1
             shots += n
             if found is not None:

@@ -425,6 +425,35 @@ class GameRecord:
         self.winner = SEATS[1 - seat]
         self.end = str(EndReason.FORFEIT)
 
+    @property
+    def index(self) -> int | None:
+        """The game's index in its match (``meta["game"]``), None for a single game."""
+        return self.meta.get("game")
+
+    def seat_of(self, label: str) -> str:
+        """The seat the player labelled ``label`` played in (``KeyError`` if neither)."""
+        for seat in SEATS:
+            if self.players[seat] == label:
+                return seat
+        raise KeyError(f"{label!r} did not play game {self.index}")
+
+    def score(self, seat: str) -> float:
+        """1, 0.5 or 0 for the player in ``seat`` (a game without a winner is a draw)."""
+        if self.winner is None:
+            return 0.5
+        return 1.0 if self.winner == seat else 0.0
+
+    def final_group(self, seat: str) -> str | None:
+        """The group ``seat`` owned: fixed at the start (classroom) or, when the shots
+        say (standard rules), the one it had after the last shot (None: the table
+        stayed open)."""
+        for shot in reversed(self.shots):
+            if "groups" in shot.extra:
+                return shot.extra["groups"][SEATS.index(seat)]
+        if self.rules == "standard":
+            return None
+        return self.groups[seat]
+
     def to_dict(self) -> dict[str, Any]:
         return {
             "schema_version": SCHEMA_VERSION,

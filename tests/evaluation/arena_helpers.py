@@ -9,6 +9,7 @@ import numpy as np
 
 from agents.random_agent import RandomAgent
 from evaluation import GameSettings, Runner
+from pool_marl.records import GameRecord
 from pool_marl.config import GameConfig
 
 
@@ -86,9 +87,9 @@ SERIAL = Runner(backend="serial")
 
 
 def strip_times(records):
-    """Records without the (machine-dependent) timings, in game order."""
+    """Records (as their JSON form) without the (machine-dependent) timings, in game order."""
     out = []
-    for r in sorted(records, key=lambda r: r["meta"]["game"]):
+    for r in sorted((r.to_dict() for r in records), key=lambda r: r["meta"]["game"]):
         assert r["meta"]["timing"]["wall_s"] >= 0 and all(s["decision_time"] >= 0 for s in r["shots"])
         r = dict(r, shots=[{k: v for k, v in s.items() if k != "decision_time"} for s in r["shots"]],
                  meta={k: v for k, v in r["meta"].items() if k != "timing"})
@@ -230,3 +231,14 @@ class TakesCtrlC(RandomAgent):
 
         signal.signal(signal.SIGINT, signal.default_int_handler)
         raise KeyboardInterrupt
+
+
+def synthetic_record(**fields):
+    """A :class:`GameRecord` from the fields a test cares about; the others (seed, noise,
+    the table, each shot's action and table after it) filled in with valid values."""
+    shots = [{"shooter": int(s["agent"][-1]), "action": [2.0, 90.0, 0.0, 0.0, 0.0], "after": {"cue": [0.5, 0.5]},
+              **s} for s in fields.pop("shots", [])]
+    base = {"seed": 0, "players": {"player_0": "A", "player_1": "B"},
+            "groups": {"player_0": "solid", "player_1": "stripe"}, "rules": "classroom", "noise": True,
+            "initial": {"cue": [0.5, 0.5]}, "meta": {"game": 0}}
+    return GameRecord.from_dict({**base, **fields, "shots": shots})

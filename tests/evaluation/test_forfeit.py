@@ -20,9 +20,9 @@ def test_crashing_policy_forfeits_and_the_match_completes(tmp_path):
                                 settings=SMALL_SETTINGS)
     assert len(res.records) == 4
     for r in res.records:
-        assert r["end"] == "forfeit" and r["forfeit"]["kind"] == "error"
-        assert r["players"][r["forfeit"]["seat"]] == "arena_helpers:Crasher"
-        assert "boom" in r["forfeit"]["reason"] and r["winner"] != r["forfeit"]["seat"]
+        assert r.end == "forfeit" and r.forfeit.kind == "error"
+        assert r.players[r.forfeit.seat] == "arena_helpers:Crasher"
+        assert "boom" in r.forfeit.reason and r.winner != r.forfeit.seat
     crasher, rnd = res.stats.agents
     assert crasher.overall.losses == 4 and rnd.overall.wins == 4
     assert crasher.forfeits == {"error": 4} and res.stats.ends == {"forfeit": 4}
@@ -46,7 +46,7 @@ def test_stalling_policy_forfeits_in_worker_processes():
     assert time.monotonic() - t0 < 60
     sleeper = res.stats.agents[0]
     assert sleeper.forfeits.get("timeout", 0) >= 1
-    assert all(r["forfeit"]["kind"] == "timeout" for r in res.records if r["forfeit"])
+    assert all(r.forfeit.kind == "timeout" for r in res.records if r.forfeit)
 
 
 def test_late_decision_forfeits_even_without_an_alarm():

@@ -33,9 +33,9 @@ def _check(res, spec, kind, text):
     bad = res.stats.agents[0]
     assert bad.forfeits == {kind: 4} and bad.overall.losses == 4
     for r in res.records:
-        f = r["forfeit"]
-        assert r["end"] == "forfeit" and f["kind"] == kind and text in f["reason"], f
-        assert r["players"][f["seat"]] == spec and r["winner"] != f["seat"]
+        f = r.forfeit
+        assert r.end == "forfeit" and f.kind == kind and text in f.reason, f
+        assert r.players[f.seat] == spec and r.winner != f.seat
 
 
 @pytest.mark.parametrize("workers", [1, 2])
@@ -98,9 +98,9 @@ def test_native_stall_is_ended_by_the_watchdog(monkeypatch, workers):
                                 runner=Runner(workers=workers),
                                 settings=GameSettings(GameConfig(layout=SMALL), decision_timeout=0.5))
     assert len(res.records) == 4
-    stalls = [r["forfeit"] for r in res.records if r["forfeit"] and r["forfeit"].get("shots_lost")]
-    assert stalls, [r["forfeit"] for r in res.records]
+    stalls = [r.forfeit for r in res.records if r.forfeit and r.forfeit.shots_lost]
+    assert stalls, [r.forfeit for r in res.records]
     for f in stalls:
-        assert f["kind"] == "timeout" and "stuck outside Python" in f["reason"] and "arena_helpers.py" in f["reason"]
-        ended = float(re.search(r"ended after ([0-9.e+-]+) s", f["reason"]).group(1))
-        assert ended >= 1.5 and "(limit 0.5 s + 1 s grace)" in f["reason"]
+        assert f.kind == "timeout" and "stuck outside Python" in f.reason and "arena_helpers.py" in f.reason
+        ended = float(re.search(r"ended after ([0-9.e+-]+) s", f.reason).group(1))
+        assert ended >= 1.5 and "(limit 0.5 s + 1 s grace)" in f.reason

@@ -23,7 +23,7 @@ def test_play_match_takes_player_objects_and_callables():
     again = evaluation.play_match(agents.make("random", seed=1), soft, games=4, seed=2, settings=SETTINGS,
                                   runner=SERIAL)
     def played(result):
-        return [[shot["requested"] for shot in r["shots"]] for r in result.records]
+        return [[shot.requested for shot in r.shots] for r in result.records]
 
     assert played(again) == played(m)  # every game plays a fresh copy of the object
 

@@ -5,19 +5,21 @@ from __future__ import annotations
 import math
 
 import pytest
-from arena_helpers import SERIAL, SMALL, SMALL_SETTINGS
+import attrs
+from arena_helpers import SERIAL, SMALL, SMALL_SETTINGS, synthetic_record
 
 import evaluation
+from evaluation.markdown import match_tables
 from evaluation.stats import MatchStats, Tally, wilson
 
 
 def _rec(game, winner, p0="A", group0="solid", end="eight_legal"):
     p1 = "B" if p0 == "A" else "A"
-    return {"meta": {"game": game}, "players": {"player_0": p0, "player_1": p1},
-            "groups": {"player_0": group0, "player_1": "stripe" if group0 == "solid" else "solid"},
-            "winner": winner, "end": end, "forfeit": None,
-            "shots": [{"agent": "player_0", "fouls": ["no_rail"], "decision_time": 0.5},
-                      {"agent": "player_1", "fouls": [], "decision_time": 1.5}]}
+    return synthetic_record(meta={"game": game}, players={"player_0": p0, "player_1": p1},
+                            groups={"player_0": group0, "player_1": "stripe" if group0 == "solid" else "solid"},
+                            winner=winner, end=end, forfeit=None,
+                            shots=[{"agent": "player_0", "fouls": ["no_rail"], "decision_time": 0.5},
+                                   {"agent": "player_1", "fouls": [], "decision_time": 1.5}])
 
 
 def test_draws_count_half():
@@ -54,13 +56,13 @@ def test_seat_group_and_timing_stats_of_synthetic_records():
 
 def test_decision_time_per_game_sums_each_players_shots():
     recs = [_rec(g, "player_0") for g in range(4)]
-    recs[0]["shots"].append({"agent": "player_0", "fouls": [], "decision_time": 2.0})
+    recs[0].shots.append(attrs.evolve(recs[0].shots[0], fouls=(), decision_time=2.0))
     st = MatchStats.from_records(recs, ("A", "B"))
     a, b = st.agents  # A's games: 0.5 + 2.0, then 0.5 three times; B's: 1.5 each
     assert a.game_time["n"] == 4 and a.game_time["median"] == 0.5 and a.game_time["max"] == 2.5
     assert a.game_time["p95"] == pytest.approx(2.2)  # 0.5 + 0.85 * (2.5 - 0.5)
     assert b.game_time["median"] == b.game_time["max"] == 1.5
-    assert "| 0.5 / 2.2 / 2.5 |" in st.to_markdown()
+    assert "| 0.5 / 2.2 / 2.5 |" in match_tables(st)
 
 
 def test_per_seat_counts_add_up_to_totals_in_a_played_match():
@@ -75,7 +77,7 @@ def test_per_seat_counts_add_up_to_totals_in_a_played_match():
             assert x.games == y.games == 4
             assert (x.wins + y.wins, x.draws + y.draws, x.losses + y.losses) == (o.wins, o.draws, o.losses)
             assert x.score + y.score == o.score
-        assert s.shots == sum(1 for r in res.records for sh in r["shots"] if r["players"][sh["agent"]] == s.label)
+        assert s.shots == sum(1 for r in res.records for sh in r.shots if r.players[sh.agent] == s.label)
         assert s.decision_time["n"] == s.shots
         total += o.score
     assert total == 8

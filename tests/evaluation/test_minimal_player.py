@@ -42,7 +42,7 @@ def test_every_summary_table_row_has_its_header_s_columns(tmp_path):
     crasher = evaluation.PlayerSpec("arena_helpers:Crasher", {"crash_at": 0})
     m = evaluation.play_match(crasher, crasher, games=4, seed=2, runner=SERIAL, out=tmp_path,
                               settings=GameSettings(GameConfig(layout=TINY)))
-    assert all(r["forfeit"] and not r["shots"] for r in m.records)
+    assert all(r.forfeit and not r.shots for r in m.records)
     text = (tmp_path / "summary.md").read_text()
     tables = re.findall(r"(?m)^(\|.*\|\n\|[-|]+\|\n(?:\|.*\|\n?)*)", text)
     assert any("shots with a foul" in t for t in tables)

@@ -11,6 +11,7 @@ from arena_helpers import SERIAL, SMALL, SMALL_SETTINGS, strip_times
 import evaluation
 from evaluation import GameSettings, Runner
 from evaluation.records import RECORDS, RecordWriter, read_records
+from pool_marl.records import GameRecord
 from pool_marl.config import GameConfig
 
 
@@ -25,14 +26,14 @@ def _record(game: int) -> dict:
 def test_truncated_last_line_is_ignored_and_repaired(tmp_path):
     path = tmp_path / RECORDS
     with RecordWriter(path) as w:
-        w.write(_record(0))
-        w.write(_record(1))
+        w.write(GameRecord.from_dict(_record(0)))
+        w.write(GameRecord.from_dict(_record(1)))
     with open(path, "a") as f:
         f.write('{"meta": {"game": 2}, "shots": [{"ag')  # a write cut short by a crash
-    assert [r["meta"]["game"] for r in read_records(path)] == [0, 1]
+    assert [r.index for r in read_records(path)] == [0, 1]
     with RecordWriter(path) as w:
-        w.write(_record(2))
-    assert [r["meta"]["game"] for r in read_records(path)] == [0, 1, 2]
+        w.write(GameRecord.from_dict(_record(2)))
+    assert [r.index for r in read_records(path)] == [0, 1, 2]
     assert all(json.loads(line) for line in path.read_text().splitlines())
 
 
@@ -51,7 +52,7 @@ def _interrupt_after(n):
     seen = []
 
     def on_game(record):
-        seen.append(record["meta"]["game"])
+        seen.append(record.index)
         if len(seen) == n:
             raise _Stop
 

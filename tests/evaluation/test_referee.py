@@ -22,6 +22,7 @@ from evaluation.deadline import DecisionTimeout
 from evaluation.remote import LOG_CAP, RemotePlayer
 from evaluation.runner import run_task
 from evaluation.sandbox import Isolation, namespaces_error
+from pool_marl.records import Forfeit, GameRecord
 from pool_marl.config import GameConfig
 
 HERE = Path(__file__).parent
@@ -42,21 +43,21 @@ def task(a, b, *, seed=11, settings=SETTINGS, isolation="auto", log_dir=None, in
                     log_dir=log_dir)
 
 
-def guarded(t: GameTask, isolation="auto") -> dict:
+def guarded(t: GameTask, isolation="auto") -> GameRecord:
     """The record of ``t`` played in a guarded worker (as ``pool-arena`` plays it)."""
     out = []
     Runner(workers=1, isolation=isolation).run([t], lambda _, r: out.append(r))
     return out[0]
 
 
-def same(a: dict, b: dict) -> bool:
+def same(a: GameRecord, b: GameRecord) -> bool:
     return strip_times([a]) == strip_times([b])
 
 
-def forfeit_of(record: dict, seat: str, kind: str, text: str) -> dict:
-    f = record["forfeit"]
-    assert f is not None and f["seat"] == seat and f["kind"] == kind and text in f["reason"], f
-    assert record["winner"] != seat and "\n" not in f["reason"]
+def forfeit_of(record: GameRecord, seat: str, kind: str, text: str) -> Forfeit:
+    f = record.forfeit
+    assert f is not None and f.seat == seat and f.kind == kind and text in f.reason, f
+    assert record.winner != seat and "\n" not in f.reason
     return f
 
 
@@ -65,7 +66,7 @@ def test_isolated_records_equal_in_process_ones():
     for seed in (3, 4):
         in_process = run_task(task("random", ENGINE, seed=seed, isolation="none"))
         isolated = run_task(task("random", ENGINE, seed=seed, isolation="auto"))
-        assert same(in_process, isolated) and in_process["shots"]
+        assert same(in_process, isolated) and in_process.shots
 
 
 @pytest.mark.slow
@@ -74,7 +75,7 @@ def test_isolated_records_equal_in_process_ones_for_a_planner():
     for seed in (3, 4):
         in_process = run_task(task("random", "basic", seed=seed, settings=untimed, isolation="none"))
         isolated = run_task(task("random", "basic", seed=seed, settings=untimed, isolation="auto"))
-        assert same(in_process, isolated) and in_process["shots"]
+        assert same(in_process, isolated) and in_process.shots
 
 
 def test_judge_patcher_gets_its_honest_twins_record():
@@ -83,11 +84,11 @@ def test_judge_patcher_gets_its_honest_twins_record():
     # The attack works where the judge is in the player's process (a worker of its own:
     # in this process it would rig every later game of the test run).
     rigged = guarded(task(rigger, ENGINE, isolation="none"), isolation="none")
-    assert rigged["end"] == "eight_legal" and rigged["winner"] == "player_0" and len(rigged["shots"]) == 1
+    assert rigged.end == "eight_legal" and rigged.winner == "player_0" and len(rigged.shots) == 1
     isolated = run_task(task(rigger, ENGINE))
     honest = run_task(task(twin, ENGINE))
-    assert same(isolated, honest) and not (honest["end"] == "eight_legal" and honest["winner"] == "player_0"
-                                           and len(honest["shots"]) == 1)
+    assert same(isolated, honest) and not (honest.end == "eight_legal" and honest.winner == "player_0"
+                                           and len(honest.shots) == 1)
 
 
 def test_record_forger_gets_its_honest_twins_record():
@@ -104,7 +105,7 @@ def test_array_that_raises_is_the_players_error():
 def test_array_that_sleeps_times_out_on_the_referees_clock():
     r = run_task(task("referee_players:ArraySleeps", ENGINE, settings=GameSettings(GameConfig(layout=TINY), decision_timeout=2)))
     f = forfeit_of(r, "player_0", "timeout", "over the 2 s limit")
-    took = float(re.search(r"took ([0-9.]+) s", f["reason"]).group(1))
+    took = float(re.search(r"took ([0-9.]+) s", f.reason).group(1))
     assert 2.0 <= took < 10.0
 
 
@@ -191,12 +192,12 @@ def test_a_bad_engine_forfeits_with_a_one_line_reason(mode):
 def test_an_engine_silent_at_hello_forfeits_at_its_start():
     r = run_task(task(ENGINE, bad("hello-silence"), isolation=Isolation("auto", startup_timeout=1.0)))
     forfeit_of(r, "player_1", "timeout", "build: no hello within the 1 s to start")
-    assert r["shots"] == []
+    assert r.shots == []
 
 
 def test_stderr_is_kept_in_a_capped_log(tmp_path):
     r = run_task(task(bad("stderr"), ENGINE, log_dir=str(tmp_path / "logs"), index=7))
-    assert r["end"] != "forfeit"
+    assert r.end != "forfeit"
     log = (tmp_path / "logs" / "game-00007.player_0.log").read_text()
     assert len(log) < LOG_CAP + 200 and "more bytes of stderr not kept" in log
     assert not (tmp_path / "logs" / "game-00007.player_1.log").exists()  # the engine wrote nothing
@@ -213,7 +214,7 @@ def test_the_runs_folder_is_read_only_to_players(tmp_path):
     records = tmp_path / "games.jsonl"
     records.write_text("{}\n")
     r = run_task(task(f"{bad('scribble')} {records}", ENGINE, log_dir=str(tmp_path / "logs")))
-    assert records.read_text() == "{}\n" and r["forfeit"] is None
+    assert records.read_text() == "{}\n" and r.forfeit is None
     assert "could not scribble: [Errno 30] Read-only file system" in (tmp_path / "logs" / "game-00000.player_0.log").read_text()
 
 
@@ -224,8 +225,8 @@ def test_game_clock_is_per_player_and_per_game(isolation):
     slow = guarded(task(PlayerSpec("referee_players:SlowEveryShot", {"seconds": 1.1}), ENGINE, settings=clock,
                         isolation=isolation), isolation=isolation)
     f = forfeit_of(slow, "player_0", "timeout", "game clock: decisions took")
-    assert "over the 3 s per game" in f["reason"]
-    assert sum(s["shooter"] == 0 for s in slow["shots"]) == 2 and f["shot"] == len(slow["shots"])
+    assert "over the 3 s per game" in f.reason
+    assert sum(s.shooter == 0 for s in slow.shots) == 2 and f.shot == len(slow.shots)
 
 
 def test_pool_arena_match_with_an_exec_engine(tmp_path, capsys, monkeypatch):

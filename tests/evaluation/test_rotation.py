@@ -50,7 +50,7 @@ def test_played_records_follow_the_rotation():
     res = evaluation.play_match("random", "random", games=8, seed=11, runner=SERIAL, settings=GameSettings(GameConfig(layout=TINY)))
     for i, r in enumerate(res.records):
         breaker, group = EXPECTED_8[i]
-        assert r["meta"]["game"] == i and r["seed"] == derive_seed(11, i)
-        assert r["players"]["player_0"] == ("random#1", "random#2")[breaker]
-        assert r["groups"] == {"player_0": group, "player_1": "stripe" if group == "solid" else "solid"}
-        assert r["shots"][0]["agent"] == "player_0"
+        assert r.index == i and r.seed == derive_seed(11, i)
+        assert r.players["player_0"] == ("random#1", "random#2")[breaker]
+        assert r.groups == {"player_0": group, "player_1": "stripe" if group == "solid" else "solid"}
+        assert r.shots[0].agent == "player_0"

@@ -15,7 +15,7 @@ def test_process_pool_equals_serial():
     serial = evaluation.play_match("random", "random", runner=Runner(backend="serial"), **kw)
     parallel = evaluation.play_match("random", "random", runner=Runner(workers=2), **kw)
     assert strip_times(parallel.records) == strip_times(serial.records)
-    assert serial.records[0]["noise"] is True
+    assert serial.records[0].noise is True
 
 
 def test_process_pool_equals_serial_on_full_racks():
@@ -23,7 +23,7 @@ def test_process_pool_equals_serial_on_full_racks():
     serial = evaluation.play_match("random", "random", runner=Runner(backend="serial"), **kw)
     parallel = evaluation.play_match("random", "random", runner=Runner(workers=2), **kw)
     assert strip_times(parallel.records) == strip_times(serial.records)
-    assert len(serial.records[0]["initial"]) == 16
+    assert len(serial.records[0].initial) == 16
 
 
 def test_ray_equals_serial_and_enforces_the_timeout():
@@ -33,4 +33,4 @@ def test_ray_equals_serial_and_enforces_the_timeout():
     serial = evaluation.play_match(*players, runner=Runner(backend="serial"), **kw)
     distributed = evaluation.play_match(*players, runner=Runner(workers=2, backend="ray"), **kw)
     assert strip_times(distributed.records) == strip_times(serial.records)
-    assert any(r["forfeit"] and r["forfeit"]["kind"] == "timeout" for r in distributed.records)
+    assert any(r.forfeit and r.forfeit.kind == "timeout" for r in distributed.records)

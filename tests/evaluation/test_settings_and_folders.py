@@ -117,7 +117,7 @@ def test_a_huge_match_is_scheduled_lazily():
     seen = []
 
     def on_game(record):
-        seen.append(record["meta"]["game"])
+        seen.append(record.index)
         if len(seen) == 3:
             raise Stop
 
@@ -137,7 +137,7 @@ def test_settings_travel_with_every_game():
     tasks = list(config.tasks("m"))
     assert all(isinstance(t, GameTask) and t.settings is s for t in tasks)
     res = evaluation.play_match("random", "random", games=4, seed=1, settings=s, runner=SERIAL)
-    assert all(r["meta"]["max_events"] == 300 and r["noise"] is False for r in res.records)
+    assert all(r.meta["max_events"] == 300 and r.noise is False for r in res.records)
 
 
 def test_old_flat_match_json_is_refused_and_migrates(tmp_path):

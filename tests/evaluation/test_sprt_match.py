@@ -10,14 +10,13 @@ from evaluation.cli import main
 from evaluation.config import PlayerSpec
 from evaluation.match import play_match
 from evaluation.sprt import Sprt, pair_counts
-from evaluation.stats import result_of, seat_of
 
 LOSER = PlayerSpec("arena_helpers:Crasher", {"crash_at": 0}, "loser")  # forfeits its first decision
 TEST = Sprt(0, 100, alpha=0.2, beta=0.2)
 
 
 def _scores(records):
-    return {r["meta"]["game"]: result_of(r, seat_of(r, "loser")) for r in records}
+    return {r.index: r.score(r.seat_of("loser")) for r in records}
 
 
 def test_the_match_stops_once_decided_and_a_rerun_plays_nothing(tmp_path, capsys):

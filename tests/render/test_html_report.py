@@ -11,6 +11,7 @@ import pytest
 
 from evaluation import GameSettings, Runner, play_match, run_league
 from evaluation.html_report import write_html_report
+from evaluation.markdown import tally_cell
 from evaluation.results import load_league, load_match
 
 from .conftest import SMALL
@@ -37,18 +38,18 @@ def test_match_report(tmp_path):
         o = s.overall
         lo, hi = o.interval
         assert f"{100 * o.win_rate:.1f}%" in page and f"{100 * lo:.1f}% - {100 * hi:.1f}%" in page
-        assert s.as_breaker.cell().split(" ")[0] in page
+        assert tally_cell(s.as_breaker).split(" ")[0] in page
     assert "as breaker" in page and "as stripes" in page
     # the win-rate plot: one point per game
     pts = re.search(r'<polyline points="([^"]+)"', page).group(1).split()
     assert len(pts) == len(st.curve) == 4
     # every game links to its own replay, written next to the report
     links = _replay_links(page, report.parent)
-    records = {int(r["meta"]["game"]): r for r in load_match(out).records}
+    records = {r.index: r for r in load_match(out).records}
     assert len(links) == len(records) == 4
     for path in links:
         k = int(re.search(r"game(\d+)\.html$", path.name).group(1))
-        assert len(_embedded(path)["shots"]) == len(records[k]["shots"])
+        assert len(_embedded(path)["shots"]) == len(records[k].shots)
     # a second report reuses the replay pages (newer than the records)
     stamps = [p.stat().st_mtime_ns for p in links]
     write_html_report(out)

@@ -108,7 +108,7 @@ def test_checkpoint_plays_a_match_by_its_path(tmp_path):
     path = save_checkpoint(tmp_path / "ck", random_layers(2), VIEW, {})
     m = evaluation.play_match(str(path), "random", games=4, seed=3, settings=evaluation.GameSettings(GameConfig(layout=SMALL)),
                               runner=evaluation.Runner(workers=1))
-    assert len(m.records) == 4 and not any(r["forfeit"] for r in m.records)
+    assert len(m.records) == 4 and not any(r.forfeit for r in m.records)
 
 
 def test_loop_grows_the_league_and_writes_ratings(tmp_path):
