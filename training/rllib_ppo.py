@@ -14,12 +14,14 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from pool_marl import eight_ball_v0
+from pool_marl.config import GAME_OPTIONS, GameConfig, add_game_options
 
 # Under `uv run`, Ray would start its workers with `uv run` in a fresh copy of this folder
 # (a new environment without the extra, its JIT cache cold); they use this interpreter
@@ -39,7 +41,7 @@ def require_extra() -> None:
 
 
 def make_env(cfg: dict[str, Any]):
-    """The AEC game in RLlib's wrapper; ``cfg`` goes to ``eight_ball_v0.env``."""
+    """The AEC game in RLlib's wrapper; ``cfg`` (a ``GameConfig.to_dict()``) goes to ``eight_ball_v0.env``."""
     from ray.rllib.env.wrappers.pettingzoo_env import PettingZooEnv
 
     return PettingZooEnv(eight_ball_v0.env(**cfg))
@@ -85,7 +87,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--out", default="runs/rllib")
     p.add_argument("--address", default=os.environ.get("RAY_ADDRESS"),
                    help="a Ray cluster's head, HOST:PORT (default $RAY_ADDRESS; none: a local Ray)")
+    add_game_options(p, (*GAME_OPTIONS, "reward", "shaped_scale"))
     a = p.parse_args(argv)
+    try:
+        game = GameConfig.from_args(a)
+    except ValueError as e:
+        print(f"training.rllib_ppo: {e}", file=sys.stderr)
+        return 2
     require_extra()
     import ray
 
@@ -93,7 +101,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         ray.init(address=a.address)  # the cluster's own resources
     else:
         ray.init(num_cpus=max(1, a.env_runners), include_dashboard=False)
-    algo = ppo_config(batch=a.batch, env_runners=a.env_runners, seed=a.seed).build_algo()
+    algo = ppo_config(batch=a.batch, env_runners=a.env_runners, seed=a.seed, env_config=game.to_dict()).build_algo()
     try:
         t0 = time.perf_counter()
         for i in range(1, a.iterations + 1):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from training import measure, ppo
+from training import measure, ppo, rllib_ppo
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -40,3 +40,9 @@ def test_the_speed_benchmark_defaults_to_runs_and_its_recorded_table_has_every_p
     table = (ROOT / "benchmarks" / "results" / "agent_speed.md").read_text()
     for name in ("new", "basic_pro", "basic"):  # the rows docs/agents.md quotes
         assert f"\n| {name} | " in table, name
+
+
+def test_the_rllib_command_reads_the_games_options_and_refuses_a_bad_one_first(capsys):
+    assert rllib_ppo.main(["--noise", "nan", "--rules", "standard"]) == 2  # before Ray is needed
+    err = capsys.readouterr().err.strip()
+    assert err.splitlines() == [err] and "noise: nan" in err
