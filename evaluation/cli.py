@@ -10,6 +10,8 @@
     pool-arena replay runs/new-basic --game 3 --out game3.html
     pool-arena migrate runs/new-basic     # a folder of an older pool_marl, in the current format
     pool-arena verify runs/new-basic      # replay every recorded game and check its record
+    pool-arena render --seed 7 --out table.png    # the table after a seeded break, as a PNG
+    pool-arena screenshot game3.html game3.png --shot 2   # a replay page in headless chromium
 
 Re-running a ``match`` or ``league`` command on the same ``--out`` resumes it. Every
 setting is checked before anything is written; a wrong one (or a folder that cannot
@@ -42,6 +44,7 @@ from evaluation.settings import GameSettings, add_settings_options
 from evaluation.sprt import Sprt
 from evaluation.verify import verify_folder
 from pool_marl.config import GameConfig, add_game_options
+from pool_marl.render.opening import STRAIGHT_BREAK, table_after
 from pool_marl.rules import ShotOutcome
 from pool_marl.text import describe_shot
 
@@ -127,7 +130,31 @@ def _parser() -> argparse.ArgumentParser:
     vf = sub.add_parser("verify", help="replay every recorded game from its seed and actions and check every "
                                        "shot and result against its record (exit code 1 if one differs)")
     vf.add_argument("results", help="a match or league output directory")
+    rd = sub.add_parser("render", help="save the environment's top-down image of the table after a seeded break "
+                                       "(and random shots) as a PNG")
+    rd.add_argument("--seed", type=_seed, default=7, help="game seed: rack, noise, random shots (default 7)")
+    rd.add_argument("--break", dest="strike", type=_strike, default=STRAIGHT_BREAK, metavar="V0,PHI,THETA,A,B",
+                    help="the break shot (default: 8 m/s straight up the table)")
+    rd.add_argument("--group", choices=["solid", "stripe"], default="stripe",
+                    help="player_0's group (default stripe: the rack's apex ball is a stripe)")
+    rd.add_argument("--shots", type=int, default=1, help="shots to play, the break included (default 1)")
+    rd.add_argument("--out", default="table.png", help="the PNG to write (default table.png)")
+    sc = sub.add_parser("screenshot", help="photograph a replay page (pool-arena replay) in headless chromium")
+    sc.add_argument("html", help="a replay page (pool-arena replay ... --out game.html)")
+    sc.add_argument("png", help="the PNG to write")
+    sc.add_argument("--shot", type=int, default=1, help="the shot to show (1-based, default 1)")
+    sc.add_argument("--at", type=float, default=0.5, help="how far through the shot, 0..1 (default 0.5)")
     return ap
+
+
+def _strike(text: str) -> tuple[float, ...]:
+    try:
+        values = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        values = ()
+    if len(values) != 5:
+        raise argparse.ArgumentTypeError(f"five numbers V0,PHI,THETA,A,B, got {text!r}")
+    return values
 
 
 def _lazy(module: str, attr: str, what: str) -> Any:
@@ -220,6 +247,19 @@ def _play(args: argparse.Namespace) -> int:
     return 0
 
 
+def _render(args: argparse.Namespace) -> int:
+    """The table after a seeded break as a PNG."""
+    if args.shots < 1:
+        raise ValueError(f"render: --shots counts the break, at least 1, got {args.shots}")
+    image = _lazy("PIL.Image", "fromarray", "render")
+    frame, state = table_after(args.seed, strike=args.strike, group=args.group, shots=args.shots)
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    image(frame).save(out)
+    print(f"table: {out} after {state.shot_count} shots")
+    return 0
+
+
 def _run(args: argparse.Namespace) -> int:
     if args.command == "play":
         return _play(args)
@@ -258,6 +298,16 @@ def _run(args: argparse.Namespace) -> int:
         changed = migrate(args.results)
         print("\n".join(f"migrated: {p} (the old one: {p.name}.bak)" for p in changed)
               or f"{args.results}: already in the current format")
+        return 0
+    if args.command == "render":
+        return _render(args)
+    if args.command == "screenshot":
+        if not Path(args.html).is_file():
+            raise ValueError(f"screenshot: {args.html} is not a file (write one with pool-arena replay)")
+        if not 0.0 <= args.at <= 1.0 or args.shot < 1:
+            raise ValueError(f"screenshot: --shot is 1-based and --at lies in 0..1, got {args.shot}, {args.at}")
+        shoot = _lazy("pool_marl.replay.screenshot", "screenshot", "screenshot")
+        print(f"screenshot: {shoot(args.html, args.png, shot=args.shot, at=args.at)}")
         return 0
     if args.command == "verify":
         verdict = verify_folder(args.results)

@@ -1,6 +1,6 @@
 """A PNG of a replay page, taken in headless Debian chromium (via Playwright).
 
-    python -m pool_marl.replay.screenshot game.html replay.png --shot 3 --at 0.5
+    pool-arena screenshot game.html replay.png --shot 3 --at 0.5
 
 Needs the ``playwright`` Python package (a dev dependency) and a chromium binary
 (``apt-get install chromium``); Playwright's own browser download is never used.
@@ -8,7 +8,6 @@ Needs the ``playwright`` Python package (a dev dependency) and a chromium binary
 
 from __future__ import annotations
 
-import argparse
 import shutil
 from contextlib import contextmanager
 from pathlib import Path
@@ -50,18 +49,3 @@ def screenshot(html: str | Path, png: str | Path, *, shot: int = 1, at: float = 
         page.evaluate(f"window.replay.seekTime({int(shot) - 1}, {float(at)})")
         page.screenshot(path=str(png), full_page=False)
     return png
-
-
-def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("html", help="a replay page (pool-arena replay ... --out game.html)")
-    p.add_argument("png", help="the PNG to write")
-    p.add_argument("--shot", type=int, default=1, help="the shot to show (1-based)")
-    p.add_argument("--at", type=float, default=0.5, help="how far through the shot (0..1)")
-    args = p.parse_args(argv)
-    print(f"screenshot: {screenshot(args.html, args.png, shot=args.shot, at=args.at)}")
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
