@@ -44,7 +44,7 @@ def start_game(
 ) -> tuple[Any, GameRecord]:
     """The reset environment of a game and its record before the first shot."""
     env = eight_ball_v0.env(config=settings.game)
-    env.reset(seed=seed, options=settings.game.reset_options(group))
+    env.reset(seed=seed, options={"group": group})  # the layout: the config's
     raw = env.unwrapped
     g0 = Group(group)
     meta = {**(meta or {}), "max_events": raw.max_events}  # the cap a replay must use

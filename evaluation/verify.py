@@ -163,7 +163,7 @@ def verify_game(record: GameRecord, settings: GameSettings, folder: str = "") ->
     if record.meta.get("max_events", game_config.max_events) != game_config.max_events:
         return diff(None, "meta.max_events", record.meta["max_events"], game_config.max_events)
     env = eight_ball_v0.env(config=game_config)
-    env.reset(seed=record.seed, options=game_config.reset_options(record.groups[SEATS[0]]))
+    env.reset(seed=record.seed, options={"group": record.groups[SEATS[0]]})
     raw = env.unwrapped
     if record.noise != (raw.noise is not None):
         return diff(None, "noise", record.noise, raw.noise is not None)

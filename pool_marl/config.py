@@ -111,11 +111,6 @@ class GameConfig:
     def rules_name(self) -> str:
         return self.rules if isinstance(self.rules, str) else self.rules.name
 
-    def reset_options(self, group: str) -> dict[str, Any]:
-        """The environment's ``reset`` options for a game where ``player_0`` owns
-        ``group`` (the environment starts from this config's layout itself)."""
-        return {"group": group}
-
     def to_dict(self) -> dict[str, Any]:
         """As JSON-ready values (noise as :func:`~pool_marl.noise.noise_spec`, the
         ruleset by name, layout positions as lists)."""
