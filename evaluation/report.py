@@ -5,9 +5,7 @@ the tables ``pool-arena report`` prints, all recomputed from the records alone."
 from __future__ import annotations
 
 import shlex
-
 from pathlib import Path
-from typing import Any
 
 from evaluation import records as rec_io
 from evaluation.config import LEAGUE_CONFIG, MATCH_CONFIG, folder_kind

@@ -156,7 +156,7 @@ from pettingzoo.utils import wrappers
 from pool_marl import observation as obs_codec
 from pool_marl.config import GameConfig
 from pool_marl.rewards import NEW_AGENT
-from pool_marl.rules import Ruleset, ShotOutcome, get_ruleset
+from pool_marl.rules import ShotOutcome, get_ruleset
 from pool_marl.shot import play_shot
 from pool_marl.table_state import SEATS, TableState
 
