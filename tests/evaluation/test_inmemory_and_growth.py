@@ -5,9 +5,10 @@ import pytest
 import agents
 import evaluation
 from agents.random_agent import RandomAgent
+from pool_marl.config import GameConfig
 
 SMALL = {"cue": [0.5, 0.5], "1": [0.5, 1.2], "9": [0.3, 1.6], "8": [0.7, 1.6]}
-SETTINGS = evaluation.GameSettings(layout=SMALL, noise=False)
+SETTINGS = evaluation.GameSettings(GameConfig(layout=SMALL, noise=False))
 SERIAL = evaluation.Runner(backend="serial")
 
 
@@ -22,7 +23,7 @@ def test_play_match_takes_player_objects_and_callables():
     again = evaluation.play_match(agents.make("random", seed=1), soft, games=4, seed=2, settings=SETTINGS,
                                   runner=SERIAL)
     def played(result):
-        return [[shot["requested"] for shot in r["shots"]] for r in result.records]
+        return [[shot.requested for shot in r.shots] for r in result.records]
 
     assert played(again) == played(m)  # every game plays a fresh copy of the object
 
