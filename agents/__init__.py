@@ -13,6 +13,7 @@ import gymnasium
 
 from agents.core import BasePolicy, Policy
 from agents.registry import REGISTRY, make, register, resolve
+from pool_marl.wrappers.masks import SPEC
 
 __all__ = ["BasePolicy", "Policy", "REGISTRY", "make", "register", "resolve"]
 
@@ -23,7 +24,7 @@ def _register() -> None:
     for env_id, kwargs in (("pool_marl/EightBall-v0", {}), ("pool_marl/EightBall3-v0", {"balls": 3})):
         if env_id not in gymnasium.registry:
             gymnasium.register(env_id, entry_point="agents.opponents:eight_ball_env", kwargs=kwargs,
-                               disable_env_checker=True)
+                               disable_env_checker=True, additional_wrappers=SPEC)
 
 
 _register()

@@ -40,12 +40,14 @@ def _register() -> None:
     """Register ``pool_marl/eight_ball-v0`` where PettingZoo has a registry (1.27+), and
     the Gymnasium adapter without an opponent, ``pool_marl/PotTask-v0`` (the ids whose
     opponent is a named player are registered by :mod:`agents`, the layer that has
-    players)."""
+    players); both kinds forward ``action_masks()`` (:mod:`pool_marl.wrappers.masks`)."""
     import gymnasium
+
+    from pool_marl.wrappers.masks import SPEC
 
     if "pool_marl/PotTask-v0" not in gymnasium.registry:
         gymnasium.register("pool_marl/PotTask-v0", entry_point="pool_marl.wrappers.pot_task:PotTaskEnv",
-                           disable_env_checker=True)
+                           disable_env_checker=True, additional_wrappers=SPEC)
     try:
         from pettingzoo import register
     except ImportError:

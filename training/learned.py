@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 
 from agents.core import BasePolicy
 from agents.registry import PLAYER_FILE
+from pool_marl.action import Action
 from pool_marl.records import SCHEMA_VERSION
 from pool_marl.rules import get_ruleset
 from pool_marl.wrappers import CandidateShots, LearnerView
@@ -105,7 +106,7 @@ def check_layers(layers: Sequence[tuple[NDArray, NDArray]], view: LearnerView) -
     base = space["observation"] if view.actions == "discrete" else space
     size = int(np.prod(base.shape))
     n_in = size // view.candidates.n if view.observation == "shots" else size
-    n_out = 1 if view.observation == "shots" else view.candidates.n if view.actions == "discrete" else 5
+    n_out = 1 if view.observation == "shots" else view.candidates.n if view.actions == "discrete" else _n_means(view)
     width = n_in
     for k, (w, b) in enumerate(layers):
         if w.ndim != 2 or w.shape[0] != width or b.shape != (w.shape[1],):
@@ -125,6 +126,17 @@ def read_view(path: str | Path) -> tuple[dict[str, Any], LearnerView]:
         raise ValueError(f"{file}: missing") from None
     except (OSError, ValueError, KeyError, TypeError, AttributeError, RecursionError) as e:
         raise ValueError(f"{file}: not a checkpoint's settings ({type(e).__name__}: {e})") from None
+
+
+def _n_means(view: LearnerView) -> int:
+    """The continuous action's size: 5, or the unit action's (8 with a placement and a call)."""
+    return int(view.action_space().shape[0]) if view.actions == "unit" else 5
+
+
+def _played(action: Any) -> Any:
+    """The view's action as ``act`` returns it: float64 numbers, or the ``Action`` (with
+    its placement and call) under a ruleset whose action is a ``Dict``."""
+    return action if isinstance(action, Action) else np.asarray(action, dtype=np.float64)
 
 
 class LearnedPlayer(BasePolicy):
@@ -168,11 +180,11 @@ class LearnedPlayer(BasePolicy):
         else:
             out = forward(self.layers, x)
         if mask is None:  # continuous: the network's mean action
-            return np.asarray(self.view.to_action(np.clip(out[:5], -1.0, 1.0), state), dtype=np.float64)
+            return _played(self.view.to_action(np.clip(out[:_n_means(self.view)], -1.0, 1.0), state))
         logits = np.where(mask, out, -np.inf)
         if self.greedy:
             i = int(np.argmax(logits))
         else:
             p = np.exp(logits - logits.max())
             i = int(self.rng.choice(len(p), p=p / p.sum()))
-        return np.asarray(self.view.to_action(i, state), dtype=np.float64)
+        return _played(self.view.to_action(i, state))

@@ -25,7 +25,7 @@ from agents.core import reset_player
 import evaluation
 from pool_marl.seeding import derive_seed
 from evaluation.stats import wilson
-from pool_marl import decode_observation
+from pool_marl import Action, decode_observation
 from pool_marl.wrappers import LearnerView, PotTaskEnv
 
 
@@ -38,7 +38,8 @@ class RandomCandidate(agents.BasePolicy):
         view = LearnerView(actions="discrete", rules=self.rules)
         state = decode_observation(observation)
         i = int(self.rng.choice(np.flatnonzero(view.mask(state))))
-        return np.asarray(view.to_action(i, state), dtype=np.float64)
+        action = view.to_action(i, state)
+        return action if isinstance(action, Action) else np.asarray(action, dtype=np.float64)
 
 
 def potting_rate(player: Any, shots: int, seed: int, noise: float = 1.0) -> dict[str, Any]:

@@ -15,7 +15,17 @@ index      meaning
 51         shots played / the ruleset's shot limit
 =========  ==========================================================
 
-A pocketed ball's x, y are 0. One network plays both seats and both groups without
+Rulesets with ball in hand and a break (``extended_observation``: ``standard``) add the
+raw observation's three flags (55 values):
+
+=========  ==========================================================
+52         1 if the seat to shoot has the cue ball in hand
+53         1 if that ball in hand is restricted to the kitchen
+54         1 if the next shot is the opening break
+=========  ==========================================================
+
+A pocketed ball's x, y are 0 (after a scratch the cue ball's row is pocketed until it
+is placed). One network plays both seats and both groups without
 relearning which colour is whose.
 """
 
@@ -26,9 +36,10 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from pool_marl.observation import XY_HIGH, XY_LOW
-from pool_marl.table_state import BALL_INDEX, CUE, EIGHT, Group, TableState
+from pool_marl.table_state import BALL_INDEX, CUE, EIGHT, BallInHand, Group, TableState
 
 SIZE = 52
+EXTENDED_SIZE = 55
 _MID = (XY_LOW + XY_HIGH) / 2
 _HALF = (XY_HIGH - XY_LOW) / 2
 
@@ -47,12 +58,13 @@ def ball_order(state: TableState, seat: int) -> list[int]:
     return [BALL_INDEX[b] for b in (CUE, *mine.balls, *theirs.balls, EIGHT)]
 
 
-def observation_space() -> spaces.Box:
-    return spaces.Box(-1.0, 1.0, (SIZE,), dtype=np.float32)
+def observation_space(extended: bool = False) -> spaces.Box:
+    """The canonical ``Box``; ``extended``: with the ball-in-hand, kitchen and break flags."""
+    return spaces.Box(-1.0, 1.0, (EXTENDED_SIZE if extended else SIZE,), dtype=np.float32)
 
 
-def encode(state: TableState, seat: int, max_shots: int) -> NDArray[np.float32]:
-    """The canonical observation of ``state`` from ``seat``."""
+def encode(state: TableState, seat: int, max_shots: int, extended: bool = False) -> NDArray[np.float32]:
+    """The canonical observation of ``state`` from ``seat`` (``extended``: 55 values)."""
     idx = ball_order(state, seat)
     balls = np.zeros((16, 3))
     on = ~state.pocketed[idx]
@@ -60,4 +72,7 @@ def encode(state: TableState, seat: int, max_shots: int) -> NDArray[np.float32]:
     balls[:, 2] = state.pocketed[idx]
     tail = [float(state.is_cleared(seat)), float(state.is_cleared(1 - seat)),
             float(state.groups[seat] is None), min(1.0, state.shot_count / max(1, max_shots))]
+    if extended:
+        tail += [float(state.ball_in_hand is not None), float(state.ball_in_hand is BallInHand.KITCHEN),
+                 float(state.break_shot)]
     return np.concatenate([balls.ravel(), tail]).astype(np.float32)

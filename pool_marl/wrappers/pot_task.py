@@ -17,15 +17,19 @@ env = gymnasium.make("pool_marl/PotTask-v0", n=3, noise=LinearSchedule(5000))  #
 `n` (own balls, a count or `(lo, hi)`), `opponent_n` (default: 0, none of the other
 group), `eight=True`, `noise` (a scale of Table I, or a callable `episode -> scale`
 such as `LinearSchedule`), `position=0.0`, `observation="canonical"`, `actions="unit"`,
-`candidates`, `rules="classroom"`, `max_events=5000`.
+`candidates`, `masked_penalty=1.0`, `rules="classroom"` (or `"standard"`: the same drill, the
+table's groups set, no ball in hand; the observation and action modes of that ruleset),
+`max_events=5000`.
 
 ## Infos
 `potted` (bool), `foul` (str or ""), `own_pocketed` (int), `noise_scale` (float),
 `episode` (int, counted from the last seeded reset; it drives the schedule);
-`action_mask` (int8, (K,)) in the discrete mode.
+`action_mask` (int8, (K,)) and `masked` (bool) in the discrete mode.
 
 ## Episode End
-Termination after the one shot; no truncation.
+Termination after the one shot; no truncation. A masked-out discrete slot is not
+played: the table stays, reward `-masked_penalty`, not terminated, `info["masked"]`
+True (`env.action_masks()` gives the mask, as in `SingleAgentEnv`).
 """
 
 from __future__ import annotations
@@ -84,6 +88,7 @@ class PotTaskEnv(gym.Env):
         observation: str = "canonical",
         actions: str = "unit",
         candidates: CandidateShots | None = None,
+        masked_penalty: float = 1.0,
         rules: str | Ruleset = "classroom",
         max_events: int = MAX_EVENTS,
     ):
@@ -93,6 +98,7 @@ class PotTaskEnv(gym.Env):
         self.noise = noise
         self.position = float(position)
         self.max_events = int(max_events)
+        self.masked_penalty = float(masked_penalty)
         self.view = LearnerView(observation, actions, candidates or CandidateShots(), rules)
         self.observation_space = self.view.observation_space()
         self.action_space = self.view.action_space()
@@ -104,8 +110,16 @@ class PotTaskEnv(gym.Env):
         """The noise scale of the current episode (0 none, 1 Table I)."""
         return float(self.noise(self.episode) if callable(self.noise) else self.noise)
 
-    def _extra(self, state: TableState) -> dict[str, Any]:
-        return {"action_mask": self.view.mask(state).astype(np.int8)} if self.view.actions == "discrete" else {}
+    def _extra(self, state: TableState, masked: bool = False) -> dict[str, Any]:
+        if self.view.actions != "discrete":
+            return {}
+        return {"action_mask": self.view.mask(state).astype(np.int8), "masked": masked}
+
+    def action_masks(self) -> np.ndarray:
+        """The discrete mode's legal-slot mask of the table to shoot, as bools."""
+        if self.state is None:
+            raise RuntimeError("action_masks() before reset(): call reset() first")
+        return self.view.mask(self.state)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -113,7 +127,8 @@ class PotTaskEnv(gym.Env):
             self.episode = 0
         g = Group(str(self.np_random.choice(["solid", "stripe"])))
         groups = (g, g.other)
-        self.state = TableState.from_layout(self.layouts(self.np_random, groups), groups=groups)
+        self.state = TableState.from_layout(self.layouts(self.np_random, groups), groups=groups,
+                                            rules=self.view.rules.name)
         info = {"potted": False, "foul": "", "own_pocketed": 0, "noise_scale": self.noise_scale,
                 "episode": self.episode, **self._extra(self.state)}
         return self.view.observe(self.state, 0), info
@@ -121,6 +136,10 @@ class PotTaskEnv(gym.Env):
     def step(self, action: Any):
         if self.state is None:
             raise RuntimeError("step() before reset(): call reset() first")
+        if self.view.masked(action, self.state):  # never played: the same table, a penalty
+            info = {"potted": False, "foul": "", "own_pocketed": 0, "noise_scale": self.noise_scale,
+                    "episode": self.episode, **self._extra(self.state, masked=True)}
+            return self.view.observe(self.state, 0), -self.masked_penalty, False, False, info
         scale = self.noise_scale
         outcome: ShotOutcome = simulate_and_judge(
             self.state, self.view.to_action(action, self.state), rules=self.view.rules, rng=self.np_random,

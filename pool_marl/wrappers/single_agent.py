@@ -22,17 +22,30 @@ or `"stripe"`. A game the opponent ends before the learner has acted (an 8 on th
 break) is dealt again; `info["redeals"]` counts those of the episode.
 
 ## Action Space
-`actions="box"`: the ruleset's box (`V0, phi, theta, a, b`, float64, clipped as
-`eight_ball_v0.env()` clips); `"unit"`: `Box(-1, 1, (5,), float32)` mapped linearly
-onto the box; `"discrete"`: `Discrete(K)` candidate shots
-(`pool_marl.wrappers.CandidateShots`, K = 144 by default) with a mask.
+`actions="box"`: the ruleset's action space (classroom: `V0, phi, theta, a, b`, float64;
+standard: its `Dict` of the shot, the cue ball's placement and the call), clipped as
+`eight_ball_v0.env()` clips (an illegal placement moved to the nearest legal point);
+`"unit"`: `Box(-1, 1, (5,), float32)` mapped linearly onto the box, under the standard
+rules `(8,)`: the five numbers, the placement over the ball-in-hand area (kitchen or
+table) and the call (see `pool_marl.wrappers.view`); `"discrete"`: `Discrete(K)`
+candidate shots (`pool_marl.wrappers.CandidateShots`, K = 144 by default) with a mask;
+under ball in hand each candidate places the cue ball, on the 8 it calls its pocket.
+
+A masked-out discrete slot is not played: `step` leaves the game as it was, returns the
+same observation, reward `-masked_penalty` (default 1.0, as much as a lost game),
+`terminated=truncated=False` and `info["masked"] = True`.
 
 ## Observation Space
-`observation="raw"`: the environment's 52 float64 (`pool_marl.observation`);
-`"canonical"`: 52 float32 in [-1, 1] from the learner's seat, own group first
-(`pool_marl.wrappers.canonical`). In the discrete mode the observation is
-`{"observation": ..., "action_mask": Box(0, 1, (K,), int8)}`; `env.action_masks()`
-gives the same mask as bools (sb3-contrib's convention).
+`observation="raw"`: the environment's float64 vector (52; 55 under the standard rules,
+`pool_marl.observation`); `"canonical"`: 52 float32 in [-1, 1] from the learner's seat,
+own group first, and under the standard rules the ball-in-hand, kitchen and break flags
+(55; `pool_marl.wrappers.canonical`). In the discrete mode the observation is
+`{"observation": ..., "action_mask": Box(0, 1, (K,), int8)}`; `action_masks()` gives the
+same mask as bools (sb3-contrib's convention). On an env from `gymnasium.make` it is
+reachable as `env.action_masks()` (the ids add `pool_marl.wrappers.ActionMasks`, the
+outermost wrapper, which forwards it), through any further wrapper as
+`env.get_wrapper_attr("action_masks")()`, and on a vector env as
+`envs.call("action_masks")`.
 
 An opponent that raises or returns an action the game refuses raises `OpponentError`
 (naming the opponent) from `step` or `reset`; the adapter then refuses `step` until the
@@ -48,8 +61,11 @@ A rack (or `layouts(rng, groups)`, e.g. `pool_marl.curriculum.RandomLayout(n=3)`
 table each game), with the opponent's shots played first when the learner trails.
 
 ## Episode End
-1. Termination: the game ends (8 pocketed, cue and 8, the shot limit).
-2. Truncation: none (the shot limit decides the game).
+1. Termination: the game ends with a result (8 pocketed, cue and 8; under the classroom
+   rules also its 60-shot limit, which decides the game by the balls left).
+2. Truncation: the game is cut off without a result (the standard rules' 200-shot
+   limit, 0 reward each): `truncated=True, terminated=False`, so a learner bootstraps
+   the value of the last observation instead of taking it as an end.
 
 ## Infos
 Same keys and types at every reset and step (safe for `gymnasium.vector`): `seat`
@@ -57,11 +73,12 @@ Same keys and types at every reset and step (safe for `gymnasium.vector`): `seat
 `own_pocketed` (int, by the learner's shot), `foul` (str, the learner's decisive foul
 or ""), `shot_count` (int), `end` (str, "" while the game goes on), `winner` (int seat,
 -1 none or draw), `result` (float: 1 win, 0.5 draw, 0 loss, -1 while going); in the
-discrete mode also `action_mask` (int8, (K,)).
+discrete mode also `action_mask` (int8, (K,)) and `masked` (bool: the step's slot was masked
+out and not played).
 
 ## Arguments
 `opponent`, `seat="alternate"`, `group="random"`, `observation="raw"`, `actions="box"`,
-`candidates=CandidateShots()`, `layouts=None`, `rules="classroom"`, `reward="terminal"`,
+`candidates=CandidateShots()`, `masked_penalty=1.0`, `layouts=None`, `rules="classroom"`, `reward="terminal"`,
 `noise=True`, `shaped_scale=0.01`, `max_events=5000`, `max_redeals=100`,
 `render_mode=None | "ansi" | "rgb_array"`.
 
@@ -150,6 +167,7 @@ class SingleAgentEnv(gym.Env):
         observation: str = "raw",
         actions: str = "box",
         candidates: CandidateShots | None = None,
+        masked_penalty: float = 1.0,
         layouts: RandomLayout | Callable | None = None,
         rules: str | Ruleset = "classroom",
         reward: str = "terminal",
@@ -164,6 +182,7 @@ class SingleAgentEnv(gym.Env):
         self.seat_mode = _seat_choice(seat)
         self.group_mode = _group_choice(group)
         self.layouts = layouts
+        self.masked_penalty = float(masked_penalty)
         self.max_redeals = int(max_redeals)
         self.game = raw_env(render_mode, noise=noise, rules=rules, reward=reward, shaped_scale=shaped_scale,
                             max_events=max_events, clip_actions=True)
@@ -181,7 +200,10 @@ class SingleAgentEnv(gym.Env):
         return float(self.game.rewards[AGENTS[self.seat]])
 
     def _over(self) -> bool:
-        return any(self.game.terminations.values()) or any(self.game.truncations.values())
+        return self._terminated() or any(self.game.truncations.values())
+
+    def _terminated(self) -> bool:
+        return any(self.game.terminations.values())
 
     def _play_opponent(self) -> tuple[float, int]:
         """Play the opponent's shots until the learner's turn or the end."""
@@ -201,11 +223,13 @@ class SingleAgentEnv(gym.Env):
     def _observe(self) -> Any:
         return self.view.observe(self.game.table_state, self.seat)
 
-    def _info(self, outcome: ShotOutcome | None, redeals: int, opponent_shots: int) -> dict[str, Any]:
+    def _info(self, outcome: ShotOutcome | None, redeals: int, opponent_shots: int,
+              masked: bool = False) -> dict[str, Any]:
         info = {"seat": self.seat, "redeals": redeals, "opponent_shots": opponent_shots,
                 **step_info(outcome, self.seat)}
         if self.view.actions == "discrete":
             info["action_mask"] = self.view.mask(self.game.table_state).astype(np.int8)
+            info["masked"] = masked
         return info
 
     # -- Gymnasium API -------------------------------------------------------------------
@@ -243,21 +267,27 @@ class SingleAgentEnv(gym.Env):
         if self._done:
             raise RuntimeError("step() after the episode ended (or before reset()): call reset() first")
         state = self.game.table_state
+        if self.view.masked(action, state):  # never played: the game as it was, a penalty
+            info = self._info(None, 0, 0, masked=True)
+            info["shot_count"] = int(state.shot_count)
+            return self._observe(), -self.masked_penalty, False, False, info
         self.game.step(self.view.to_action(action, state))
         mine = self.game.last_outcome
         reward = self._learner_reward()
         more, shots = self._play_opponent()
         reward += more
-        terminated = self._over()
-        self._done = terminated
+        over = self._over()
+        terminated = self._terminated()
+        self._done = over
         info = self._info(mine, 0, shots)
-        if terminated:  # the game's end, whoever shot last
+        if over:  # the game's end, whoever shot last
             info.update({k: v for k, v in step_info(self.game.last_outcome, self.seat).items()
                          if k in ("end", "winner", "result", "shot_count")})
-        return self._observe(), reward, terminated, False, info
+        return self._observe(), reward, terminated, over and not terminated, info
 
     def action_masks(self) -> np.ndarray:
-        """The discrete mode's legal-slot mask, as bools (sb3-contrib's convention)."""
+        """The discrete mode's legal-slot mask, as bools (sb3-contrib's convention;
+        through wrappers: ``env.get_wrapper_attr("action_masks")()``)."""
         return self.view.mask(self.game.table_state)
 
     def render(self):

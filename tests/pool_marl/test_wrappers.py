@@ -44,18 +44,23 @@ class FirstTable:
         return self.first if self.calls == 1 else RandomLayout(n=3)(rng, groups)
 
 
-@pytest.mark.parametrize("kw", [{}, {"observation": "canonical", "actions": "unit"},
-                                {"observation": "canonical", "actions": "discrete"},
-                                {"observation": "shots", "actions": "discrete"}])
-def test_single_agent_passes_check_env(kw):
-    env = gymnasium.make("pool_marl/EightBall3-v0", opponent="random", opponent_seed=0, **kw)
+MODES = [{"observation": "raw", "actions": "box"}, {"observation": "canonical", "actions": "box"},
+         {"observation": "canonical", "actions": "unit"}, {"observation": "canonical", "actions": "discrete"},
+         {"observation": "raw", "actions": "discrete"}, {"observation": "shots", "actions": "discrete"}]
+RULES = ["classroom", "standard"]
+
+
+@pytest.mark.parametrize("rules", RULES)
+@pytest.mark.parametrize("kw", MODES, ids=lambda kw: f"{kw['observation']}-{kw['actions']}")
+def test_single_agent_passes_check_env(kw, rules):
+    env = gymnasium.make("pool_marl/EightBall3-v0", opponent="random", opponent_seed=0, rules=rules, **kw)
     check_env(env.unwrapped, skip_render_check=True)
 
 
-@pytest.mark.parametrize("kw", [{}, {"actions": "discrete", "observation": "raw"},
-                                {"actions": "discrete", "observation": "shots"}])
-def test_pot_task_passes_check_env(kw):
-    check_env(gymnasium.make("pool_marl/PotTask-v0", **kw).unwrapped, skip_render_check=True)
+@pytest.mark.parametrize("rules", RULES)
+@pytest.mark.parametrize("kw", MODES, ids=lambda kw: f"{kw['observation']}-{kw['actions']}")
+def test_pot_task_passes_check_env(kw, rules):
+    check_env(gymnasium.make("pool_marl/PotTask-v0", rules=rules, **kw).unwrapped, skip_render_check=True)
 
 
 def test_import_does_not_import_agents():
@@ -78,22 +83,31 @@ def test_make_with_a_named_opponent_and_an_object():
         SingleAgentEnv(miss, seat=2)
 
 
+@pytest.mark.parametrize("rules", RULES)
 @pytest.mark.parametrize("vector", [gymnasium.vector.SyncVectorEnv, gymnasium.vector.AsyncVectorEnv])
-def test_vector_envs_with_two_envs(vector):
-    fns = [lambda: gymnasium.make("pool_marl/EightBall3-v0", opponent="random", observation="canonical",
-                                  actions="unit", seat=1) for _ in range(2)]
-    envs = vector(fns)
-    try:
-        obs, info = envs.reset(seed=5)
-        assert obs.shape == (2, 52) and obs.dtype == np.float32
-        assert list(info["seat"]) == [1, 1]
-        envs.action_space.seed(0)
-        for _ in range(6):
-            obs, reward, term, trunc, info = envs.step(envs.action_space.sample())
-            assert reward.shape == (2,) and info["result"].dtype == np.float64
-            assert info["foul"].shape == (2,) and info["winner"].dtype.kind == "i"
-    finally:
-        envs.close()
+def test_vector_envs_with_two_envs(vector, rules):
+    size = 52 if rules == "classroom" else 55
+    for actions in ("unit", "discrete"):
+        fns = [lambda: gymnasium.make("pool_marl/EightBall3-v0", opponent="random", observation="canonical",
+                                      actions=actions, seat=1, rules=rules) for _ in range(2)]
+        envs = vector(fns)
+        try:
+            obs, info = envs.reset(seed=5)
+            assert list(info["seat"]) == [1, 1]
+            if actions == "unit":
+                assert obs.shape == (2, size) and obs.dtype == np.float32
+            else:
+                assert obs["observation"].shape == (2, size) and obs["action_mask"].shape == (2, 144)
+                masks = envs.call("action_masks")
+                assert [m.dtype for m in masks] == [bool, bool]
+                assert np.array_equal(np.stack(masks), obs["action_mask"].astype(bool))
+            envs.action_space.seed(0)
+            for _ in range(6):
+                obs, reward, term, trunc, info = envs.step(envs.action_space.sample())
+                assert reward.shape == (2,) and info["result"].dtype == np.float64
+                assert info["foul"].shape == (2,) and info["winner"].dtype.kind == "i"
+        finally:
+            envs.close()
 
 
 def test_opponent_shots_and_rewards_play_inside_step():
@@ -299,3 +313,137 @@ def test_the_learner_s_own_bad_action_is_a_value_error_and_the_game_goes_on():
     with pytest.raises(ValueError):
         env.step(np.array([np.nan, 0, 0, 0, 0]))
     env.step(miss(env.game.observe("player_0")))  # still the learner's turn, the game as it was
+
+
+# -- under both rulesets: truncation, the mask, ball in hand and the call -------------------------------------------
+
+def test_the_standard_shot_limit_is_a_truncation_and_the_classroom_s_a_termination():
+    from pool_marl.rules import Classroom, Standard
+    from pool_marl.wrappers import single_agent
+
+    layout = {"cue": (0.45, 0.45), "1": (0.8, 1.5), "9": (0.2, 1.5), "8": (0.3, 1.8)}
+    for rules, terminated, truncated in ((Standard(max_shots=2), False, True), (Classroom(max_shots=2), True, False)):
+        opponent = agents.make("random", seed=0, rules=rules)
+        env = SingleAgentEnv(opponent, seat=0, layouts=FirstTable(layout), noise=False, rules=rules)
+        env.reset(seed=0)
+        obs, reward, term, trunc, info = env.step({"shot": miss(None)} if rules.name == "standard" else miss(None))
+        assert (term, trunc) == (terminated, truncated), rules.name
+        assert info["end"] == "shot_limit" and info["shot_count"] == 2 and info["opponent_shots"] == 1
+        with pytest.raises(RuntimeError, match="reset"):  # the episode is over either way
+            env.step(miss(None))
+    assert "`truncated=True, terminated=False`" in single_agent.__doc__
+
+
+@pytest.mark.parametrize("rules", RULES)
+def test_a_masked_slot_is_a_no_op_with_a_penalty_never_a_shot(rules):
+    env = SingleAgentEnv(agents.make("random", seed=0, rules=rules), seat=0, observation="canonical",
+                         actions="discrete", layouts=RandomLayout(n=3), noise=False, rules=rules, masked_penalty=0.5)
+    obs, info = env.reset(seed=2)
+    assert info["masked"] is False
+    before = env.game.table_state
+    banned = int(np.flatnonzero(obs["action_mask"] == 0)[0])
+    nxt, reward, term, trunc, info = env.step(banned)
+    assert env.game.table_state is before and env.game.last_outcome is None  # no shot was played
+    assert reward == -0.5 and not term and not trunc and info["masked"] is True and info["opponent_shots"] == 0
+    assert np.array_equal(nxt["observation"], obs["observation"]) and np.array_equal(nxt["action_mask"],
+                                                                                     obs["action_mask"])
+    _, _, _, _, info = env.step(int(np.flatnonzero(obs["action_mask"])[0]))
+    assert info["masked"] is False and env.game.table_state.shot_count >= 1  # a legal slot plays
+    task = PotTaskEnv(n=2, actions="discrete", rules=rules)
+    obs, _ = task.reset(seed=0)
+    banned = int(np.flatnonzero(obs["action_mask"] == 0)[0])
+    _, reward, term, _, info = task.step(banned)
+    assert reward == -1.0 and not term and info["masked"] and task.state is not None
+    assert np.array_equal(task.action_masks(), obs["action_mask"].astype(bool))
+
+
+def test_action_masks_through_gymnasium_s_wrappers():
+    env = gymnasium.make("pool_marl/EightBall3-v0", opponent="random", observation="canonical", actions="discrete")
+    obs, _ = env.reset(seed=3)
+    assert not hasattr(env.unwrapped, "spec") or env.spec.additional_wrappers[-1].name == "ActionMasks"
+    assert np.array_equal(env.action_masks(), obs["action_mask"].astype(bool))
+    wrapped = gymnasium.wrappers.RecordEpisodeStatistics(env)
+    assert np.array_equal(wrapped.get_wrapper_attr("action_masks")(), obs["action_mask"].astype(bool))
+    task = gymnasium.make("pool_marl/PotTask-v0", actions="discrete")
+    obs, _ = task.reset(seed=0)
+    assert np.array_equal(task.action_masks(), obs["action_mask"].astype(bool))
+
+
+def _standard(layout=None, **kw):
+    return pool_marl.get_ruleset("standard").initial_state(np.random.default_rng(0), {"layout": layout, **kw}
+                                                           if layout else {})
+
+
+def test_canonical_observation_carries_ball_in_hand_kitchen_and_break_flags():
+    view = LearnerView("canonical", "unit", rules="standard")
+    rack = _standard()
+    obs = view.observe(rack, 0)
+    assert obs.shape == (55,) and view.observation_space().contains(obs)
+    assert list(obs[52:]) == [1.0, 1.0, 1.0]  # in hand, kitchen, the break
+    anywhere = _standard(EIGHT_TO_LB, ball_in_hand="anywhere")
+    assert list(view.observe(anywhere, 0)[52:]) == [1.0, 0.0, 0.0]
+    assert list(view.observe(_standard(EIGHT_TO_LB), 0)[52:]) == [0.0, 0.0, 0.0]
+    assert LearnerView("canonical", "unit").observe(TableState.from_layout(EIGHT_TO_LB), 0).shape == (52,)
+
+
+def test_discrete_candidates_place_the_cue_ball_under_ball_in_hand_and_call_on_the_eight():
+    from pool_marl import Action
+    from pool_marl.geometry import ghost_ball
+    from pool_marl.table_state import HEAD_STRING, POCKET_IDS, POCKETS
+
+    rules = pool_marl.get_ruleset("standard")
+    view = LearnerView("shots", "discrete", rules=rules)
+    for state, kitchen in ((_standard(), True), (_standard(EIGHT_TO_LB, ball_in_hand="anywhere"), False)):
+        mask = view.mask(state)
+        assert mask.any()
+        placed = set()
+        for i in np.flatnonzero(mask)[::7]:
+            a = view.to_action(int(i), state)
+            assert isinstance(a, Action) and a.cue is not None and a.pocket is None
+            assert rules.placement_problem(state, a.cue) is None  # a legal placement
+            assert not kitchen or a.cue[1] <= HEAD_STRING
+            placed.add(a.cue)
+            prepared, _ = rules.prepare(state, a, clip=False)  # the ruleset takes it as it is
+            assert prepared.position("cue") == pytest.approx(a.cue)
+        assert len(placed) > 1  # each slot places for its own shot
+    # Ball in hand anywhere: the 1 (an open table's solid, seat 0's slot 0) straight into lb from behind it.
+    state = _standard({"cue": (0.5, 1.0), "1": (0.3, 0.3), "9": (0.8, 1.5), "8": (0.3, 1.8)}, ball_in_hand="anywhere")
+    lb = POCKET_IDS.index("lb")
+    slot = (0 * 6 + lb) * 3 + 1
+    a = view.to_action(slot, state)
+    ghost = ghost_ball(state.position("1"), np.array(POCKETS["lb"]))
+    assert aim_phi(np.array(a.cue), ghost) == pytest.approx(a.phi)
+    assert view.candidates.features(state, rules)[slot, 1] < 0.01  # a straight shot from the placement
+    # On the 8 (seat 0's solids cleared): no placement, the slot's pocket is the call.
+    on_eight = TableState.from_layout({"cue": (0.5, 0.5), "8": (0.5, 1.0), "9": (0.3, 1.5)},
+                                      groups=(Group.SOLID, Group.STRIPE), rules="standard")
+    assert rules.constraints(on_eight).call_required
+    for i in np.flatnonzero(view.mask(on_eight)):
+        a = view.to_action(int(i), on_eight)
+        assert a.cue is None and a.pocket == POCKET_IDS[(int(i) // 3) % 6]
+    classroom = LearnerView("canonical", "discrete").to_action(0, TableState.from_layout(EIGHT_TO_LB))
+    assert isinstance(classroom, np.ndarray) and classroom.shape == (5,)  # the classroom's action as before
+
+
+def test_unit_actions_under_standard_rules_carry_the_placement_and_the_call():
+    from pool_marl.table_state import HEAD_STRING, POCKET_IDS
+
+    view = LearnerView("canonical", "unit", rules="standard")
+    assert view.action_space().shape == (8,)
+    rack = _standard()
+    area = view.rules.constraints(rack).area
+    a = view.to_action(np.array([-1, -1, -1, -1, -1, -1, 1, 1], np.float32), rack)
+    assert np.allclose(a.to_array(), LOW) and a.cue == pytest.approx((area.x0, HEAD_STRING)) and a.pocket is None
+    on_eight = TableState.from_layout({"cue": (0.5, 0.5), "8": (0.5, 1.0), "9": (0.3, 1.5)},
+                                      groups=(Group.SOLID, Group.STRIPE), rules="standard")
+    calls = [view.to_action(np.array([0, 0, 0, 0, 0, 0, 0, u]), on_eight) for u in (-1, -0.5, 0.01, 1)]
+    assert [c.pocket for c in calls] == [POCKET_IDS[0], POCKET_IDS[1], POCKET_IDS[3], POCKET_IDS[5]]
+    assert all(c.cue is None for c in calls)  # no ball in hand: no placement
+    with pytest.raises(ValueError, match="8 finite numbers"):
+        view.to_action(np.zeros(5), rack)
+    env = SingleAgentEnv(agents.make("random", seed=0, rules="standard"), seat=0, observation="canonical",
+                         actions="unit", rules="standard", noise=False)
+    env.reset(seed=0)
+    env.step(np.array([1, 0, 0, 0, 0, 0, -1, 0], np.float32))  # the break from the kitchen's head-string edge
+    shot = env.game.infos["player_0"]["shot"]
+    assert shot["break"] and shot["placed"][1] <= HEAD_STRING
