@@ -3,14 +3,19 @@
 ``python -m training.ppo --steps 30000 --seed 0 --out runs/ppo_pot``
 trains a policy on the one-shot potting task (``PotTaskEnv``: 1-7 own balls, 0-7 of the
 other group and the 8, Table I execution noise; ``--noise-ramp`` raises it from 0 over a
-part of the run instead), with a progress bar; every ``--stage`` steps it writes the
-checkpoint (a player directory that ``agents.make`` and ``pool-arena`` load), skrl's
-agent (``--resume`` continues from it: a pickle, loaded only with the sha256 this module
-wrote beside it, or with ``--trust``; see :mod:`training.pickled`), ``curve.csv`` and ``curve.png`` (potting rate
-over training). The masked policy is skrl's ``CategoricalMixin`` whose logits are set to
--1e9 where the observation's ``action_mask`` is 0 (the mask rides in the flattened
-observation; see :func:`split_mask`). With ``--observation shots`` (the default) the
-policy sees each candidate's features and scores them with one shared MLP.
+part of the run instead), with a progress bar. The run's configuration is a
+:class:`training.config.TrainConfig` (every field an option, ``--help``), stored as
+``OUT/config.json``. Every ``--stage`` steps it writes the checkpoint (a player
+directory that ``agents.make`` and ``pool-arena`` load), skrl's agent (``--resume``
+continues from it: a pickle, loaded only with the sha256 this module wrote beside it,
+or with ``--trust``; see :mod:`training.pickled`), ``curve.csv`` and ``curve.png``
+(potting rate over training) and TensorBoard scalars (``OUT/tb``,
+:mod:`training.eventlog`). ``--seeds 0,1,2`` trains one run per seed
+(``OUT/seed_0`` ...) and plots their curves with a band (``OUT/curves.png``). The
+masked policy is skrl's ``CategoricalMixin`` whose logits are set to -1e9 where the
+observation's ``action_mask`` is 0 (the mask rides in the flattened observation; see
+:func:`split_mask`). With ``--observation shots`` (the default) the policy sees each
+candidate's features and scores them with one shared MLP.
 """
 
 from __future__ import annotations
@@ -31,11 +36,15 @@ from pool_marl.wrappers import PotTaskEnv
 from pool_marl.seeding import derive_seed
 from evaluation.plot import integer_ticks
 from agents.registry import PLAYER_FILE
+from training.config import PPO as COMMAND
+from training.config import TrainConfig, add_arguments, check_run, prepare_run
+from training.eventlog import EventLog
 from training.learned import SETTINGS, save_checkpoint
 from training.pickled import TRUST_HELP, check_pickle, read_sidecar, write_sidecar
+from training.seeds import SEEDS_HELP, planned_runs, plot_seeds
 
-HIDDEN = (64, 64)
 AGENT_FILE = "skrl_agent.pkl"
+CURVE = "curve.csv"
 
 
 def require_extra() -> None:
@@ -151,36 +160,33 @@ class PPOLearner:
         env: a discrete-mode adapter (``actions="discrete"``), ideally wrapped in
             :class:`EpisodeLog`; with ``observation="shots"`` the networks score each
             candidate's features with shared weights (see :func:`build_models`).
-        seed: skrl's seed (network initialisation, action sampling).
-        hidden: hidden layer sizes. rollouts: steps per PPO update, in
-            ``mini_batches`` mini-batches for ``epochs`` epochs.
-        learning_rate: Adam's step size. entropy: the entropy bonus's scale.
+        config: the run's configuration: the seed (network initialisation, action
+            sampling), the hidden sizes and PPO's hyperparameters.
     """
 
-    def __init__(self, env: gym.Env, *, seed: int = 0, hidden: Sequence[int] = HIDDEN, rollouts: int = 64,
-                 learning_rate: float = 1e-3, epochs: int = 4, mini_batches: int = 2, entropy: float = 0.0):
+    def __init__(self, env: gym.Env, config: TrainConfig = TrainConfig()):
         require_extra()
-        from skrl import config
+        from skrl import config as skrl_config
         from skrl.agents.jax.ppo import PPO, PPO_CFG
         from skrl.envs.wrappers.jax import wrap_env
         from skrl.memories.jax import RandomMemory
         from skrl.utils import set_seed
 
-        config.jax.backend = "numpy"
-        set_seed(seed)
-        self.env, self.hidden, self.seed = env, tuple(hidden), seed
+        skrl_config.jax.backend = "numpy"
+        set_seed(config.seed)
+        c = self.config = config
+        self.env, self.hidden, self.seed = env, tuple(c.hidden), c.seed
         self.per_candidate = env.unwrapped.view.observation == "shots"
-        self.hyper = {"rollouts": rollouts, "learning_rate": learning_rate, "epochs": epochs,
-                      "mini_batches": mini_batches, "entropy": entropy}
         self.wrapped = wrap_env(env, wrapper="gymnasium", verbose=False)
-        models = build_models(env.observation_space, env.action_space, hidden, self.per_candidate)
+        models = build_models(env.observation_space, env.action_space, c.hidden, self.per_candidate)
         for role, m in models.items():
             m.init_state_dict(role=role)
         self.policy = models["policy"]
-        memory = RandomMemory(memory_size=rollouts, num_envs=1, device=self.wrapped.device)
-        cfg = PPO_CFG(rollouts=rollouts, learning_epochs=epochs, mini_batches=mini_batches, discount_factor=0.99,
-                      gae_lambda=0.95, learning_rate=learning_rate, grad_norm_clip=0.5, ratio_clip=0.2,
-                      value_clip=0.2, entropy_loss_scale=entropy, value_loss_scale=0.5,
+        memory = RandomMemory(memory_size=c.rollouts, num_envs=1, device=self.wrapped.device)
+        cfg = PPO_CFG(rollouts=c.rollouts, learning_epochs=c.epochs, mini_batches=c.mini_batches,
+                      discount_factor=c.discount, gae_lambda=c.gae_lambda, learning_rate=c.learning_rate,
+                      grad_norm_clip=c.grad_norm_clip, ratio_clip=c.ratio_clip, value_clip=c.value_clip,
+                      entropy_loss_scale=c.entropy, value_loss_scale=c.value_loss_scale,
                       experiment={"write_interval": 0, "checkpoint_interval": 0})
         self.agent = PPO(models=models, memory=memory, observation_space=env.observation_space,
                          action_space=env.action_space, device=self.wrapped.device, cfg=cfg)
@@ -190,25 +196,33 @@ class PPOLearner:
         self._obs = None
 
     @classmethod
-    def for_selfplay(cls, pool: Any, *, balls: int | None, seed: int, noise: bool | float = True,
-                     observation: str = "shots", init: str | Path | None = None, trust: bool = False,
-                     **kwargs: Any) -> PPOLearner:
-        """A learner playing full games (``balls`` per group on random tables) against
-        ``pool`` (a :class:`training.selfplay.OpponentPool`), shaped reward; ``init``: a
-        checkpoint directory of this module whose networks it starts from (its pickled
-        agent is checked by :func:`training.pickled.check_pickle`, ``trust``: not)."""
+    def for_selfplay(cls, pool: Any, config: TrainConfig = TrainConfig(), *, trust: bool = False) -> PPOLearner:
+        """A learner playing full games (``config.balls`` per group on random tables, 0:
+        racks) against ``pool`` (a :class:`training.selfplay.OpponentPool`) under
+        ``config.rules``, shaped reward; ``config.init``: a checkpoint directory of this
+        module whose networks it starts from (its pickled agent is checked by
+        :func:`training.pickled.check_pickle`, ``trust``: not)."""
         from pool_marl.curriculum import RandomLayout
         from pool_marl.wrappers import SingleAgentEnv
 
-        env = SingleAgentEnv(pool, observation=observation, actions="discrete", reward="shaped", noise=noise,
-                             layouts=None if balls is None else RandomLayout(n=balls))
+        env = SingleAgentEnv(pool, observation=config.observation, actions="discrete", reward="shaped",
+                             noise=config.noise, rules=config.rules,
+                             layouts=RandomLayout(n=config.balls) if config.balls else None)
         env = EpisodeLog(env, on_end=lambda info: pool.record(info["result"]))
-        if init is not None:
-            check_pickle(Path(init) / AGENT_FILE, trust=trust)
-        learner = cls(env, seed=seed, **kwargs)
-        if init is not None:
-            learner.agent.load(str(Path(init) / AGENT_FILE))
+        if config.init is not None:
+            check_pickle(Path(config.init) / AGENT_FILE, trust=trust)
+        learner = cls(env, config)
+        if config.init is not None:
+            learner.agent.load(str(Path(config.init) / AGENT_FILE))
         return learner
+
+    def losses(self) -> dict[str, float]:
+        """skrl's tracked means (policy and value loss, entropy ...) since the last call,
+        as ``ppo/<name>`` scalars for the run log."""
+        data = self.agent.tracking_data
+        out = {"ppo/" + tag.replace(" / ", "/"): float(np.mean(v)) for tag, v in data.items() if len(v)}
+        data.clear()
+        return out
 
     def learn(self, steps: int, *, progress: bool = True, total: int | None = None, bar: Any = None) -> None:
         """``steps`` more environment steps, PPO updating every ``rollouts`` steps
@@ -252,7 +266,13 @@ class PPOLearner:
         check_pickle(path, trust=trust)
         self.agent.load(str(path))
         self.timestep = int(read_sidecar(path).get("timestep", 0))
+        if isinstance(self.env, EpisodeLog):  # the episodes' steps go on from the restored count
+            self.env.steps = self.timestep
         self._obs = None
+
+    def episodes(self) -> list[tuple[int, float, float, float]]:
+        """The finished episodes since this learner was made (:class:`EpisodeLog` rows)."""
+        return list(getattr(self.env, "rows", []))
 
     def layers(self) -> list[tuple[np.ndarray, np.ndarray]]:
         """The policy network's dense layers as numpy (what :class:`LearnedPlayer` runs)."""
@@ -265,7 +285,7 @@ class PPOLearner:
         """The current policy as a checkpoint (player directory), with skrl's agent
         beside it (:data:`AGENT_FILE`, what :meth:`restore` continues from)."""
         meta = {"library": "skrl (JAX) PPO", "seed": self.seed, "hidden": list(self.hidden),
-                "network": "per_candidate" if self.per_candidate else "mlp", **self.hyper,
+                "network": "per_candidate" if self.per_candidate else "mlp", "config": self.config.to_dict(),
                 "steps_trained": self.timestep, "name": Path(path).name, **settings}
         Path(path).mkdir(parents=True, exist_ok=True)
         self.save_agent(Path(path) / AGENT_FILE)  # before player.json, which marks the checkpoint saved
@@ -309,75 +329,96 @@ def read_curve(path: Path) -> list[tuple[int, float, float, float]]:
 def write_outputs(learner: PPOLearner, env: EpisodeLog, out: Path, settings: dict[str, Any]) -> None:
     """The checkpoint, skrl's agent (to resume), ``curve.csv`` and ``curve.png``."""
     learner.save(out, settings)
-    with open(out / "curve.csv", "w") as f:
-        f.write("step,return,potted,noise_scale\n")
-        f.writelines(f"{s},{r},{int(pt)},{n}\n" for s, r, pt, n in env.rows)
+    write_curve(env.rows, out / CURVE, "potted")
     plot_curve(env.rows, out / "curve.png")
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m training.ppo", description=__doc__.split("\n\n")[0])
-    p.add_argument("--steps", type=int, default=30000, help="training steps in all (one shot each)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--observation", choices=("shots", "canonical"), default="shots",
-                   help="shots: each candidate's features, scored with shared weights; canonical: the table")
-    p.add_argument("--hidden", type=int, nargs="+", default=[64, 64])
-    p.add_argument("--lr", type=float, default=1e-3, help="learning rate")
-    p.add_argument("--rollouts", type=int, default=128, help="steps per PPO update")
-    p.add_argument("--epochs", type=int, default=4)
-    p.add_argument("--mini-batches", type=int, default=4)
-    p.add_argument("--entropy", type=float, default=0.01, help="entropy bonus scale")
-    p.add_argument("--noise-ramp", type=float, default=0.0,
-                   help="fraction of the run over which noise goes 0 -> Table I (0: Table I throughout)")
-    p.add_argument("--stage", type=int, default=2500, help="save the checkpoint every this many steps")
-    p.add_argument("--resume", action="store_true",
-                   help="continue the run saved in --out (unpickles its skrl_agent.pkl: runs code stored in it)")
-    p.add_argument("--trust", action="store_true", help=TRUST_HELP)
-    p.add_argument("--out", default="runs/ppo_pot",
-                   help="the checkpoint folder (default runs/ppo_pot); a fresh run refuses one that holds a checkpoint")
-    p.add_argument("--no-progress", action="store_true")
-    a = p.parse_args(argv)
-    if not a.resume and (Path(a.out) / PLAYER_FILE).exists():
-        print(f"training.ppo: {a.out} already holds a checkpoint: --resume continues it, or choose another --out",
-              file=sys.stderr)
-        return 2
-    if a.resume:
-        try:
-            check_pickle(Path(a.out) / AGENT_FILE, trust=a.trust)
-        except ValueError as e:
-            print(f"training.ppo: {e}", file=sys.stderr)
-            return 2
-    require_extra()
+def write_curve(rows: Sequence[tuple[int, float, float, float]], path: Path, success: str) -> None:
+    """The episodes' ``step, return, <success>, noise_scale`` rows as CSV."""
+    with open(path, "w") as f:
+        f.write(f"step,return,{success},noise_scale\n")
+        f.writelines(f"{s},{r},{int(pt)},{n}\n" for s, r, pt, n in rows)
+
+
+def stage_scalars(rows: Sequence[tuple[int, float, float, float]], since: int, success: str) -> dict[str, float]:
+    """The run log's scalars of the episodes that ended after step ``since``."""
+    new = [r for r in rows if r[0] > since]
+    if not new:
+        return {}
+    return {f"train/{success}_rate": float(np.mean([r[2] for r in new])),
+            "train/episode_return": float(np.mean([r[1] for r in new])),
+            "train/noise_scale": float(new[-1][3]), "train/episodes": float(len(new))}
+
+
+def train(config: TrainConfig, out: Path, *, resume: bool, trust: bool, progress: bool, command: str) -> str:
+    """One run of the potting task into ``out`` (see the module docstring); its summary
+    line. ``ValueError`` (one line) for a folder that cannot take the run."""
+    prepare_run(out, config, resume=resume, used=(out / PLAYER_FILE).exists())
+    if resume:
+        check_pickle(out / AGENT_FILE, trust=trust)
     import tqdm
 
-    out = Path(a.out)
-    task = {"n": (1, 7), "opponent_n": (0, 7), "observation": a.observation, "actions": "discrete"}
-    env = EpisodeLog(PotTaskEnv(**task, noise=LinearSchedule(int(a.noise_ramp * a.steps))))
-    learner = PPOLearner(env, seed=a.seed, hidden=a.hidden, rollouts=a.rollouts, learning_rate=a.lr,
-                         epochs=a.epochs, mini_batches=a.mini_batches, entropy=a.entropy)
+    task = {"n": (1, 7), "opponent_n": (0, 7), "observation": config.observation, "actions": "discrete",
+            "rules": config.rules}
+    env = EpisodeLog(PotTaskEnv(**task, noise=LinearSchedule(int(config.noise_ramp * config.steps), end=config.noise)))
+    learner = PPOLearner(env, config)
     seconds = 0.0
-    if a.resume:
-        learner.restore_agent(out / AGENT_FILE, trust=a.trust)
-        env.rows = read_curve(out / "curve.csv")[:learner.timestep]
+    if resume:
+        learner.restore_agent(out / AGENT_FILE, trust=trust)
+        env.rows = read_curve(out / CURVE)[:learner.timestep]
         env.steps = env.unwrapped.episode = len(env.rows)
         seconds = float(json.loads((out / SETTINGS).read_text()).get("train_seconds", 0.0))
-    args = sys.argv[1:] if argv is None else list(argv)
-    settings = {"task": f"PotTaskEnv({', '.join(f'{k}={v!r}' for k, v in task.items())})",
-                "noise_ramp": a.noise_ramp, "command": "python -m training.ppo " + " ".join(
-                    x for x in args if x not in ("--resume", "--trust"))}
-    bar = tqdm.tqdm(total=a.steps, initial=learner.timestep, disable=a.no_progress, file=sys.stderr,
+    settings = {"task": f"PotTaskEnv({', '.join(f'{k}={v!r}' for k, v in task.items())})", "command": command}
+    log = EventLog(out)
+    bar = tqdm.tqdm(total=config.steps, initial=learner.timestep, disable=not progress, file=sys.stderr,
                     desc="PPO steps")
-    while learner.timestep < a.steps:
+    while learner.timestep < config.steps:
         t0 = time.perf_counter()
-        learner.learn(min(a.stage, a.steps - learner.timestep), total=a.steps, bar=bar)
+        since = learner.timestep
+        learner.learn(min(config.stage, config.steps - learner.timestep), total=config.steps, bar=bar)
         seconds += time.perf_counter() - t0
         write_outputs(learner, env, out, {**settings, "train_seconds": round(seconds, 1)})
+        log.scalars(learner.timestep, {**stage_scalars(env.rows, since, "potted"), **learner.losses(),
+                                       "time/train_seconds": seconds})
         last = [r[2] for r in env.rows[-1000:]]
         bar.set_postfix_str(f"potted {100 * np.mean(last):.1f}% (last {len(last)})")
     bar.close()
     last = env.rows[-min(1000, len(env.rows)):]
-    print(f"{len(env.rows)} shots, {seconds:.0f} s of training; potting rate over the last {len(last)}: "
-          f"{100 * np.mean([r[2] for r in last]):.1f}%  -> {out}")
+    return (f"{len(env.rows)} shots, {seconds:.0f} s of training; potting rate over the last {len(last)}: "
+            f"{100 * np.mean([r[2] for r in last]):.1f}%  -> {out}")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m training.ppo", description=__doc__.split("\n\n")[0])
+    add_arguments(p, COMMAND)
+    p.add_argument("--seeds", help=SEEDS_HELP)
+    p.add_argument("--resume", action="store_true",
+                   help="continue the run saved in --out with its stored configuration (options given now "
+                        "override it; only --steps may change); unpickles its skrl_agent.pkl: runs code stored in it")
+    p.add_argument("--trust", action="store_true", help=TRUST_HELP)
+    p.add_argument("--out", default="runs/ppo_pot",
+                   help="the run folder (default runs/ppo_pot); a fresh run refuses one that holds a run or checkpoint")
+    p.add_argument("--no-progress", action="store_true")
+    a = p.parse_args(argv)
+    args = sys.argv[1:] if argv is None else list(argv)
+    command = "python -m training.ppo " + " ".join(x for x in args if x not in ("--resume", "--trust"))
+    out = Path(a.out)
+    try:
+        runs = planned_runs(a, out)
+        for folder, config in runs:  # every folder checked before any training
+            check_run(folder, config, resume=a.resume, used=(folder / PLAYER_FILE).exists())
+            if a.resume:
+                check_pickle(folder / AGENT_FILE, trust=a.trust)
+        require_extra()
+        for folder, config in runs:
+            print(train(config, folder, resume=a.resume, trust=a.trust, progress=not a.no_progress, command=command))
+        if a.seeds:
+            path = plot_seeds([f for f, _ in runs], out / "curves.png", "potted",
+                              ylabel="potting rate in training (%)", title="PPO on the one-shot potting task")
+            print(f"learning curves over seeds {', '.join(str(c.seed) for _, c in runs)} -> {path}")
+    except (ValueError, OSError) as e:
+        print(f"training.ppo: {e}", file=sys.stderr)
+        return 2
     return 0
 
 

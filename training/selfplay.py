@@ -2,18 +2,22 @@
 grows by one generation at a time (old pairs are never replayed), with Bradley-Terry
 ratings and intervals over generations.
 
-Each generation: the learner trains for ``steps`` against opponents drawn from the
-population (``latest``, ``uniform`` over the past, or ``pfsp``: prioritised fictitious
-self-play, weight ``loss_rate ** 2`` per snapshot, the learner's loss rate against it
-counted as it trains); it is saved as a checkpoint (a player directory:
-``agents.make(OUT/gen_003)``, ``pool-arena match OUT/gen_003 random``), which plays
-``games`` games against every earlier generation and every anchor, and the ratings are
-refitted and printed. The league is an ``evaluation`` league folder (``OUT/league``)
-grown by one player a generation: only the new pairs are played. ``OUT/ratings.json``
-holds the rating history, ``OUT/ratings.png`` the plot.
+Each generation: the learner trains for ``stage`` steps (a :class:`training.config.TrainConfig`,
+the same configuration type and defaults as ``training.ppo``, every field an option)
+against opponents drawn from the population (``latest``, ``uniform`` over the past, or
+``pfsp``: prioritised fictitious self-play, weight ``loss_rate ** 2`` per snapshot, the
+learner's loss rate against it counted as it trains); it is saved as a checkpoint (a
+player directory: ``agents.make(OUT/gen_003)``, ``pool-arena match OUT/gen_003
+random``), which plays ``games`` games against every earlier generation and every
+anchor, and the ratings are refitted and printed. The league is an ``evaluation``
+league folder (``OUT/league``) grown by one player a generation: only the new pairs are
+played. ``OUT/config.json`` holds the configuration, ``OUT/ratings.json`` the rating
+history, ``OUT/ratings.png`` the plot, ``OUT/curve.csv`` the learner's training games
+(won or not) and ``OUT/tb`` the TensorBoard scalars (:mod:`training.eventlog`).
+``--seeds 0,1,2`` runs one per seed and plots the learner's win rate with a band.
 
-``python -m training.selfplay --generations 4 --steps 2000 --out runs/selfplay`` (needs
-the RL extra: the learner is :class:`training.ppo.PPOLearner`).
+``python -m training.selfplay --steps 8000 --stage 2000 --out runs/selfplay`` (4
+generations; needs the RL extra: the learner is :class:`training.ppo.PPOLearner`).
 """
 
 from __future__ import annotations
@@ -37,16 +41,19 @@ from pool_marl.seeding import derive_seed
 from evaluation.interrupt import first_only
 from evaluation.plot import integer_ticks
 from pool_marl.settings import GameSettings
+from training.config import SAMPLING, SELFPLAY, TrainConfig, add_arguments, check_run, prepare_run
+from training.eventlog import EventLog
 from training.pickled import TRUST_HELP, check_pickle
-from training.ppo import AGENT_FILE
-
-SAMPLING = ("latest", "uniform", "pfsp")
+from training.ppo import AGENT_FILE, read_curve, write_curve
+from training.seeds import CURVE, SEEDS_HELP, planned_runs, plot_seeds
 
 
 class Learner(Protocol):
     """What the loop trains: ``learn`` plays ``steps`` learner steps in ``env``;
     ``save`` writes the current policy as a player directory; ``restore`` continues from
-    what ``save`` wrote there (``--resume``)."""
+    what ``save`` wrote there (``--resume``). Optional, for the curve and the run log:
+    ``episodes()`` (the finished training games as ``(step, return, won, noise_scale)``)
+    and ``losses()`` (scalars since the last call)."""
 
     def learn(self, steps: int) -> None: ...
 
@@ -174,34 +181,6 @@ def plot_ratings(history: Sequence[LeagueRow], path: Path) -> None:
     plt.close(fig)
 
 
-@attrs.frozen
-class SelfPlaySettings:
-    """A self-play run (saved as ``OUT/selfplay.json`` and in every checkpoint).
-
-    Attributes:
-        generations: generations to train. steps: learner steps per generation.
-        sampling: opponent sampling. games: league games per new pair (a multiple of 4).
-        balls: the learner trains on ``RandomLayout(n=balls)`` tables (None: racks).
-        anchors: fixed players in the pool and the league from the start.
-        seed: the run's seed. noise: execution noise (training and league games).
-        league_layout: the table every league game starts from (None: a rack).
-        observation: the learner's observation mode. init: the checkpoint the learner
-        starts from (None: fresh networks).
-    """
-
-    generations: int = 4
-    steps: int = 2000
-    sampling: str = "pfsp"
-    games: int = 8
-    balls: int | None = 3
-    anchors: tuple[str, ...] = ("random",)
-    seed: int = 0
-    noise: bool | float = True
-    league_layout: dict | None = None
-    observation: str = "shots"
-    init: str | None = None
-
-
 DONE = "ratings.json"
 """A generation's folder holds this once its league games are played: it is finished."""
 POOL = "pool.json"
@@ -216,72 +195,86 @@ def finished_generations(out: str | Path) -> int:
     return gen
 
 
-def run(settings: SelfPlaySettings, learner: Learner, pool: OpponentPool, out: str | Path, *,
+def _curve_rows(out: Path, upto: int) -> list[tuple[int, float, float, float]]:
+    """The stored training games of a run, up to step ``upto``."""
+    if not (out / CURVE).is_file():
+        return []
+    return [r for r in read_curve(out / CURVE) if r[0] <= upto]
+
+
+def run(config: TrainConfig, learner: Learner, pool: OpponentPool, out: str | Path, *,
         runner: Runner | None = None, echo: Callable[[str], None] = print, resume: bool = False) -> list[LeagueRow]:
-    """Train ``settings.generations`` generations, growing the pool and the league
-    (``OUT/league``, an ``evaluation`` league folder that ``pool-arena report`` reads);
-    the rating history.
+    """Train ``config.generations`` generations of ``config.stage`` steps (the last one
+    what is left of ``config.steps``), growing the pool and the league (``OUT/league``,
+    an ``evaluation`` league folder that ``pool-arena report`` reads); the rating history.
 
     A folder that already holds a run is refused unless ``resume``; then the run goes on
-    after its last finished generation (its settings must be the stored ones): the
-    learner restored from that generation's checkpoint, the pool, the league and the
-    history as they were. A generation stopped while training is trained again; one
-    stopped in its league games (its checkpoint saved) plays the rest of them. Only
-    ``generations`` may differ from the stored settings.
+    after its last finished generation (its configuration must be the stored one but for
+    ``steps``, which may grow): the learner restored from that generation's checkpoint,
+    the pool, the league, the curve and the history as they were. A generation stopped
+    while training is trained again; one stopped in its league games (its checkpoint
+    saved) plays the rest of them.
     """
     out = Path(out)
-    meta = attrs.asdict(settings)
-    stored = out / "selfplay.json"
-    done = 0
-    if stored.is_file():
-        if not resume:
-            raise ValueError(f"{out} already holds a self-play run: --resume continues it, or choose another --out")
-        before, now = json.loads(stored.read_text()), json.loads(json.dumps(meta))
-        diff = sorted(k for k in set(before) | set(now) if k != "generations" and before.get(k) != now.get(k))
-        if diff:
-            raise ValueError(f"{out}: the stored run has other settings ({', '.join(diff)}); resume it with its own "
-                             "(only --generations may change)")
-        done = min(finished_generations(out), settings.generations)
-    out.mkdir(parents=True, exist_ok=True)
-    stored.write_text(json.dumps(meta, indent=1))
-    league_settings = GameSettings(noise=settings.noise, layout=settings.league_layout, decision_timeout=None)
-    players: list[PlayerSpec] = [PlayerSpec(name) for name in settings.anchors]
-    for k, name in enumerate(settings.anchors):
-        pool.add(name, agents.make(name, seed=derive_seed(settings.seed, 1000 + k)))
+    prepare_run(out, config, resume=resume)
+    meta = config.to_dict()
+    done = min(finished_generations(out), config.generations) if resume else 0
+    league_settings = GameSettings(noise=config.noise, rules=config.rules, layout=config.league_layout,
+                                   decision_timeout=None)
+    players: list[PlayerSpec] = [PlayerSpec(name) for name in config.anchors]
+    for k, name in enumerate(config.anchors):
+        pool.add(name, agents.make(name, seed=derive_seed(config.seed, 1000 + k), rules=config.rules))
     history: list[LeagueRow] = []
+    trained = 0
     if done:
         for gen in range(1, done + 1):
             path = out / f"gen_{gen:03d}"
             players.append(PlayerSpec(str(path), label=path.name))
-            pool.add(path.name, agents.make(str(path), seed=derive_seed(settings.seed, 2000 + gen)))
+            pool.add(path.name, agents.make(str(path), seed=derive_seed(config.seed, 2000 + gen)))
         history = [LeagueRow(**h) for h in json.loads((out / "ratings.json").read_text())] \
             if (out / "ratings.json").is_file() else []
         history = [h for h in history if h.generation <= done]
         if (out / POOL).is_file():
             pool.restore_counts(json.loads((out / POOL).read_text()))
         learner.restore(out / f"gen_{done:03d}")
+        trained = min(done * config.stage, config.steps)
+    curve = _curve_rows(out, trained) if resume else []
     if resume:
-        echo(f"resuming after generation {done} of {settings.generations}")
-    for gen in range(done + 1, settings.generations + 1):
+        echo(f"resuming after generation {done} of {config.generations}")
+    log = EventLog(out)
+    for gen in range(done + 1, config.generations + 1):
         path = out / f"gen_{gen:03d}"
+        steps = min(config.stage, config.steps - (gen - 1) * config.stage)
         if resume and (path / PLAYER_FILE).is_file():  # saved, stopped in its league: play the rest of it
             learner.restore(path)
         else:
-            learner.learn(settings.steps)
+            learner.learn(steps)
             path = learner.save(path, {"selfplay": meta, "generation": gen})
+        trained += steps
+        new = [r for r in getattr(learner, "episodes", list)() if curve == [] or r[0] > curve[-1][0]]
+        curve += new
         players.append(PlayerSpec(str(path), label=path.name))
-        pool.add(path.name, agents.make(str(path), seed=derive_seed(settings.seed, 2000 + gen)))
+        pool.add(path.name, agents.make(str(path), seed=derive_seed(config.seed, 2000 + gen)))
         rows: list[LeagueRow] = []
         if len(players) >= 2:
-            result = evaluation.run_league(players, games=settings.games, seed=settings.seed, out=out / "league",
+            result = evaluation.run_league(players, games=config.games, seed=config.seed, out=out / "league",
                                            settings=league_settings, runner=runner or Runner(workers=1))
             rows = [LeagueRow(gen, r.label, r.rating, r.lo, r.hi, r.tally.games) for r in result.ratings]
         history.extend(rows)
         dumped = [attrs.asdict(r) for r in history]
         (out / "ratings.json").write_text(json.dumps(dumped, indent=1))
         (out / POOL).write_text(json.dumps(pool.counts(), indent=1))
+        write_curve(curve, out / CURVE, "won")
         if rows:
             plot_ratings(history, out / "ratings.png")
+        scalars = {f"league/{r.label}": r.rating for r in rows}
+        if new:
+            scalars.update({"train/won_rate": float(np.mean([r[2] for r in new])),
+                            "train/episode_return": float(np.mean([r[1] for r in new])),
+                            "train/episodes": float(len(new))})
+        scalars.update(getattr(learner, "losses", dict)())
+        scalars.update({f"pool/loss_rate/{lab}": float(r) for lab, r in zip(pool.labels, pool.loss_rates())})
+        log.scalars(trained, scalars)
         (path / DONE).write_text(json.dumps([h for h in dumped if h["label"] == path.name], indent=1))
         rates = ", ".join(f"{lab} {100 * r:.0f}%" for lab, r in zip(pool.labels, pool.loss_rates()))
         echo(f"generation {gen}: learner loss rate vs pool: {rates}\n{ratings_table(rows)}\n")
@@ -290,41 +283,41 @@ def run(settings: SelfPlaySettings, learner: Learner, pool: OpponentPool, out: s
 
 def main(argv: Sequence[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m training.selfplay", description=__doc__.split("\n\n")[0])
-    p.add_argument("--generations", type=int, default=4)
-    p.add_argument("--steps", type=int, default=2000, help="learner steps per generation")
-    p.add_argument("--sampling", choices=SAMPLING, default="pfsp")
-    p.add_argument("--games", type=int, default=8, help="league games per new pair (a multiple of 4)")
-    p.add_argument("--balls", type=int, default=3, help="balls per group on the training tables (0: full racks)")
-    p.add_argument("--anchors", nargs="*", default=["random"])
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--observation", choices=("shots", "canonical"), default="shots",
-                   help="the learner's observation (see training.ppo)")
-    p.add_argument("--init", help="a training.ppo checkpoint the learner starts from (e.g. the potting player); "
-                                  "unpickles its skrl_agent.pkl, which runs code stored in it")
+    add_arguments(p, SELFPLAY)
+    p.add_argument("--seeds", help=SEEDS_HELP)
     p.add_argument("--trust", action="store_true", help=TRUST_HELP)
-    p.add_argument("--out", default="runs/selfplay")
+    p.add_argument("--out", default="runs/selfplay", help="the run folder (default runs/selfplay)")
     p.add_argument("--resume", action="store_true",
-                   help="continue the run in --out after its last finished generation (same settings)")
+                   help="continue the run in --out after its last finished generation, with its stored "
+                        "configuration (only --steps may change)")
     a = p.parse_args(argv)
-    if a.init is not None:
-        try:
-            check_pickle(Path(a.init) / AGENT_FILE, trust=a.trust)
-        except ValueError as e:
-            print(f"training.selfplay: {e}", file=sys.stderr)
-            return 2
-    settings = SelfPlaySettings(a.generations, a.steps, a.sampling, a.games, a.balls or None, tuple(a.anchors), a.seed,
-                                observation=a.observation, init=a.init)
+    out = Path(a.out)
+    try:
+        runs = planned_runs(a, out)
+        for folder, config in runs:  # every folder checked before any training
+            check_run(folder, config, resume=a.resume)
+            if config.init is not None:
+                check_pickle(Path(config.init) / AGENT_FILE, trust=a.trust)
+    except ValueError as e:
+        print(f"training.selfplay: {e}", file=sys.stderr)
+        return 2
     with first_only(exiting=True):
+        folder = out
         try:
             from training.ppo import PPOLearner
 
-            pool = OpponentPool(settings.sampling, seed=derive_seed(settings.seed, 7))
-            learner = PPOLearner.for_selfplay(pool, balls=settings.balls, seed=settings.seed, noise=settings.noise,
-                                              observation=settings.observation, init=settings.init, trust=a.trust)
-            run(settings, learner, pool, a.out, resume=a.resume)
+            for folder, config in runs:
+                pool = OpponentPool(config.sampling, seed=derive_seed(config.seed, 7))
+                learner = PPOLearner.for_selfplay(pool, config, trust=a.trust)
+                run(config, learner, pool, folder, resume=a.resume)
+            if a.seeds:
+                path = plot_seeds([f for f, _ in runs], out / "curves.png", "won",
+                                  ylabel="learner's training games won (%)",
+                                  title="self-play: the learner against its pool")
+                print(f"learning curves over seeds {', '.join(str(c.seed) for _, c in runs)} -> {path}")
         except KeyboardInterrupt:
-            n = finished_generations(a.out)
-            print(f"\ninterrupted: {n} finished generation{'s' * (n != 1)} kept in {a.out}; "
+            n = finished_generations(folder)
+            print(f"\ninterrupted: {n} finished generation{'s' * (n != 1)} kept in {folder}; "
                   "the same command with --resume continues", file=sys.stderr)
             return 130
         except (ValueError, OSError) as e:

@@ -14,7 +14,8 @@ from pool_marl.curriculum import RandomLayout
 from pool_marl.wrappers import LearnerView, SingleAgentEnv
 from training import selfplay
 from training.learned import LearnedPlayer, load_layers, save_checkpoint
-from training.selfplay import OpponentPool, SelfPlaySettings, run
+from training.config import TrainConfig
+from training.selfplay import OpponentPool, run
 
 VIEW = LearnerView("canonical", "discrete")
 
@@ -111,8 +112,7 @@ def test_checkpoint_plays_a_match_by_its_path(tmp_path):
 
 
 def test_loop_grows_the_league_and_writes_ratings(tmp_path):
-    settings = SelfPlaySettings(generations=2, steps=10, sampling="uniform", games=4, balls=1, seed=5,
-                                league_layout=SMALL)
+    settings = TrainConfig(steps=20, stage=10, sampling="uniform", games=4, balls=1, seed=5, league_layout=SMALL)
     pool = OpponentPool(settings.sampling, seed=0)
     lines = []
     history = run(settings, NumpyLearner(0), pool, tmp_path, runner=evaluation.Runner(backend="serial"),
@@ -132,16 +132,16 @@ def test_loop_grows_the_league_and_writes_ratings(tmp_path):
 
 
 def test_a_rerun_never_overwrites_and_resume_goes_on_after_the_last_finished_generation(tmp_path):
-    settings = SelfPlaySettings(generations=2, steps=10, sampling="pfsp", games=4, balls=1, seed=5, league_layout=SMALL)
+    settings = TrainConfig(steps=20, stage=10, sampling="pfsp", games=4, balls=1, seed=5, league_layout=SMALL)
     serial = evaluation.Runner(backend="serial")
     with pytest.raises(KeyboardInterrupt):
         run(settings, StopAt(0, stop=2), OpponentPool("pfsp", seed=0), tmp_path, runner=serial, echo=lambda _: None)
     assert selfplay.finished_generations(tmp_path) == 1 and not (tmp_path / "gen_002").exists()
     weights = (tmp_path / "gen_001" / "weights.npz").read_bytes()
-    with pytest.raises(ValueError, match="already holds a self-play run"):
+    with pytest.raises(ValueError, match="already holds a run"):
         run(settings, NumpyLearner(0), OpponentPool("pfsp", seed=0), tmp_path, runner=serial, echo=lambda _: None)
-    other = SelfPlaySettings(generations=2, steps=11, sampling="pfsp", games=4, balls=1, seed=5, league_layout=SMALL)
-    with pytest.raises(ValueError, match="other settings .*steps"):
+    other = attrs.evolve(settings, stage=11)
+    with pytest.raises(ValueError, match="other settings .*stage"):
         run(other, NumpyLearner(0), OpponentPool("pfsp", seed=0), tmp_path, runner=serial, echo=lambda _: None,
             resume=True)
     learner, pool, lines = NumpyLearner(1), OpponentPool("pfsp", seed=0), []
@@ -153,8 +153,8 @@ def test_a_rerun_never_overwrites_and_resume_goes_on_after_the_last_finished_gen
     assert {h.generation for h in history} == {1, 2}
     league = evaluation.load_league(tmp_path / "league")
     assert sorted(len(m.records) for m in league.matches.values()) == [4, 4, 4]
-    # A longer run resumes too: --generations may grow.
-    longer = attrs.evolve(settings, generations=3)
+    # A longer run resumes too: --steps may grow.
+    longer = attrs.evolve(settings, steps=30)
     run(longer, NumpyLearner(2), OpponentPool("pfsp", seed=0), tmp_path, runner=serial, echo=lambda _: None,
         resume=True)
     assert selfplay.finished_generations(tmp_path) == 3
@@ -163,17 +163,16 @@ def test_a_rerun_never_overwrites_and_resume_goes_on_after_the_last_finished_gen
 def test_ctrl_c_in_the_command_is_one_line(tmp_path, monkeypatch, capsys):
     from training import ppo
 
-    monkeypatch.setattr(ppo.PPOLearner, "for_selfplay", classmethod(lambda cls, pool, **kw: StopAt(0, stop=1)))
-    rc = selfplay.main(["--generations", "1", "--steps", "5", "--games", "4", "--out", str(tmp_path / "run")])
+    monkeypatch.setattr(ppo.PPOLearner, "for_selfplay", classmethod(lambda cls, pool, config, **kw: StopAt(0, stop=1)))
+    rc = selfplay.main(["--steps", "5", "--stage", "5", "--games", "4", "--out", str(tmp_path / "run")])
     err = capsys.readouterr().err.strip()
     assert rc == 130 and err.splitlines() == [err] and "0 finished generations kept" in err and "--resume" in err
-    rc = selfplay.main(["--generations", "1", "--steps", "5", "--games", "4", "--out", str(tmp_path / "run")])
-    assert rc == 2 and "already holds a self-play run" in capsys.readouterr().err
+    rc = selfplay.main(["--steps", "5", "--stage", "5", "--games", "4", "--out", str(tmp_path / "run")])
+    assert rc == 2 and "already holds a run" in capsys.readouterr().err
 
 
 def test_resume_after_a_stop_in_the_league_keeps_the_saved_checkpoint(tmp_path):
-    settings = SelfPlaySettings(generations=1, steps=10, sampling="uniform", games=4, balls=1, seed=5,
-                                league_layout=SMALL)
+    settings = TrainConfig(steps=10, stage=10, sampling="uniform", games=4, balls=1, seed=5, league_layout=SMALL)
     serial = evaluation.Runner(backend="serial")
     run(settings, NumpyLearner(0), OpponentPool("uniform", seed=0), tmp_path, runner=serial, echo=lambda _: None)
     (tmp_path / "gen_001" / "ratings.json").unlink()  # as if stopped during its league games
