@@ -104,6 +104,8 @@ class TrainConfig:
     value_clip: float = option(0.2, "clip of the value update", validator=_positive, converter=float)
     grad_norm_clip: float = option(0.5, "gradient norm clip", validator=_positive, converter=float)
     value_loss_scale: float = option(0.5, "value loss weight", validator=_positive, converter=float)
+    num_envs: int = option(1, "environments stepped at once, each in its own process (each PPO update takes "
+                              "--rollouts steps of every one)", commands=(PPO,), validator=_positive, converter=int)
     steps: int = option(30000, "learner steps in all (a resumed run may raise it)", validator=_positive,
                         converter=int)
     stage: int = option(2500, "steps a stage: training.ppo saves its checkpoint and curve, training.selfplay "

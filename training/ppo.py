@@ -21,6 +21,7 @@ candidate's features and scores them with one shared MLP.
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import sys
 import time
@@ -150,6 +151,48 @@ class EpisodeLog(gym.Wrapper):
         return obs, r, term, trunc, info
 
 
+class VectorEpisodeLog(gym.vector.VectorWrapper):
+    """:class:`EpisodeLog` for a vector environment whose sub-environments reset in the
+    step that ends them (``AutoresetMode.SAME_STEP``, their last info in
+    ``info["final_info"]``): one row per finished episode, stamped with the transitions
+    collected so far (every sub-environment's steps)."""
+
+    def __init__(self, env: gym.vector.VectorEnv):
+        super().__init__(env)
+        self.rows: list[tuple[int, float, float, float]] = []
+        self.steps = 0
+        self._ret = np.zeros(env.num_envs)
+
+    def step(self, actions):
+        obs, r, term, trunc, info = self.env.step(actions)
+        self.steps += self.num_envs
+        self._ret += np.asarray(r, dtype=np.float64)
+        ended = np.flatnonzero(np.logical_or(term, trunc))
+        final = info.get("final_info", {})
+        for i in ended:
+            success = final["potted"][i] if "potted" in final else final.get("result", np.zeros(self.num_envs))[i] == 1
+            noise = final["noise_scale"][i] if "noise_scale" in final else 1.0
+            self.rows.append((self.steps, float(self._ret[i]), float(success), float(noise)))
+            self._ret[i] = 0.0
+        return obs, r, term, trunc, info
+
+
+def vector_envs(factory: Callable[[], gym.Env], n: int) -> gym.Env:
+    """``factory``'s environment wrapped in :class:`EpisodeLog` (``n`` 1), or ``n`` of them
+    stepping at once in worker processes (``AsyncVectorEnv``, each reset in the step that
+    ends it) under :class:`VectorEpisodeLog`. ``factory`` must pickle (e.g. a
+    ``functools.partial``)."""
+    if n == 1:
+        return EpisodeLog(factory())
+    return VectorEpisodeLog(gym.vector.AsyncVectorEnv([factory] * n, context="forkserver",
+                                                      autoreset_mode=gym.vector.AutoresetMode.SAME_STEP))
+
+
+def _view(env: gym.Env) -> Any:
+    """The adapter's :class:`pool_marl.wrappers.LearnerView` (the first worker's in a vector env)."""
+    return env.unwrapped.get_attr("view")[0] if isinstance(env, gym.vector.VectorEnv) else env.unwrapped.view
+
+
 class PPOLearner:
     """skrl's PPO agent (JAX) learning in one discrete masked adapter, step by step.
 
@@ -158,7 +201,8 @@ class PPOLearner:
 
     Args:
         env: a discrete-mode adapter (``actions="discrete"``), ideally wrapped in
-            :class:`EpisodeLog`; with ``observation="shots"`` the networks score each
+            :class:`EpisodeLog`, or a vector environment of them (:func:`vector_envs`:
+            each PPO update then takes ``rollouts`` steps of every one); with ``observation="shots"`` the networks score each
             candidate's features with shared weights (see :func:`build_models`).
         config: the run's configuration: the seed (network initialisation, action
             sampling), the hidden sizes and PPO's hyperparameters.
@@ -176,24 +220,32 @@ class PPOLearner:
         set_seed(config.seed)
         c = self.config = config
         self.env, self.hidden, self.seed = env, tuple(c.hidden), c.seed
-        self.per_candidate = env.unwrapped.view.observation == "shots"
+        self.view = _view(env)
+        self.per_candidate = self.view.observation == "shots"
         self.wrapped = wrap_env(env, wrapper="gymnasium", verbose=False)
-        models = build_models(env.observation_space, env.action_space, c.hidden, self.per_candidate)
+        self.num_envs = int(self.wrapped.num_envs)
+        obs_space, act_space = self.wrapped.observation_space, self.wrapped.action_space
+        models = build_models(obs_space, act_space, c.hidden, self.per_candidate)
         for role, m in models.items():
             m.init_state_dict(role=role)
         self.policy = models["policy"]
-        memory = RandomMemory(memory_size=c.rollouts, num_envs=1, device=self.wrapped.device)
+        memory = RandomMemory(memory_size=c.rollouts, num_envs=self.num_envs, device=self.wrapped.device)
         cfg = PPO_CFG(rollouts=c.rollouts, learning_epochs=c.epochs, mini_batches=c.mini_batches,
                       discount_factor=c.discount, gae_lambda=c.gae_lambda, learning_rate=c.learning_rate,
                       grad_norm_clip=c.grad_norm_clip, ratio_clip=c.ratio_clip, value_clip=c.value_clip,
                       entropy_loss_scale=c.entropy, value_loss_scale=c.value_loss_scale,
                       experiment={"write_interval": 0, "checkpoint_interval": 0})
-        self.agent = PPO(models=models, memory=memory, observation_space=env.observation_space,
-                         action_space=env.action_space, device=self.wrapped.device, cfg=cfg)
+        self.agent = PPO(models=models, memory=memory, observation_space=obs_space,
+                         action_space=act_space, device=self.wrapped.device, cfg=cfg)
         self.agent.init()
         self.agent.enable_training_mode(True)
         self.timestep = 0
         self._obs = None
+
+    @property
+    def transitions(self) -> int:
+        """Learner steps so far, every environment's (``timestep``: skrl's, one a vector step)."""
+        return self.timestep * self.num_envs
 
     @classmethod
     def for_selfplay(cls, pool: Any, config: TrainConfig = TrainConfig(), *, trust: bool = False) -> PPOLearner:
@@ -225,18 +277,20 @@ class PPOLearner:
         return out
 
     def learn(self, steps: int, *, progress: bool = True, total: int | None = None, bar: Any = None) -> None:
-        """``steps`` more environment steps, PPO updating every ``rollouts`` steps
-        (``bar``: a tqdm bar to advance instead of a new one)."""
+        """``steps`` more learner steps (transitions: with ``n`` environments, ``steps / n``
+        rounded up of each), PPO updating every ``rollouts`` rounds (``total``: the run's
+        transitions; ``bar``: a tqdm bar to advance instead of a new one)."""
         import tqdm
 
-        total = total or self.timestep + steps
+        rounds = -(-steps // self.num_envs)
+        total = -(-(total or self.transitions + steps) // self.num_envs)
         if self._obs is None:  # the first game (or the first after a restore): seed the environment
             self.env.reset(seed=self.seed if self.timestep == 0 else derive_seed(self.seed, self.timestep))
             self._obs, _ = self.wrapped.reset()
         own = bar is None
         bar = bar if bar is not None else tqdm.tqdm(total=steps, disable=not progress, file=sys.stderr,
                                                      desc="PPO steps")
-        for _ in range(steps):
+        for _ in range(rounds):
             t = self.timestep
             self.agent.pre_interaction(timestep=t, timesteps=total)
             actions, _ = self.agent.act(self._obs, None, timestep=t, timesteps=total)
@@ -249,7 +303,7 @@ class PPOLearner:
             if np.any(terminated) or np.any(truncated):
                 nxt, _ = self.wrapped.reset()
             self._obs = nxt
-            bar.update(1)
+            bar.update(self.num_envs)
         if own:
             bar.close()
 
@@ -266,8 +320,8 @@ class PPOLearner:
         check_pickle(path, trust=trust)
         self.agent.load(str(path))
         self.timestep = int(read_sidecar(path).get("timestep", 0))
-        if isinstance(self.env, EpisodeLog):  # the episodes' steps go on from the restored count
-            self.env.steps = self.timestep
+        if isinstance(self.env, (EpisodeLog, VectorEpisodeLog)):  # the episodes' steps go on from there
+            self.env.steps = self.transitions
         self._obs = None
 
     def episodes(self) -> list[tuple[int, float, float, float]]:
@@ -286,10 +340,10 @@ class PPOLearner:
         beside it (:data:`AGENT_FILE`, what :meth:`restore` continues from)."""
         meta = {"library": "skrl (JAX) PPO", "seed": self.seed, "hidden": list(self.hidden),
                 "network": "per_candidate" if self.per_candidate else "mlp", "config": self.config.to_dict(),
-                "steps_trained": self.timestep, "name": Path(path).name, **settings}
+                "steps_trained": self.transitions, "name": Path(path).name, **settings}
         Path(path).mkdir(parents=True, exist_ok=True)
         self.save_agent(Path(path) / AGENT_FILE)  # before player.json, which marks the checkpoint saved
-        return save_checkpoint(path, self.layers(), self.env.unwrapped.view, meta)
+        return save_checkpoint(path, self.layers(), self.view, meta)
 
     def restore(self, path: Path) -> None:
         """Continue from the checkpoint :meth:`save` wrote in ``path``."""
@@ -326,7 +380,7 @@ def read_curve(path: Path) -> list[tuple[int, float, float, float]]:
     return [(int(s), float(r), float(pt), float(n)) for s, r, pt, n in (line.split(",") for line in lines)]
 
 
-def write_outputs(learner: PPOLearner, env: EpisodeLog, out: Path, settings: dict[str, Any]) -> None:
+def write_outputs(learner: PPOLearner, env: EpisodeLog | VectorEpisodeLog, out: Path, settings: dict[str, Any]) -> None:
     """The checkpoint, skrl's agent (to resume), ``curve.csv`` and ``curve.png``."""
     learner.save(out, settings)
     write_curve(env.rows, out / CURVE, "potted")
@@ -356,30 +410,48 @@ def train(config: TrainConfig, out: Path, *, resume: bool, trust: bool, progress
     prepare_run(out, config, resume=resume, used=(out / PLAYER_FILE).exists())
     if resume:
         check_pickle(out / AGENT_FILE, trust=trust)
-    import tqdm
 
     task = {"n": (1, 7), "opponent_n": (0, 7), "observation": config.observation, "actions": "discrete",
             "rules": config.rules}
-    env = EpisodeLog(PotTaskEnv(**task, noise=LinearSchedule(int(config.noise_ramp * config.steps), end=config.noise)))
+    n = config.num_envs
+    ramp = LinearSchedule(int(config.noise_ramp * config.steps / n), end=config.noise)  # episodes of each env
+    env = vector_envs(functools.partial(PotTaskEnv, **task, noise=ramp), n)
+    try:
+        return _train(config, env, out, resume=resume, trust=trust, progress=progress,
+                      settings={"task": f"PotTaskEnv({', '.join(f'{k}={v!r}' for k, v in task.items())})",
+                                "command": command})
+    finally:
+        env.close()
+
+
+def _train(config: TrainConfig, env: gym.Env, out: Path, *, resume: bool, trust: bool, progress: bool,
+           settings: dict[str, Any]) -> str:
+    import tqdm
+
     learner = PPOLearner(env, config)
     seconds = 0.0
     if resume:
         learner.restore_agent(out / AGENT_FILE, trust=trust)
-        env.rows = read_curve(out / CURVE)[:learner.timestep]
-        env.steps = env.unwrapped.episode = len(env.rows)
+        env.rows = [r for r in read_curve(out / CURVE) if r[0] <= learner.transitions]
+        episodes = len(env.rows) // learner.num_envs  # the noise schedule's count, each env's
+        if isinstance(env, gym.vector.VectorEnv):
+            env.unwrapped.set_attr("episode", [episodes] * learner.num_envs)
+        else:
+            env.unwrapped.episode = episodes
         seconds = float(json.loads((out / SETTINGS).read_text()).get("train_seconds", 0.0))
-    settings = {"task": f"PotTaskEnv({', '.join(f'{k}={v!r}' for k, v in task.items())})", "command": command}
     log = EventLog(out)
-    bar = tqdm.tqdm(total=config.steps, initial=learner.timestep, disable=not progress, file=sys.stderr,
+    bar = tqdm.tqdm(total=config.steps, initial=learner.transitions, disable=not progress, file=sys.stderr,
                     desc="PPO steps")
-    while learner.timestep < config.steps:
+    while learner.transitions < config.steps:
         t0 = time.perf_counter()
-        since = learner.timestep
-        learner.learn(min(config.stage, config.steps - learner.timestep), total=config.steps, bar=bar)
-        seconds += time.perf_counter() - t0
+        since = learner.transitions
+        learner.learn(min(config.stage, config.steps - learner.transitions), total=config.steps, bar=bar)
+        dt = time.perf_counter() - t0
+        seconds += dt
         write_outputs(learner, env, out, {**settings, "train_seconds": round(seconds, 1)})
-        log.scalars(learner.timestep, {**stage_scalars(env.rows, since, "potted"), **learner.losses(),
-                                       "time/train_seconds": seconds})
+        log.scalars(learner.transitions, {**stage_scalars(env.rows, since, "potted"), **learner.losses(),
+                                          "time/train_seconds": seconds,
+                                          "time/steps_per_second": (learner.transitions - since) / max(dt, 1e-9)})
         last = [r[2] for r in env.rows[-1000:]]
         bar.set_postfix_str(f"potted {100 * np.mean(last):.1f}% (last {len(last)})")
     bar.close()

@@ -88,7 +88,7 @@ def test_make_with_a_named_opponent_and_an_object():
 def test_vector_envs_with_two_envs(vector, rules):
     size = 52 if rules == "classroom" else 55
     for actions in ("unit", "discrete"):
-        fns = [lambda: gymnasium.make("pool_marl/EightBall3-v0", opponent="random", observation="canonical",
+        fns = [lambda: gymnasium.make("agents:pool_marl/EightBall3-v0", opponent="random", observation="canonical",
                                       actions=actions, seat=1, rules=rules) for _ in range(2)]
         envs = vector(fns)
         try:

@@ -130,3 +130,18 @@ def test_selfplay_with_ppo_trains_and_resumes_after_its_last_generation(tmp_path
     assert steps == sorted(steps) and steps[-1] > 16  # the curve goes on after the resume
     tags = {tag for f in (tmp_path / "tb").iterdir() for _, tag, _ in read_scalars(f)}
     assert {"league/gen_002", "train/won_rate"} <= tags
+
+
+def test_num_envs_collects_from_environments_in_two_processes(tmp_path):
+    out = tmp_path / "two"
+    common = ["--hidden", "4", "--rollouts", "4", "--mini-batches", "1", "--no-progress", "--out", str(out)]
+    assert ppo.main(["--num-envs", "2", "--steps", "16", "--stage", "8", *common]) == 0
+    steps = [int(r.split(",")[0]) for r in (out / "curve.csv").read_text().splitlines()[1:]]
+    assert steps == [s for k in range(2, 17, 2) for s in (k, k)]  # two one-shot episodes every learner round
+    assert json.loads((out / "settings.json").read_text())["steps_trained"] == 16
+    logged = read_scalars(next((out / "tb").iterdir()))
+    assert [s for s, tag, _ in logged if tag == "time/steps_per_second"] == [8, 16]
+    assert ppo.main(["--resume", "--steps", "24", "--no-progress", "--out", str(out)]) == 0
+    steps = [int(r.split(",")[0]) for r in (out / "curve.csv").read_text().splitlines()[1:]]
+    assert len(steps) == 24 and steps[-1] == 24
+    agents.make(str(out), seed=0)

@@ -182,3 +182,23 @@ def test_resume_after_a_stop_in_the_league_keeps_the_saved_checkpoint(tmp_path):
     assert learner.restored == "gen_001" and learner.calls == 0
     assert (tmp_path / "gen_001" / "weights.npz").read_bytes() == weights
     assert selfplay.finished_generations(tmp_path) == 1
+
+
+def test_a_checkpoint_trained_under_standard_rules_places_the_cue_ball_and_calls(tmp_path):
+    from pool_marl import Action, eight_ball_v0
+    from pool_marl.table_state import HEAD_STRING
+
+    view = LearnerView("canonical", "discrete", rules="standard")
+    rng = np.random.default_rng(0)
+    layers = [(rng.normal(size=(55, 8)), np.zeros(8)), (rng.normal(size=(8, view.candidates.n)),
+                                                        np.zeros(view.candidates.n))]
+    path = save_checkpoint(tmp_path / "std", layers, view, {})
+    player = agents.make(str(path), seed=0, rules="standard")
+    env = eight_ball_v0.env(rules="standard", noise=False)
+    env.reset(seed=1)
+    action = player.act(env.observe("player_0"))  # the break: ball in hand in the kitchen
+    assert isinstance(action, Action) and action.cue is not None and action.cue[1] <= HEAD_STRING
+    env.step(action)
+    assert not env.infos["player_0"]["shot"]["placement_moved"]  # a legal placement as chosen
+    with pytest.raises(ValueError, match="trained under 'standard'"):
+        agents.make(str(path), seed=0, rules="classroom")
