@@ -8,5 +8,9 @@
 - :mod:`training.ppo` (``uv sync --extra rl``): PPO from skrl (JAX) on the adapters;
   ``python -m training.ppo`` trains the shipped potting player, ``python -m
   training.measure`` measures it.
+- :mod:`training.config`: :class:`~training.config.TrainConfig`, the one configuration
+  of a run for both commands (its options, ``config.json``, resuming).
+- :mod:`training.eventlog`: the run log, scalars in TensorBoard's event format.
+- :mod:`training.seeds`: ``--seeds`` runs and their learning curves with a band.
 - :mod:`training.collector`: an asynchronous collector (workers step at their own pace).
 """
