@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import argparse
+import warnings
 
 import attrs
 import numpy as np
@@ -87,7 +88,8 @@ def plot_seeds(folders: Sequence[str | Path], path: str | Path, success: str, *,
         raise ValueError("no finished episode in any seed's curve.csv: nothing to plot")
     edges = np.linspace(0, last, min(bins, last) + 1)
     rates = np.array([binned(s, y, edges) for s, y in curves])
-    with np.errstate(all="ignore"):
+    with warnings.catch_warnings():  # a bin no seed finished an episode in stays NaN (a gap)
+        warnings.simplefilter("ignore", RuntimeWarning)
         mean, lo, hi = np.nanmean(rates, axis=0), np.nanmin(rates, axis=0), np.nanmax(rates, axis=0)
     x = edges[1:]
     path = Path(path)

@@ -15,6 +15,7 @@ from pool_marl.wrappers import LearnerView, SingleAgentEnv
 from training import selfplay
 from training.learned import LearnedPlayer, load_layers, save_checkpoint
 from training.config import TrainConfig
+from training.eventlog import read_scalars
 from training.selfplay import OpponentPool, run
 
 VIEW = LearnerView("canonical", "discrete")
@@ -37,6 +38,10 @@ class NumpyLearner:
     def learn(self, steps):
         self.layers = [(w + 0.1 * self.rng.normal(size=w.shape), b) for w, b in self.layers]
         self.steps += steps
+
+    def episodes(self):
+        """A game every 5 steps, won on even ones (what the loop's curve and log read)."""
+        return [(s, 0.0, float(s % 10 == 0), 1.0) for s in range(5, self.steps + 1, 5)]
 
     def save(self, path, settings):
         return save_checkpoint(path, self.layers, VIEW, {"steps_trained": self.steps, **settings})
@@ -129,6 +134,12 @@ def test_loop_grows_the_league_and_writes_ratings(tmp_path):
     assert json.loads((tmp_path / "gen_002" / "ratings.json").read_text())[0]["label"] == "gen_002"
     assert "generation 2" in lines[-1] and "| gen_002 |" in lines[-1]
     agents.make(str(tmp_path / "gen_001"))
+    assert [r.split(",")[0] for r in (tmp_path / "curve.csv").read_text().splitlines()] == \
+        ["step", "5", "10", "15", "20"]
+    logged = read_scalars(next((tmp_path / "tb").iterdir()))
+    assert [s for s, tag, _ in logged if tag == "league/gen_002"] == [20]
+    assert [(s, v) for s, tag, v in logged if tag == "train/won_rate"] == [(10, 0.5), (20, 0.5)]
+    assert json.loads((tmp_path / "config.json").read_text()) == settings.to_dict()
 
 
 def test_a_rerun_never_overwrites_and_resume_goes_on_after_the_last_finished_generation(tmp_path):
@@ -202,3 +213,28 @@ def test_a_checkpoint_trained_under_standard_rules_places_the_cue_ball_and_calls
     assert not env.infos["player_0"]["shot"]["placement_moved"]  # a legal placement as chosen
     with pytest.raises(ValueError, match="trained under 'standard'"):
         agents.make(str(path), seed=0, rules="classroom")
+
+
+def test_seeds_run_one_league_each_and_plot_the_band(tmp_path, monkeypatch, capsys):
+    from training import ppo
+
+    made = []
+
+    def learner(cls, pool, config, **kw):
+        made.append(config.seed)
+        return NumpyLearner(config.seed)
+
+    monkeypatch.setattr(ppo.PPOLearner, "for_selfplay", classmethod(learner))
+    argv = ["--seeds", "3,4,5", "--steps", "10", "--stage", "10", "--games", "4", "--balls", "1", "--league-layout",
+            json.dumps(SMALL), "--out", str(tmp_path / "run")]
+    assert selfplay.main(argv) == 0
+    assert made == [3, 4, 5]
+    for seed in (3, 4, 5):
+        folder = tmp_path / "run" / f"seed_{seed}"
+        assert json.loads((folder / "config.json").read_text())["seed"] == seed
+        assert selfplay.finished_generations(folder) == 1
+    assert (tmp_path / "run" / "curves.png").stat().st_size > 0
+    assert (tmp_path / "run" / "curves.csv").read_text().splitlines()[0] == "step,mean_won,low,high,seed_3,seed_4,seed_5"
+    assert "learning curves over seeds 3, 4, 5" in capsys.readouterr().out
+    assert selfplay.main(argv) == 2  # every seed's folder is used now
+    assert "already holds a run" in capsys.readouterr().err
