@@ -87,14 +87,14 @@ def test_make_with_a_named_opponent_and_an_object():
 @pytest.mark.parametrize("vector", [gymnasium.vector.SyncVectorEnv, gymnasium.vector.AsyncVectorEnv])
 def test_vector_envs_with_two_envs(vector, rules):
     size = 52 if rules == "classroom" else 55
-    for actions in ("unit", "discrete"):
+    for actions in ("box", "unit", "discrete"):
         fns = [lambda: gymnasium.make("agents:pool_marl/EightBall3-v0", opponent="random", observation="canonical",
                                       actions=actions, seat=1, rules=rules) for _ in range(2)]
         envs = vector(fns)
         try:
             obs, info = envs.reset(seed=5)
             assert list(info["seat"]) == [1, 1]
-            if actions == "unit":
+            if actions != "discrete":
                 assert obs.shape == (2, size) and obs.dtype == np.float32
             else:
                 assert obs["observation"].shape == (2, size) and obs["action_mask"].shape == (2, 144)
