@@ -477,10 +477,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     out = Path(a.out)
     try:
         runs = planned_runs(a, out)
-        for folder, config in runs:  # every folder checked before any training
-            check_run(folder, config, resume=a.resume, used=(folder / PLAYER_FILE).exists())
-            if a.resume:
+        for folder, config in runs:  # every folder checked before any training, a foreign pickle first
+            if a.resume and (folder / AGENT_FILE).exists():
                 check_pickle(folder / AGENT_FILE, trust=a.trust)
+            check_run(folder, config, resume=a.resume, used=(folder / PLAYER_FILE).exists())
         require_extra()
         for folder, config in runs:
             print(train(config, folder, resume=a.resume, trust=a.trust, progress=not a.no_progress, command=command))
