@@ -15,7 +15,9 @@ from pool_marl.curriculum import RandomLayout
 from pool_marl.wrappers import LearnerView, SingleAgentEnv
 from training import selfplay
 from training.learned import LearnedPlayer, load_layers, save_checkpoint
-from training.selfplay import OpponentPool, SelfPlaySettings, run
+from training.config import TrainConfig
+from training.eventlog import read_scalars
+from training.selfplay import OpponentPool, run
 
 VIEW = LearnerView("canonical", "discrete")
 
@@ -37,6 +39,10 @@ class NumpyLearner:
     def learn(self, steps):
         self.layers = [(w + 0.1 * self.rng.normal(size=w.shape), b) for w, b in self.layers]
         self.steps += steps
+
+    def episodes(self):
+        """A game every 5 steps, won on even ones (what the loop's curve and log read)."""
+        return [(s, 0.0, float(s % 10 == 0), 1.0) for s in range(5, self.steps + 1, 5)]
 
     def save(self, path, settings):
         return save_checkpoint(path, self.layers, VIEW, {"steps_trained": self.steps, **settings})
@@ -112,8 +118,7 @@ def test_checkpoint_plays_a_match_by_its_path(tmp_path):
 
 
 def test_loop_grows_the_league_and_writes_ratings(tmp_path):
-    settings = SelfPlaySettings(generations=2, steps=10, sampling="uniform", games=4, balls=1, seed=5,
-                                league_layout=SMALL)
+    settings = TrainConfig(steps=20, stage=10, sampling="uniform", games=4, balls=1, seed=5, league_layout=SMALL)
     pool = OpponentPool(settings.sampling, seed=0)
     lines = []
     history = run(settings, NumpyLearner(0), pool, tmp_path, runner=evaluation.Runner(backend="serial"),
@@ -130,19 +135,25 @@ def test_loop_grows_the_league_and_writes_ratings(tmp_path):
     assert json.loads((tmp_path / "gen_002" / "ratings.json").read_text())[0]["label"] == "gen_002"
     assert "generation 2" in lines[-1] and "| gen_002 |" in lines[-1]
     agents.make(str(tmp_path / "gen_001"))
+    assert [r.split(",")[0] for r in (tmp_path / "curve.csv").read_text().splitlines()] == \
+        ["step", "5", "10", "15", "20"]
+    logged = read_scalars(next((tmp_path / "tb").iterdir()))
+    assert [s for s, tag, _ in logged if tag == "league/gen_002"] == [20]
+    assert [(s, v) for s, tag, v in logged if tag == "train/won_rate"] == [(10, 0.5), (20, 0.5)]
+    assert json.loads((tmp_path / "config.json").read_text()) == settings.to_dict()
 
 
 def test_a_rerun_never_overwrites_and_resume_goes_on_after_the_last_finished_generation(tmp_path):
-    settings = SelfPlaySettings(generations=2, steps=10, sampling="pfsp", games=4, balls=1, seed=5, league_layout=SMALL)
+    settings = TrainConfig(steps=20, stage=10, sampling="pfsp", games=4, balls=1, seed=5, league_layout=SMALL)
     serial = evaluation.Runner(backend="serial")
     with pytest.raises(KeyboardInterrupt):
         run(settings, StopAt(0, stop=2), OpponentPool("pfsp", seed=0), tmp_path, runner=serial, echo=lambda _: None)
     assert selfplay.finished_generations(tmp_path) == 1 and not (tmp_path / "gen_002").exists()
     weights = (tmp_path / "gen_001" / "weights.npz").read_bytes()
-    with pytest.raises(ValueError, match="already holds a self-play run"):
+    with pytest.raises(ValueError, match="already holds a run"):
         run(settings, NumpyLearner(0), OpponentPool("pfsp", seed=0), tmp_path, runner=serial, echo=lambda _: None)
-    other = SelfPlaySettings(generations=2, steps=11, sampling="pfsp", games=4, balls=1, seed=5, league_layout=SMALL)
-    with pytest.raises(ValueError, match="other settings .*steps"):
+    other = attrs.evolve(settings, stage=11)
+    with pytest.raises(ValueError, match="other settings .*stage"):
         run(other, NumpyLearner(0), OpponentPool("pfsp", seed=0), tmp_path, runner=serial, echo=lambda _: None,
             resume=True)
     learner, pool, lines = NumpyLearner(1), OpponentPool("pfsp", seed=0), []
@@ -154,8 +165,8 @@ def test_a_rerun_never_overwrites_and_resume_goes_on_after_the_last_finished_gen
     assert {h.generation for h in history} == {1, 2}
     league = evaluation.load_league(tmp_path / "league")
     assert sorted(len(m.records) for m in league.matches.values()) == [4, 4, 4]
-    # A longer run resumes too: --generations may grow.
-    longer = attrs.evolve(settings, generations=3)
+    # A longer run resumes too: --steps may grow.
+    longer = attrs.evolve(settings, steps=30)
     run(longer, NumpyLearner(2), OpponentPool("pfsp", seed=0), tmp_path, runner=serial, echo=lambda _: None,
         resume=True)
     assert selfplay.finished_generations(tmp_path) == 3
@@ -164,17 +175,16 @@ def test_a_rerun_never_overwrites_and_resume_goes_on_after_the_last_finished_gen
 def test_ctrl_c_in_the_command_is_one_line(tmp_path, monkeypatch, capsys):
     from training import ppo
 
-    monkeypatch.setattr(ppo.PPOLearner, "for_selfplay", classmethod(lambda cls, pool, **kw: StopAt(0, stop=1)))
-    rc = selfplay.main(["--generations", "1", "--steps", "5", "--games", "4", "--out", str(tmp_path / "run")])
+    monkeypatch.setattr(ppo.PPOLearner, "for_selfplay", classmethod(lambda cls, pool, config, **kw: StopAt(0, stop=1)))
+    rc = selfplay.main(["--steps", "5", "--stage", "5", "--games", "4", "--out", str(tmp_path / "run")])
     err = capsys.readouterr().err.strip()
     assert rc == 130 and err.splitlines() == [err] and "0 finished generations kept" in err and "--resume" in err
-    rc = selfplay.main(["--generations", "1", "--steps", "5", "--games", "4", "--out", str(tmp_path / "run")])
-    assert rc == 2 and "already holds a self-play run" in capsys.readouterr().err
+    rc = selfplay.main(["--steps", "5", "--stage", "5", "--games", "4", "--out", str(tmp_path / "run")])
+    assert rc == 2 and "already holds a run" in capsys.readouterr().err
 
 
 def test_resume_after_a_stop_in_the_league_keeps_the_saved_checkpoint(tmp_path):
-    settings = SelfPlaySettings(generations=1, steps=10, sampling="uniform", games=4, balls=1, seed=5,
-                                league_layout=SMALL)
+    settings = TrainConfig(steps=10, stage=10, sampling="uniform", games=4, balls=1, seed=5, league_layout=SMALL)
     serial = evaluation.Runner(backend="serial")
     run(settings, NumpyLearner(0), OpponentPool("uniform", seed=0), tmp_path, runner=serial, echo=lambda _: None)
     (tmp_path / "gen_001" / "ratings.json").unlink()  # as if stopped during its league games
@@ -186,21 +196,46 @@ def test_resume_after_a_stop_in_the_league_keeps_the_saved_checkpoint(tmp_path):
     assert selfplay.finished_generations(tmp_path) == 1
 
 
-def test_the_noise_option_is_the_games_and_reaches_the_learner(tmp_path, monkeypatch, capsys):
+def test_a_checkpoint_trained_under_standard_rules_places_the_cue_ball_and_calls(tmp_path):
+    from pool_marl import Action, eight_ball_v0
+    from pool_marl.table_state import HEAD_STRING
+
+    view = LearnerView("canonical", "discrete", rules="standard")
+    rng = np.random.default_rng(0)
+    layers = [(rng.normal(size=(55, 8)), np.zeros(8)), (rng.normal(size=(8, view.candidates.n)),
+                                                        np.zeros(view.candidates.n))]
+    path = save_checkpoint(tmp_path / "std", layers, view, {})
+    player = agents.make(str(path), seed=0, rules="standard")
+    env = eight_ball_v0.env(rules="standard", noise=False)
+    env.reset(seed=1)
+    action = player.act(env.observe("player_0"))  # the break: ball in hand in the kitchen
+    assert isinstance(action, Action) and action.cue is not None and action.cue[1] <= HEAD_STRING
+    env.step(action)
+    assert not env.infos["player_0"]["shot"]["placement_moved"]  # a legal placement as chosen
+    with pytest.raises(ValueError, match="trained under 'standard'"):
+        agents.make(str(path), seed=0, rules="classroom")
+
+
+def test_seeds_run_one_league_each_and_plot_the_band(tmp_path, monkeypatch, capsys):
     from training import ppo
 
-    out = tmp_path / "run"
-    assert selfplay.main(["--noise", "nan", "--out", str(out)]) == 2
-    err = capsys.readouterr().err.strip()
-    assert err.splitlines() == [err] and "noise: nan" in err and not out.exists()
-    seen = {}
+    made = []
 
-    def learner(cls, pool, **kw):
-        seen.update(kw)
-        return StopAt(0, stop=1)
+    def learner(cls, pool, config, **kw):
+        made.append(config.seed)
+        return NumpyLearner(config.seed)
 
     monkeypatch.setattr(ppo.PPOLearner, "for_selfplay", classmethod(learner))
-    assert selfplay.main(["--generations", "1", "--steps", "5", "--games", "4", "--noise", '{"V0": 0.3}',
-                          "--out", str(out)]) == 130
-    assert seen["noise"] == {"V0": 0.3, "phi": 0.1, "theta": 0.1, "a": 0.003, "b": 0.003}
-    assert json.loads((out / "selfplay.json").read_text())["noise"] == seen["noise"]
+    argv = ["--seeds", "3,4,5", "--steps", "10", "--stage", "10", "--games", "4", "--balls", "1", "--league-layout",
+            json.dumps(SMALL), "--out", str(tmp_path / "run")]
+    assert selfplay.main(argv) == 0
+    assert made == [3, 4, 5]
+    for seed in (3, 4, 5):
+        folder = tmp_path / "run" / f"seed_{seed}"
+        assert json.loads((folder / "config.json").read_text())["seed"] == seed
+        assert selfplay.finished_generations(folder) == 1
+    assert (tmp_path / "run" / "curves.png").stat().st_size > 0
+    assert (tmp_path / "run" / "curves.csv").read_text().splitlines()[0] == "step,mean_won,low,high,seed_3,seed_4,seed_5"
+    assert "learning curves over seeds 3, 4, 5" in capsys.readouterr().out
+    assert selfplay.main(argv) == 2  # every seed's folder is used now
+    assert "already holds a run" in capsys.readouterr().err
