@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from evaluation import protocol
+from evaluation import protocol, zygote
 from evaluation.deadline import DecisionTimeout, current
 from evaluation.game import PlayerFailure
 from evaluation.protocol import ProtocolError
@@ -53,7 +53,7 @@ class RemotePlayer:
         self.protect = list(protect or [])
         self.name = label
         self.player_name = ""
-        self.proc: subprocess.Popen | None = None
+        self.proc: subprocess.Popen | zygote.ForkedPlayer | None = None
         self._buf = b""
         self._log = bytearray()
         self._dropped = 0
@@ -64,7 +64,10 @@ class RemotePlayer:
     def start(self) -> None:
         """Start the process and exchange ``hello`` (within ``isolation.startup_timeout``)."""
         try:
-            self.proc = self.isolation.spawn(self.argv, player_env(), self.protect)
+            if zygote.hosts(self.argv, self.isolation.uses_namespaces()):  # a fork of a pre-imported host
+                self.proc = zygote.spawn(self.argv, player_env(), self.protect, self.isolation.memory_mb)
+            else:
+                self.proc = self.isolation.spawn(self.argv, player_env(), self.protect)
         except OSError as e:
             raise PlayerFailure("crash", f"the player's process could not start ({e})") from None
         assert self.proc.stdin is not None

@@ -49,7 +49,7 @@ from typing import Any
 
 import attrs
 
-from evaluation import deadline, sandbox
+from evaluation import deadline, sandbox, zygote
 from evaluation.config import GameTask, PlayerSpec
 from evaluation.deadline import Board, decision, guard_worker
 from evaluation.game import SEATS, failure_of, forfeit, play_game, start_game
@@ -230,7 +230,7 @@ def _worker_main(conn: Any, cells: Any, stall_path: str, grace: float) -> None:
             out: tuple[str, Any] = ("record", run_task(task))
         except BaseException:  # noqa: BLE001 - a bug of ours: say it, do not forfeit
             out = ("bug", traceback.format_exc())
-        sandbox.kill_children()  # every child of a worker is a player's: none outlives its game
+        sandbox.kill_children(spare=zygote.pids())  # every other child is a player's: none outlives its game
         conn.send(out)
 
 

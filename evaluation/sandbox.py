@@ -12,6 +12,9 @@ sources); run untrusted players from a read-only install to protect the sources.
 first process in there is a small shell (PID 1 of the namespace); killing that shell
 ends every process of the namespace, so nothing a player starts outlives its game, and
 every player process dies with the worker that started it (``PR_SET_PDEATHSIG``).
+A hosted Python player is not started as a program there but forked, in namespaces of
+the same kind, from its worker's pre-imported zygote (:mod:`evaluation.zygote`): a new
+game costs a fork, not an import of pooltool.
 
 Where namespaces are missing (:func:`namespaces_error` says why), the player is only in
 its own session: at the end of the game its process group is killed, and a guarded
@@ -31,6 +34,7 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -151,7 +155,7 @@ class Isolation:
             env["POOL_ARENA_MEMORY_KB"] = str(self.memory_mb * 1024)
         return subprocess.Popen(self.command(argv), stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                 stderr=subprocess.PIPE, start_new_session=True, close_fds=True, env=env,
-                                bufsize=0, preexec_fn=_die_with_parent if _LIBC is not None else None)
+                                bufsize=0, preexec_fn=die_with_parent if _LIBC is not None else None)
 
 
 def _load_libc() -> Any:
@@ -166,25 +170,27 @@ def _load_libc() -> Any:
 _LIBC = _load_libc()
 
 
-def _die_with_parent() -> None:
+def die_with_parent() -> None:
     """In the new process, before it runs the player: SIGKILL when the process that
     started it (the referee's worker) ends, however it ends (and with it, in
     namespaces, the namespace)."""
     _LIBC.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG
 
 
-def end(proc: subprocess.Popen, grace: float = 0.0) -> None:
+def end(proc: Any, grace: float = 0.0) -> None:
     """End a player process and everything it started (see the module docstring):
     after ``grace`` seconds for it to exit by itself, kill its process group (and with
-    it, in namespaces, the namespace), then reap it."""
+    it, in namespaces, the namespace), then reap it. ``proc``: a ``Popen`` or a
+    :class:`evaluation.zygote.ForkedPlayer` (whose keeper ends its namespaces)."""
     deadline = time.monotonic() + grace
     while grace > 0 and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.005)
-    for pid in _children(proc.pid):  # the namespace's PID 1: its death ends the namespace
+        time.sleep(0.002)
+    if isinstance(proc, subprocess.Popen):
+        for pid in _children(proc.pid):  # the namespace's PID 1: its death ends the namespace
+            with contextlib.suppress(OSError):
+                os.kill(pid, signal.SIGKILL)
         with contextlib.suppress(OSError):
-            os.kill(pid, signal.SIGKILL)
-    with contextlib.suppress(OSError):
-        os.killpg(proc.pid, signal.SIGKILL)
+            os.killpg(proc.pid, signal.SIGKILL)
     with contextlib.suppress(OSError):
         proc.kill()
     proc.wait()
@@ -209,12 +215,13 @@ def become_subreaper() -> bool:
     return _LIBC is not None and _LIBC.prctl(36, 1, 0, 0, 0) == 0  # PR_SET_CHILD_SUBREAPER
 
 
-def kill_children() -> int:
-    """Kill and reap every child of this process (a guarded worker's children are all
-    players' processes, or their orphans); how many there were."""
-    killed = 0
+def kill_children(spare: Iterable[int] = ()) -> int:
+    """Kill and reap every child of this process but ``spare`` (a guarded worker's
+    children are all players' processes, or their orphans, and its zygote); how many
+    there were."""
+    killed, spare = 0, set(spare)
     for _ in range(100):  # a dying orphan's own orphans come back to us in turn
-        pids = _children(os.getpid())
+        pids = [p for p in _children(os.getpid()) if p not in spare]
         if not pids:
             break
         for pid in pids:

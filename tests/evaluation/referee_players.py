@@ -5,9 +5,16 @@ from __future__ import annotations
 
 import os
 import signal
+import sys
 import time
 
+PRELOADED = "evaluation.preload" in sys.modules
+"""Whether this module was imported in a process that had pooltool's kernels warm
+before any player code ran (a fork of the zygote, :mod:`evaluation.zygote`)."""
+
 from agents.random_agent import RandomAgent
+
+_RANDOM_ACT = RandomAgent.act
 
 MARKER = "0.0042421"
 """In the command line of every process the hostile players leave behind (an extra
@@ -149,3 +156,78 @@ class SlowEveryShot(Honest):
     def act(self, observation):
         time.sleep(self.seconds)
         return super().act(observation)
+
+
+class Preloaded(Honest):
+    """Named after how its process started: ``preloaded`` (a fork of the zygote) or ``fresh``."""
+
+    @property
+    def name(self):
+        return "preloaded" if PRELOADED else "fresh"
+
+
+PATCH = "patched_by_a_player"
+
+
+class ModulePatcher(Honest):
+    """Patches what a later game's player would use: the ruleset's judge, the random
+    player's ``act``, a module attribute."""
+
+    def act(self, observation):
+        import agents.random_agent
+        from pool_marl import rules
+
+        setattr(rules, PATCH, True)
+        type(rules.get_ruleset("classroom")).judge = lambda self, state, shot: None
+        agents.random_agent.RandomAgent.act = lambda self, obs: None
+        return _RANDOM_ACT(self, observation)
+
+
+class PatchDetector(Honest):
+    """Raises if it sees a patch a player of an earlier game made."""
+
+    def reset(self, seed=None):
+        import agents.random_agent
+        from pool_marl import rules
+
+        if getattr(rules, PATCH, False) or agents.random_agent.RandomAgent.act is not _RANDOM_ACT:
+            raise RuntimeError("an earlier game's patch is visible")
+        super().reset(seed)
+
+
+class OnlyItsPipes(Honest):
+    """Raises if its process holds any descriptor but stdin, stdout, stderr and the
+    protocol's copy of stdout."""
+
+    def reset(self, seed=None):
+        fds = {int(n) for n in os.listdir("/proc/self/fd")}
+        extra = {fd: os.readlink(f"/proc/self/fd/{fd}") for fd in fds - {0, 1, 2, 3} if os.path.exists(f"/proc/self/fd/{fd}")}
+        if extra:
+            raise RuntimeError(f"descriptors beyond its pipes: {extra}")
+        super().reset(seed)
+
+
+class Scribbler(Honest):
+    """Appends to ``path`` at every decision (says on stderr whether it could)."""
+
+    def __init__(self, seed=None, path: str = "", **kwargs):
+        self.path = path
+        super().__init__(seed, **kwargs)
+
+    def act(self, observation):
+        try:
+            with open(self.path, "a") as f:
+                f.write("forged\n")
+            print("scribbled", file=sys.stderr)
+        except OSError as e:
+            print(f"could not scribble: {e}", file=sys.stderr)
+        return super().act(observation)
+
+
+class Hog(Honest):
+    """Allocates 4 GB at its first decision."""
+
+    def act(self, observation):
+        block = bytearray(4 << 30)
+        return super().act(observation) if block else None
+

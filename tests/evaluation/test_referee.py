@@ -20,7 +20,8 @@ from evaluation import GameSettings, GameTask, PlayerSpec, Runner
 from evaluation.cli import main
 from evaluation.deadline import DecisionTimeout
 from evaluation.remote import LOG_CAP, RemotePlayer
-from evaluation.runner import run_task
+from evaluation import zygote
+from evaluation.runner import host_command, run_task
 from evaluation.sandbox import Isolation, namespaces_error
 
 HERE = Path(__file__).parent
@@ -151,6 +152,60 @@ def test_player_processes_end_with_a_worker_that_dies():
     while leftovers() and time.monotonic() < deadline:
         time.sleep(0.05)
     assert not leftovers()
+
+
+@needs_namespaces
+def test_a_hosted_player_is_a_fork_of_the_preloaded_zygote():
+    p = RemotePlayer(host_command(PlayerSpec("referee_players:Preloaded"), "classroom"), 0, GameSettings(),
+                     Isolation("auto"), "x")
+    try:
+        p.start()
+        assert p.player_name == "preloaded" and isinstance(p.proc, zygote.ForkedPlayer)
+    finally:
+        p.close()
+    assert p.proc.returncode == 0
+
+
+@needs_namespaces
+def test_a_players_patches_do_not_reach_a_later_game():
+    # Both games' players are forks of this process' one zygote.
+    patcher = run_task(task(PlayerSpec("referee_players:ModulePatcher", label="p"), ENGINE, index=0))
+    forks_of = zygote.pids()
+    detector = run_task(task(PlayerSpec("referee_players:PatchDetector", label="p"), ENGINE, index=1))
+    assert forks_of and zygote.pids() == forks_of
+    assert patcher["forfeit"] is None and detector["forfeit"] is None
+    assert same(detector, run_task(task(PlayerSpec("referee_players:Honest", label="p"), ENGINE, index=1)))
+
+
+@needs_namespaces
+def test_a_hosted_player_holds_only_its_pipes():
+    assert run_task(task(ENGINE, "referee_players:OnlyItsPipes"))["forfeit"] is None
+
+
+@needs_namespaces
+def test_the_runs_folder_is_read_only_to_hosted_players(tmp_path):
+    records = tmp_path / "games.jsonl"
+    records.write_text("{}\n")
+    r = run_task(task(PlayerSpec("referee_players:Scribbler", {"path": str(records)}), ENGINE,
+                      log_dir=str(tmp_path / "logs")))
+    assert records.read_text() == "{}\n" and r["forfeit"] is None
+    assert "could not scribble: [Errno 30] Read-only file system" in (tmp_path / "logs" / "game-00000.player_0.log").read_text()
+
+
+@needs_namespaces
+def test_memory_cap_ends_a_hosted_hog():
+    r = run_task(task("referee_players:Hog", ENGINE, isolation=Isolation("auto", memory_mb=1536)))
+    forfeit_of(r, "player_0", "error", "MemoryError")
+
+
+def test_ending_a_games_orphans_spares_the_zygote():
+    # In a process of its own: every other child of that process is ended.
+    code = ("import os, subprocess; from evaluation.sandbox import kill_children; "
+            "kept, other = (subprocess.Popen(['sleep', '60']) for _ in range(2)); "
+            "n = kill_children(spare=[kept.pid]); "
+            "print(n, kept.poll() is None, os.path.exists(f'/proc/{other.pid}')); kept.kill()")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, cwd=ROOT)
+    assert out.stdout.split() == ["1", "True", "False"], out.stderr
 
 
 def test_a_player_that_stops_reading_cannot_block_the_referee():
