@@ -6,13 +6,17 @@ finished game to ``OUT/games.jsonl`` and writes ``summary.md``, ``summary.json``
 games not yet recorded are played, and the result is the same as one run. With an
 :class:`~evaluation.sprt.Sprt`, no new game starts once the test is decided (the games
 already being played finish and are recorded; the decision is over every recorded
-pair, so a rerun of a decided folder plays nothing).
+pair, so a rerun of a decided folder plays nothing). The test is saved in
+``match.json`` (``"sprt": {"elo0", "elo1", "alpha", "beta"}``), so a resumed match
+continues the same test: resuming without one continues the saved test, and resuming
+with another (or with one where the match had none) is refused.
 :func:`drive` is the loop a match and a league share.
 """
 
 from __future__ import annotations
 
 import itertools
+import json
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -31,6 +35,36 @@ from evaluation.stats import Tally, result_of, seat_of
 from pool_marl.settings import GameSettings
 
 OnGame = Callable[[dict[str, Any]], None]
+SPRT_KEY = "sprt"
+"""The key of ``match.json`` that holds a match's sequential test."""
+
+
+def _text(test: Sprt | None) -> str:
+    return "no --sprt" if test is None else (f"--sprt {test.elo0:g},{test.elo1:g} --alpha {test.alpha:g} "
+                                              f"--beta {test.beta:g}")
+
+
+def resumed_sprt(out: Path | None, sprt: Sprt | None) -> Sprt | None:
+    """The test of a match in ``out``: the saved one when resuming (``sprt`` None, or
+    equal to it), else ``sprt``.
+
+    Raises:
+        ValueError: one line, when ``out`` holds a match run with another test (or with
+            none, while ``sprt`` is given), or a saved test that is not one.
+    """
+    path = None if out is None else out / MATCH_CONFIG
+    if path is None or not path.is_file():
+        return sprt
+    saved = json.loads(path.read_text()).get(SPRT_KEY)  # a match config: prepare() has read it
+    if saved is not None:
+        try:
+            saved = Sprt(*(float(saved[k]) for k in ("elo0", "elo1", "alpha", "beta")))
+        except (KeyError, TypeError, ValueError) as e:
+            raise ValueError(f"{path}: {SPRT_KEY}: not a sequential test ({type(e).__name__}: {e})") from None
+    if sprt is None or sprt == saved:
+        return saved
+    raise ValueError(f"out: {out} holds a match run with {_text(saved)}, not {_text(sprt)}; "
+                     "resume with the same test (or without --sprt), or use another folder")
 
 
 class MatchSession:
@@ -50,7 +84,8 @@ class MatchSession:
         self._writer: rec_io.RecordWriter | None = None
         if self.out is not None:
             self._writer = rec_io.RecordWriter(self.out / rec_io.RECORDS)  # first: another run there stops us
-            rec_io.write_json(self.out / MATCH_CONFIG, config.to_dict())
+            saved = config.to_dict() if sprt is None else {**config.to_dict(), SPRT_KEY: sprt.to_dict()}
+            rec_io.write_json(self.out / MATCH_CONFIG, saved)
             recorded = rec_io.read_records(self.out / rec_io.RECORDS, config)
             done = rec_io.unique_by_game(recorded)
             self.records = {i: r for i, r in done.items() if i < config.games}
@@ -168,7 +203,9 @@ def play_match(
         on_game: called with each newly finished record (in this process).
         sprt: a sequential test of agent 0 against agent 1: the match stops starting
             games once it is decided (``games`` is then the most it plays); the result's
-            ``sprt`` says where it stands.
+            ``sprt`` says where it stands. Saved in ``match.json``: when resuming, None
+            continues the saved test, and any other test is refused (see
+            :func:`resumed_sprt`).
 
     Everything (players, games, settings, the folder and what it holds) is checked
     before anything is written; see :func:`evaluation.config.prepare`.
@@ -178,6 +215,7 @@ def play_match(
     """
     config = prepare("match", [agent_a, agent_b], games, seed, settings or GameSettings(), out)
     out = None if out is None else Path(out)
+    sprt = resumed_sprt(out, sprt)
     session = MatchSession(config, out, sprt=sprt)
     drive([session], runner or Runner(), title=" vs ".join(config.labels), out=out, progress=progress,
           on_game=on_game)

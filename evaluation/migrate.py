@@ -29,10 +29,12 @@ BACKUP = ".bak"
 def _config_text(path: Path, kind: str) -> tuple[str, object]:
     """The upgraded config's text and the config."""
     try:
-        config = KINDS[kind][1].from_dict(upgrade_config(json.loads(path.read_text())))
+        stored = upgrade_config(json.loads(path.read_text()))
+        config = KINDS[kind][1].from_dict(stored)
     except (ValueError, KeyError, TypeError, RecursionError) as e:
         raise ValueError(f"{path}: cannot migrate ({e})") from None
-    return json.dumps(config.to_dict(), indent=2) + "\n", config
+    kept = {k: stored[k] for k in ("sprt",) if k in stored}  # a match's sequential test (evaluation.match)
+    return json.dumps({**config.to_dict(), **kept}, indent=2) + "\n", config
 
 
 def _records_text(path: Path, match: MatchConfig) -> str:
