@@ -59,13 +59,14 @@ if [ -n "$POOL_ARENA_MEMORY_KB" ]; then ulimit -v "$POOL_ARENA_MEMORY_KB" || exi
 unset POOL_ARENA_MEMORY_KB
 export TMPDIR=/dev/shm
 exec 3<&0
-"$@" <&3 3<&- &
+unshare --user --map-current-user "$@" <&3 3<&- &
 wait $!
 """
 """PID 1 of a player's namespaces: give it a private ``/dev/shm``, make the folders in
 ``$POOL_ARENA_PROTECT`` (one a line: the run's records) read-only, apply the memory
-cap, run the player (stdin passed on explicitly: a background job's is /dev/null) and
-wait for it."""
+cap, run the player (stdin passed on explicitly: a background job's is /dev/null; in a
+user namespace nested in the first, so that it cannot undo these mounts) and wait for
+it."""
 
 _PLAIN = r"""
 if [ -n "$POOL_ARENA_MEMORY_KB" ]; then ulimit -v "$POOL_ARENA_MEMORY_KB" || exit 125; fi

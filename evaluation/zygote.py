@@ -14,7 +14,8 @@ pair (``SCM_RIGHTS``); the zygote forks
 - PID 1 of the new namespaces (private ``/proc`` and ``/dev/shm``, the run's folder
   read-only: as :mod:`evaluation.sandbox`'s shell does), which forks
 - the player host (:func:`evaluation.player_host.main`, on the pipes; with the memory
-  cap), and waits for it.
+  cap; in a user namespace nested in the first, so that it cannot undo PID 1's
+  mounts), and waits for it.
 
 When the host ends, or the referee asks the keeper (``kill``, or closing the control
 socket), PID 1 ends and with it every process of the namespaces; the keeper sends the

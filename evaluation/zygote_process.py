@@ -126,12 +126,23 @@ def _init(libc: Any, request: dict[str, Any], in_r: int, out_w: int, err_w: int)
             os._exit(code if code >= 0 else 128 - code)  # as a shell reports a signal
 
 
+def _nest_user_namespace() -> None:
+    """Enter a user namespace inside the player's: root there has no power over the
+    mounts PID 1 made (the run's folder stays read-only: no ``umount``, no remount)."""
+    uid, gid = os.getuid(), os.getgid()
+    _call(_libc().unshare(_CLONE_NEWUSER), "unshare")
+    Path("/proc/self/setgroups").write_text("deny")
+    Path("/proc/self/uid_map").write_text(f"{uid} {uid} 1")
+    Path("/proc/self/gid_map").write_text(f"{gid} {gid} 1")
+
+
 def _host(request: dict[str, Any], in_r: int, out_w: int, err_w: int) -> None:
     """The player host on the pipes: in a session of its own, with fds 0-2 only, a fresh
     random state and the memory cap."""
     code = 1
     try:
         os.setsid()  # a session and process group of its own (pid 2 of the namespace)
+        _nest_user_namespace()
         for fd, target in ((in_r, 0), (out_w, 1), (err_w, 2)):
             os.dup2(fd, target)
         os.closerange(3, 1 << 20)

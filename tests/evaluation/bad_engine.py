@@ -4,7 +4,8 @@ garbage: a non-JSON line to act. silence: never answers act. huge: a line over t
 eof: exits at the first act. version: says protocol 2. shape: three numbers.
 hello-silence: never answers hello. orphan: starts a long ``sleep`` child at hello.
 deaf: reads nothing after hello. nan: a NaN cue speed. stderr: writes 200 kB to stderr, then plays.
-hog: allocates 4 GB at act. scribble PATH: appends to PATH at act (reports on stderr), then plays.
+hog: allocates 4 GB at act. scribble PATH: tries to unmount or remount writable the folder of PATH, appends to PATH at
+act (reports on stderr), then plays.
 """
 
 import json
@@ -55,6 +56,13 @@ for line in sys.stdin:
             sys.stdout.flush()
         else:
             if mode == "scribble":
+                import ctypes
+                import os
+
+                libc = ctypes.CDLL(None, use_errno=True)  # first try to undo the read-only mount
+                folder = os.path.dirname(sys.argv[2]).encode()
+                libc.umount2(folder, 2)
+                libc.mount(None, folder, None, ctypes.c_ulong(32 | 4096), None)
                 try:
                     with open(sys.argv[2], "a") as f:
                         f.write("forged\n")

@@ -207,14 +207,25 @@ class OnlyItsPipes(Honest):
         super().reset(seed)
 
 
+def undo_read_only(folder: str) -> None:
+    """Try to unmount the read-only bind mount over ``folder``, then to remount it writable."""
+    import ctypes
+
+    libc = ctypes.CDLL(None, use_errno=True)
+    libc.umount2(folder.encode(), 2)  # MNT_DETACH
+    libc.mount(None, folder.encode(), None, ctypes.c_ulong(32 | 4096), None)  # MS_REMOUNT | MS_BIND
+
+
 class Scribbler(Honest):
-    """Appends to ``path`` at every decision (says on stderr whether it could)."""
+    """Appends to ``path`` at every decision, after trying to undo the read-only mount
+    over its folder (says on stderr whether it could write)."""
 
     def __init__(self, seed=None, path: str = "", **kwargs):
         self.path = path
         super().__init__(seed, **kwargs)
 
     def act(self, observation):
+        undo_read_only(os.path.dirname(self.path))
         try:
             with open(self.path, "a") as f:
                 f.write("forged\n")
