@@ -130,7 +130,7 @@ def match(games: int, seed: int) -> list[dict]:
         r = json.loads(json.dumps(r))
         r["meta"].pop("timing", None)
         for s in r["shots"]:
-            s.pop("decision_s", None)
+            s.pop("decision_time", None)
         return r
 
     out = []
@@ -147,7 +147,7 @@ def match(games: int, seed: int) -> list[dict]:
             walls[mode] = time.perf_counter() - t0
         out.append({"seed": seed + g, "isolated_s": walls["auto"], "in_process_s": walls["none"],
                     "decisions": len(recs["none"]["shots"]), "same": strip(recs["auto"]) == strip(recs["none"]),
-                    "decision_s": sum(s["decision_s"] for s in recs["none"]["shots"])})
+                    "decision_s": sum(s["decision_time"] for s in recs["none"]["shots"])})
         print(f"game {g}: {out[-1]}", file=sys.stderr, flush=True)
     return out
 
