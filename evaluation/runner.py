@@ -14,7 +14,8 @@ Backends (:class:`Runner`):
   ``act`` forfeits inside the worker; a worker that dies (``os._exit``, a crash, a kill,
   the native-stall watchdog) is replaced and its game recorded as a forfeit of the seat
   that was deciding, so a rerun never dies on the same game again.
-- ``ray``: Ray tasks, each playing its game in such a guarded worker on its node.
+- ``ray``: Ray tasks, spread over the cluster's nodes, each playing its game in such a
+  guarded worker on its node (whose id the record keeps in ``meta.timing.node``).
 - ``serial``: in this process, for debugging: the alarm bounds decisions, but a player
   calling ``os._exit`` or stuck in native code takes the run down with it.
 
@@ -335,17 +336,30 @@ def _run_guarded(tasks: Iterator[GameTask], workers: int) -> Iterator[tuple[Game
 
 
 def _ray_game(task: GameTask) -> dict[str, Any]:
-    """One game in a guarded worker on this Ray node."""
+    """One game in a guarded worker on this Ray node (its id kept in ``meta.timing.node``)."""
+    import ray
+
     for _, record in _run_guarded(iter([task]), 1):
+        record["meta"].setdefault("timing", {})["node"] = ray.get_runtime_context().get_node_id()
         return record
     raise AssertionError("no record")
 
 
-def _run_ray(tasks: Iterator[GameTask], workers: int, address: str | None) -> Iterator[tuple[GameTask, dict]]:
+def import_ray() -> Any:
+    """Ray (an optional extra: imported only when its backend is asked for), set to run
+    tasks in each node's own installation of the project: a driver started by ``uv run``
+    must not make Ray replay that ``uv run`` on its workers (a copy of this folder in a
+    new environment, without the extra)."""
+    os.environ.setdefault("RAY_ENABLE_UV_RUN_RUNTIME_ENV", "0")
     try:
-        import ray  # an optional extra: imported only when this backend is asked for
+        import ray
     except ImportError as e:
         raise RuntimeError("the ray backend needs Ray: `uv sync --extra ray` or `pip install .[ray]`") from e
+    return ray
+
+
+def _run_ray(tasks: Iterator[GameTask], workers: int, address: str | None) -> Iterator[tuple[GameTask, dict]]:
+    ray = import_ray()
     address = address or os.environ.get("RAY_ADDRESS")
     started = False
     if not ray.is_initialized():
@@ -357,7 +371,7 @@ def _run_ray(tasks: Iterator[GameTask], workers: int, address: str | None) -> It
             ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False,
                      runtime_env={"env_vars": {"PYTHONPATH": path}})
         started = True
-    remote = ray.remote(num_cpus=1, max_retries=0)(_ray_game)
+    remote = ray.remote(num_cpus=1, max_retries=0, scheduling_strategy="SPREAD")(_ray_game)  # games on every node
     pending: dict[Any, GameTask] = {}
     try:
         while True:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import importlib.util
+
 import pytest
 from arena_helpers import SMALL, strip_times
 
@@ -26,7 +28,8 @@ def test_process_pool_equals_serial_on_full_racks():
 
 
 def test_ray_equals_serial_and_enforces_the_timeout():
-    pytest.importorskip("ray")
+    if importlib.util.find_spec("ray") is None:  # not importorskip: the backend imports it (import_ray)
+        pytest.skip("no ray extra")
     kw = dict(games=4, seed=99, settings=GameSettings(layout=SMALL, decision_timeout=0.5))
     players = ("arena_helpers:Sleeper", "random")
     serial = evaluation.play_match(*players, runner=Runner(backend="serial"), **kw)
