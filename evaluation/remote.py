@@ -63,17 +63,19 @@ class RemotePlayer:
     # -- the process -------------------------------------------------------------
     def start(self) -> None:
         """Start the process and exchange ``hello`` (within ``isolation.startup_timeout``)."""
+        limit = self.isolation.startup_timeout
+        deadline = time.monotonic() + limit
         try:
             if zygote.hosts(self.argv, self.isolation.uses_namespaces()):  # a fork of a pre-imported host
-                self.proc = zygote.spawn(self.argv, player_env(), self.protect, self.isolation.memory_mb)
+                self.proc = zygote.spawn(self.argv, player_env(), self.protect, self.isolation.memory_mb, deadline)
             else:
                 self.proc = self.isolation.spawn(self.argv, player_env(), self.protect)
+        except TimeoutError:
+            raise PlayerFailure("timeout", f"no hello within the {limit:g} s to start") from None
         except OSError as e:
             raise PlayerFailure("crash", f"the player's process could not start ({e})") from None
         assert self.proc.stdin is not None
         os.set_blocking(self.proc.stdin.fileno(), False)  # a player that does not read cannot block the referee
-        limit = self.isolation.startup_timeout
-        deadline = time.monotonic() + limit
         try:
             self._send({"type": "hello", "protocol": protocol.PROTOCOL}, deadline)
             msg = self._receive(deadline, "hello")

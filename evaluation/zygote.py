@@ -44,6 +44,7 @@ import signal
 import socket
 import subprocess
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
@@ -54,6 +55,8 @@ HOST = ["-m", "evaluation.player_host"]
 MAIN = "import sys; from evaluation.zygote_process import main; sys.exit(main(sys.argv[1:]))"
 """The zygote's program (:func:`evaluation.zygote_process.main`), given its socket's fd."""
 
+KEEPER_UP = b"up"
+"""A keeper's first message: the zygote forked it (what comes next is the exit status)."""
 KEEPER_LOST = -signal.SIGKILL
 """The exit status of a player whose keeper ended without reporting one (its processes
 died with it)."""
@@ -116,9 +119,11 @@ class Zygote:
     def alive(self) -> bool:
         return self.owner == os.getpid() and self.proc.poll() is None
 
-    def fork(self, args: list[str], protect: list[str], memory_mb: int | None) -> ForkedPlayer:
+    def fork(self, args: list[str], protect: list[str], memory_mb: int | None, deadline: float) -> ForkedPlayer:
         """A new player host (``python -m evaluation.player_host ARGS``) in namespaces of
-        its own; raises ``OSError`` if the zygote is gone."""
+        its own, once its keeper runs. Raises ``ConnectionError`` if the zygote is gone
+        (before it forked the keeper), ``TimeoutError`` if no keeper runs by ``deadline``
+        (``time.monotonic()``)."""
         request = json.dumps({"args": args, "protect": [str(Path(p).resolve()) for p in protect],
                               "memory_kb": None if memory_mb is None else memory_mb * 1024}).encode()
         in_r, in_w = os.pipe()
@@ -136,39 +141,58 @@ class Zygote:
             for fd in (in_r, out_w, err_w):
                 os.close(fd)
             keeper.close()
-        return ForkedPlayer(os.fdopen(in_w, "wb", buffering=0), os.fdopen(out_r, "rb", buffering=0),
-                            os.fdopen(err_r, "rb", buffering=0), ctrl)
+        player = ForkedPlayer(os.fdopen(in_w, "wb", buffering=0), os.fdopen(out_r, "rb", buffering=0),
+                              os.fdopen(err_r, "rb", buffering=0), ctrl)
+        try:
+            if not select.select([ctrl], [], [], max(0.0, deadline - time.monotonic()))[0]:
+                raise TimeoutError("the zygote forked no player in time")
+            if ctrl.recv(16) != KEEPER_UP:
+                raise ConnectionError("the zygote ended before it forked the player")
+        except BaseException:
+            for f in (player.stdin, player.stdout, player.stderr, ctrl):
+                f.close()
+            raise
+        return player
 
     def close(self) -> None:
         """End the zygote (it exits when its socket closes; its children die with it)."""
         self._sock.close()
-        if self.owner == os.getpid():
-            try:
-                self.proc.wait(timeout=5)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
+        try:
+            self.proc.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
 
 
 _SHARED: Zygote | None = None
 
 
-def spawn(argv: list[str], env: dict[str, str], protect: list[str], memory_mb: int | None) -> ForkedPlayer:
+def spawn(argv: list[str], env: dict[str, str], protect: list[str], memory_mb: int | None,
+          deadline: float) -> ForkedPlayer:
     """Fork the player host ``argv`` (see :func:`hosts`) from this process' zygote,
-    starting the zygote (with ``env``) first if there is none or it died."""
+    starting the zygote (with ``env``) first if there is none or it died (also if it
+    dies with the request: the player is not charged for that). Raises
+    ``TimeoutError`` if no player runs by ``deadline`` (``time.monotonic()``)."""
     global _SHARED
     for attempt in (0, 1):
-        if _SHARED is None or not _SHARED.alive():
-            if _SHARED is not None and _SHARED.owner == os.getpid():
-                _SHARED.close()
+        if _SHARED is not None and not _SHARED.alive():
+            _drop_shared()
+        if _SHARED is None:
             _SHARED = Zygote(env)
         try:
-            return _SHARED.fork(argv[3:], protect, memory_mb)
-        except OSError:
+            return _SHARED.fork(argv[3:], protect, memory_mb, deadline)
+        except ConnectionError:  # it died since: once more with a new one
             if attempt:
                 raise
-            _SHARED.proc.kill()
+            _drop_shared()
     raise AssertionError("unreachable")
+
+
+def _drop_shared() -> None:
+    global _SHARED
+    if _SHARED is not None and _SHARED.owner == os.getpid():
+        _SHARED.close()
+    _SHARED = None
 
 
 def pids() -> list[int]:

@@ -28,6 +28,7 @@ import numpy as np
 import evaluation.preload  # noqa: F401 - pooltool and its kernels, warm
 from agents.registry import REGISTRY
 from evaluation import player_host
+from evaluation.zygote import KEEPER_UP
 
 _CLONE_NEWNS, _CLONE_NEWUSER, _CLONE_NEWPID, _CLONE_NEWNET = 0x00020000, 0x10000000, 0x20000000, 0x40000000
 _MS_RDONLY, _MS_NOSUID, _MS_NODEV, _MS_NOEXEC = 1, 2, 4, 8
@@ -74,6 +75,7 @@ def _keeper(libc: Any, request: dict[str, Any], fds: list[int], zygote: int) -> 
     ctrl = socket.socket(fileno=ctrl_fd)
     signal.signal(signal.SIGCHLD, signal.SIG_DFL)
     _die_with(libc, zygote)
+    ctrl.send(KEEPER_UP)  # from here on, what happens is the player's (or its namespaces')
     try:
         uid, gid = os.getuid(), os.getgid()
         _call(libc.unshare(_CLONE_NEWUSER | _CLONE_NEWNS | _CLONE_NEWNET | _CLONE_NEWPID), "unshare")

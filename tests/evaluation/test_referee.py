@@ -6,7 +6,9 @@ its game."""
 
 from __future__ import annotations
 
+import os
 import re
+import signal
 import subprocess
 import sys
 import time
@@ -175,6 +177,16 @@ def test_a_players_patches_do_not_reach_a_later_game():
     assert forks_of and zygote.pids() == forks_of
     assert patcher["forfeit"] is None and detector["forfeit"] is None
     assert same(detector, run_task(task(PlayerSpec("referee_players:Honest", label="p"), ENGINE, index=1)))
+
+
+@needs_namespaces
+def test_a_zygote_that_died_is_replaced():
+    honest = task(PlayerSpec("referee_players:Honest", label="p"), ENGINE)
+    first = run_task(honest)
+    [pid] = zygote.pids()
+    os.kill(pid, signal.SIGKILL)
+    again = run_task(honest)
+    assert same(again, first) and again["forfeit"] is None and zygote.pids() not in ([], [pid])
 
 
 @needs_namespaces
