@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from evaluation import protocol
+from evaluation import protocol, zygote
 from evaluation.deadline import DecisionTimeout, current
 from evaluation.game import PlayerFailure
 from evaluation.protocol import ProtocolError
@@ -52,7 +52,7 @@ class RemotePlayer:
         self.protect = list(protect or [])
         self.name = label
         self.player_name = ""
-        self.proc: subprocess.Popen | None = None
+        self.proc: subprocess.Popen | zygote.ForkedPlayer | None = None
         self._buf = b""
         self._log = bytearray()
         self._dropped = 0
@@ -62,14 +62,19 @@ class RemotePlayer:
     # -- the process -------------------------------------------------------------
     def start(self) -> None:
         """Start the process and exchange ``hello`` (within ``isolation.startup_timeout``)."""
+        limit = self.isolation.startup_timeout
+        deadline = time.monotonic() + limit
         try:
-            self.proc = self.isolation.spawn(self.argv, player_env(), self.protect)
+            if zygote.hosts(self.argv, self.isolation.uses_namespaces()):  # a fork of a pre-imported host
+                self.proc = zygote.spawn(self.argv, player_env(), self.protect, self.isolation.memory_mb, deadline)
+            else:
+                self.proc = self.isolation.spawn(self.argv, player_env(), self.protect)
+        except TimeoutError:
+            raise PlayerFailure("timeout", f"no hello within the {limit:g} s to start") from None
         except OSError as e:
             raise PlayerFailure("crash", f"the player's process could not start ({e})") from None
         assert self.proc.stdin is not None
         os.set_blocking(self.proc.stdin.fileno(), False)  # a player that does not read cannot block the referee
-        limit = self.isolation.startup_timeout
-        deadline = time.monotonic() + limit
         try:
             self._send({"type": "hello", "protocol": protocol.PROTOCOL}, deadline)
             msg = self._receive(deadline, "hello")
