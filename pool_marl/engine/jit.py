@@ -1,0 +1,65 @@
+"""The one numba decorator of the engine, and the ball states' codes.
+
+Every kernel is compiled ``nopython``, ``nogil`` (a batch call runs shots on threads),
+``cache=True`` and with numpy's error model (a float divided by zero gives inf or NaN,
+as in pooltool's numpy code, instead of raising)."""
+
+from __future__ import annotations
+
+import math
+
+from llvmlite import ir
+from numba import njit, types
+from numba.core.extending import intrinsic
+
+import pooltool.constants as const
+
+STATIONARY, SPINNING, SLIDING, ROLLING, POCKETED = (
+    const.stationary, const.spinning, const.sliding, const.rolling, const.pocketed)
+MIN_DIST = const.MIN_DIST
+EPS = const.EPS
+
+
+def kernel(fn):
+    """``fn`` compiled: nopython, no GIL, cached, numpy's float error model."""
+    return njit(nogil=True, cache=True, error_model="numpy")(fn)
+
+
+@kernel
+def nontranslating(s):
+    """pooltool's ``const.nontranslating``: stationary, spinning or pocketed."""
+    return s == STATIONARY or s == SPINNING or s == POCKETED
+
+
+@kernel
+def has_energy(rvw, R, m):
+    """``bool(ptmath.get_ball_energy(rvw, R, m))``, by its formula."""
+    v, w = rvw[1], rvw[2]
+    nv = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    nw = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
+    lke = m * nv * nv / 2
+    rke = (2 / 5 * m * R * R) * nw * nw / 2
+    return lke + rke != 0.0
+
+
+@intrinsic
+def _libm_pow(typingctx, x, y):
+    """The C library's ``pow``, called as such: LLVM may not turn ``pow(x, 2.0)``
+    into ``x * x`` (which differs in the last bit now and then)."""
+    sig = types.float64(types.float64, types.float64)
+
+    def codegen(context, builder, signature, args):
+        fn = builder.module.globals.get("pow")
+        if fn is None:
+            fn = ir.Function(builder.module, ir.FunctionType(ir.DoubleType(), [ir.DoubleType()] * 2), name="pow")
+        fn.attributes.add("nobuiltin")
+        return builder.call(fn, args)
+
+    return sig, codegen
+
+
+@kernel
+def square(x):
+    """``x ** 2`` as Python and numpy compute it for a float: the C library's
+    ``pow(x, 2.0)``."""
+    return _libm_pow(x, 2.0)
