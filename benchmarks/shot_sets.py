@@ -1,7 +1,7 @@
 """Seeded sets of shots that exercise the event loop: full-rack breaks (some capped),
 random layouts, clusters of touching balls, balls at pocket jaws, and every table of
-random games. Each shot is ``(state, action, max_events)``. The engine's bit-identity
-test (tests/pool_marl/test_fast_simulate.py) and its speed benchmark
+random games, masse and jump strikes. Each shot is ``(state, action, max_events)``. The engine's bit-identity
+test (tests/pool_marl/test_engine.py) and its speed benchmark
 (benchmarks/pooltool_speedup.py) run the same sets."""
 
 from __future__ import annotations
@@ -131,4 +131,16 @@ def game_tables(n_games: int, seed: int):
             before = env.unwrapped.table_state
             env.step(rng.uniform(space.low, space.high))
             out.append((before, env.unwrapped.last_outcome.shot.action, 5000))
+    return out
+
+
+def elevated(n: int, seed: int, noise: bool = False):
+    """Masse and jump strikes: the cue raised 30 to 90 degrees, far off centre, at balls
+    of random tables."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for state, action, max_events in layouts(n, seed):
+        a = Action(float(rng.uniform(0.5, 8)), action.phi, float(rng.uniform(30, 90)),
+                   float(rng.uniform(-0.5, 0.5)), float(rng.uniform(-0.5, 0.5)))
+        out.append((state, _noisy(a, rng, noise), max_events))
     return out

@@ -1,6 +1,6 @@
 """Whether numba's on-disk cache of the physics is cold, and a one-line notice if it is.
 
-pooltool and :mod:`pool_marl.fast_simulate` compile their kernels with numba
+pooltool and :mod:`pool_marl.engine` compile their kernels with numba
 (``cache=True``) on the first simulation in an environment: about a minute of CPU, then
 loaded from the cache in a second. A first run that goes quiet for that minute looks
 hung, so :func:`notice_once` says, once per process and only when the cache is cold,
@@ -21,10 +21,13 @@ NOTICE = ("pool_marl: first simulation in this environment: compiling the physic
 _noticed = False
 
 
-def _cached_dispatchers(module: ModuleType) -> list[Any]:
-    """The module's numba functions compiled with ``cache=True``."""
+def _cached_dispatchers(module: ModuleType, own: bool = False) -> list[Any]:
+    """The index files of the module's numba functions compiled with ``cache=True``
+    (``own``: only those defined in the module, not imported into it)."""
     out = []
     for value in vars(module).values():
+        if own and getattr(getattr(value, "py_func", None), "__module__", None) != module.__name__:
+            continue
         cache = getattr(value, "_cache", None)
         index = getattr(getattr(cache, "_cache_file", None), "_index_path", None)
         if index is not None:
@@ -33,14 +36,17 @@ def _cached_dispatchers(module: ModuleType) -> list[Any]:
 
 
 def cache_is_cold(modules: Iterable[ModuleType] | None = None) -> bool:
-    """True when a simulation would compile: one of our event loop's kernels has no cache
-    index file, or none of pooltool's loaded kernels has one (a fresh environment).
-    (Not every pooltool kernel is used by a shot, so only "none of them" counts.)"""
+    """True when a simulation would compile: one of the compiled loop's own kernels
+    (:mod:`pool_marl.engine.loop`, which holds every other kernel it calls) has no
+    cache index file, or none of pooltool's loaded kernels has one (a fresh
+    environment). (Not every pooltool kernel is used by a shot, so only "none of them"
+    counts.)"""
     if modules is None:
-        from pool_marl import fast_simulate
+        from pool_marl.engine import loop
 
         pooltool = [m for name, m in list(sys.modules.items()) if name.startswith("pooltool") and m is not None]
-        return cache_is_cold([fast_simulate]) or not any(
+        own = _cached_dispatchers(loop, own=True)
+        return not all(os.path.exists(p) for p in own) or not any(
             os.path.exists(p) for m in pooltool for p in _cached_dispatchers(m))
     return not all(os.path.exists(p) for m in modules for p in _cached_dispatchers(m))
 

@@ -2,9 +2,10 @@
 
 Physics is pooltool's. This module builds a ``System`` straight from the state's arrays
 (no deep copy of a table per call), runs it with a deterministic ``max_events`` cap
-through :data:`run_pooltool` (our compiled re-implementation of pooltool's event loop,
-bit-identical to ``pooltool.simulate``), and reads the events back as a
-:class:`ShotEvents`.
+through :func:`run_pooltool` (by default :mod:`pool_marl.engine`, the whole shot in
+compiled code, bit-identical to ``pooltool.simulate``; or stock pooltool), and reads the
+events back as a :class:`ShotEvents` (from the compiled loop's event log, or from the
+``System``'s events).
 """
 
 from __future__ import annotations
@@ -19,7 +20,9 @@ import pooltool as pt
 from pooltool.events import EventType
 from pooltool.objects.ball.datatypes import BallOrientation, BallState
 
-from pool_marl import fast_simulate, jit_cache
+from pool_marl import jit_cache
+from pool_marl.engine import shot as compiled
+from pool_marl.engine.log import ShotLog
 from pool_marl.action import Action
 from pool_marl.noise import NoiseModel
 from pool_marl.table_state import BALL_IDS, BALL_INDEX, BALL_PARAMS, CUE, R, TABLE, TableState
@@ -30,11 +33,22 @@ has more events. Deterministic, unlike a wall clock. Measured on 150 random shot
 full rack: median 146 events, p99 about 1300, max 3769 (2.9 s); so the cap almost never
 binds and bounds a runaway shot to a few seconds."""
 
+ENGINES = ("compiled", "stock")
+"""The engines a shot can run on (``engine=``): the compiled loop of
+:mod:`pool_marl.engine`, or stock ``pooltool.simulate``; the same events bit for bit."""
 STOCK_POOLTOOL: bool = os.environ.get("POOL_MARL_STOCK_POOLTOOL") == "1"
-"""Set ``POOL_MARL_STOCK_POOLTOOL=1`` to simulate with stock ``pooltool.simulate``."""
-run_pooltool = pt.simulate if STOCK_POOLTOOL else fast_simulate.simulate
-"""The one pooltool call of every shot: :func:`pool_marl.fast_simulate.simulate` (the
-same events bit for bit, several times faster) or, with the switch, stock pooltool."""
+"""``POOL_MARL_STOCK_POOLTOOL=1`` makes stock pooltool the default engine."""
+ENGINE: str = "stock" if STOCK_POOLTOOL else "compiled"
+"""The engine of a shot that names none."""
+
+
+def engine_name(engine: str | None) -> str:
+    """``engine`` checked (None: :data:`ENGINE`)."""
+    if engine is None:
+        return ENGINE
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {', '.join(ENGINES)}, not {engine!r}")
+    return engine
 
 _ORIENTATION = BallOrientation(pos=(1.0, 1.0, 1.0, 1.0), sphere=(1.0, 0.0, 0.0, 0.0))
 _POCKETED = pt.constants.pocketed
@@ -146,9 +160,12 @@ _KIND = {EventType.NONE: _NULL, EventType.BALL_BALL: _CONTACT, EventType.BALL_LI
 """What :func:`read_events` reads of each event type (the rest: counted only)."""
 
 
-def read_events(state: TableState, played: Action, system: pt.System, max_events: int, *,
+def read_events(state: TableState, played: Action, system: pt.System | ShotLog, max_events: int, *,
                 requested: Action | None = None) -> ShotEvents:
-    """Read a simulated ``system`` (``played`` from ``state``) into a :class:`ShotEvents`."""
+    """Read a simulated ``system`` (``played`` from ``state``), or the compiled loop's
+    event log of it, into a :class:`ShotEvents`."""
+    if isinstance(system, ShotLog):
+        return _read_log(state, played, system, max_events, requested)
     first, t_first = None, None
     cushions, pocketed, path = [], [], []
     n = 0  # events, the null markers not counted
@@ -197,43 +214,84 @@ def read_events(state: TableState, played: Action, system: pt.System, max_events
     )
 
 
-_NO_HISTORY: dict = {} if STOCK_POOLTOOL else {"history": False}
+def _read_log(state: TableState, played: Action, log: ShotLog, max_events: int,
+              requested: Action | None) -> ShotEvents:
+    """:func:`read_events` of the compiled loop's event log (no pooltool objects)."""
+    first, cushions, pocketed, path, n = log.contacts(log.ids.index(CUE))
+    xy = state.xy.copy()
+    pk = state.pocketed.copy()
+    sunk = {b for b, _, _ in pocketed}  # a capped shot stops every ball, pocketed ones too
+    s = log.s.tolist()
+    for k, bid in enumerate(log.ids):
+        i = BALL_INDEX[bid]
+        if s[k] == _POCKETED or bid in sunk:
+            pk[i] = True
+            xy[i] = 0.0
+        else:
+            xy[i] = log.rvw[k, 0, :2]
+    return ShotEvents(
+        action=played,
+        first_contact=None if first is None else first[0],
+        cushions=tuple(cushions),
+        pocketed=tuple(pocketed),
+        final=state.replace(xy=xy, pocketed=pk),
+        n_events=n,
+        capped=max_events > 0 and n > max_events + 1,
+        first_contact_time=None if first is None else first[1],
+        requested=requested,
+        cue_path=tuple(path),
+    )
 
 
-def _event_loop(system: pt.System, max_events: int, history: bool) -> str | None:
-    """Simulate ``system`` in place with :data:`run_pooltool` (the balls' histories
-    only if ``history``). Returns None, or the message if it raised (a failing
-    simulation must not kill a game; the ruleset judges it). Only this call is
-    guarded: our own event reading is not."""
+def run_pooltool(system: pt.System, max_events: int, *, engine: str = "compiled",
+                 keep: bool = False) -> ShotLog | None:
+    """The one simulation of every shot: ``system`` on ``engine``. The compiled engine
+    returns its event log and leaves ``system`` as it was, unless the shot is ``keep``
+    (then ``system`` is simulated in place with its events and histories, equal to
+    stock's) or was handed to stock pooltool (then ``system`` is simulated in place
+    and None returned). Stock pooltool simulates ``system`` in place."""
+    if engine == "stock":
+        pt.simulate(system, inplace=True, max_events=max_events)
+        return None
+    if keep:
+        compiled.simulate(system, inplace=True, max_events=max_events)
+        return None
+    return compiled.log_or_stock(system, max_events)
+
+
+def _event_loop(system: pt.System, max_events: int, engine: str, keep: bool) -> tuple[ShotLog | None, str | None]:
+    """Simulate ``system`` with :func:`run_pooltool`. Returns its log (or None) and
+    None, or the message if it raised (a failing simulation must not kill a game; the
+    ruleset judges it). Only this call is guarded: our own event reading is not."""
     jit_cache.notice_once()
     try:
-        run_pooltool(system, inplace=True, max_events=max_events, **({} if history else _NO_HISTORY))
+        return run_pooltool(system, max_events, engine=engine, keep=keep), None
     except Exception as e:  # noqa: BLE001 - pooltool's failure, reported in ShotEvents.error
-        return f"{type(e).__name__}: {e}"
-    return None
+        return None, f"{type(e).__name__}: {e}"
 
 
 def _simulated(state: TableState, action: Action, rng: np.random.Generator | None, noise,
-               max_events: int, keep: bool) -> tuple[ShotEvents, pt.System | None]:
+               max_events: int, keep: bool, engine: str | None = None) -> tuple[ShotEvents, pt.System | None]:
     """The shot's events and, if ``keep``, its simulated ``System`` with the balls'
     histories. Otherwise the System is freed before the collector runs again, so none
     of its objects is ever walked by a collection."""
     if not isinstance(action, Action):
         raise TypeError(f"simulate: expected an Action, got {type(action).__name__} "
                         "(a ruleset's prepare() turns a player's action into one)")
+    engine = engine_name(engine)
     model = NoiseModel.from_spec(noise)
     played = action
     if model is not None:
         if rng is None:
             raise ValueError("simulate: noise is on but no rng was given")
         played = action.with_strike(model.apply(action.to_array(), rng))
-    with fast_simulate.collector_paused():
+    with compiled.collector_paused():
         system = build_system(state, played, reuse=not keep)
-        error = _event_loop(system, max_events, keep)
+        log, error = _event_loop(system, max_events, engine, keep)
         if error is not None:
             shot = ShotEvents(played, None, (), (), state, error=error, requested=action)
         else:
-            shot = read_events(state, played, system, max_events, requested=action)
+            shot = read_events(state, played, system if log is None else log, max_events, requested=action)
         if not keep:
             system = None
     return shot, system
@@ -246,10 +304,11 @@ def simulate_system(
     noise: NoiseModel | bool | float | dict | None = None,
     *,
     max_events: int = MAX_EVENTS,
+    engine: str | None = None,
 ) -> tuple[ShotEvents, pt.System]:
     """:func:`simulate`, also returning the simulated pooltool ``System`` with every
     ball's history (the route for rendering a shot's trajectories)."""
-    return _simulated(state, action, rng, noise, max_events, keep=True)
+    return _simulated(state, action, rng, noise, max_events, True, engine)
 
 
 def simulate(
@@ -259,6 +318,7 @@ def simulate(
     noise: NoiseModel | bool | float | dict | None = None,
     *,
     max_events: int = MAX_EVENTS,
+    engine: str | None = None,
 ) -> ShotEvents:
     """Simulate one shot from ``state``.
 
@@ -270,9 +330,11 @@ def simulate(
         noise: a :class:`NoiseModel` or a spec for :meth:`NoiseModel.from_spec`
             (default: no noise).
         max_events: pooltool's deterministic event cap (0 = none).
+        engine: ``"compiled"`` or ``"stock"`` (see :data:`ENGINES`; default
+            :data:`ENGINE`): the same events bit for bit.
 
     Returns:
         The shot's :class:`ShotEvents`. A pooltool exception does not propagate: it is
         reported in ``ShotEvents.error`` (the state is unchanged).
     """
-    return _simulated(state, action, rng, noise, max_events, keep=False)[0]
+    return _simulated(state, action, rng, noise, max_events, False, engine)[0]

@@ -27,6 +27,7 @@ def play_shot(
     max_events: int = MAX_EVENTS,
     clip: bool = True,
     keep_system: bool = False,
+    engine: str | None = None,
 ) -> tuple[ShotOutcome, pt.System | None]:
     """Play ``action`` from ``state``: the ruleset validates it (``prepare``; out-of-range
     values raise ``ValueError`` unless ``clip``), physics simulates it with noise drawn
@@ -34,7 +35,8 @@ def play_shot(
 
     ``rules`` (a name or a :class:`Ruleset`) judges the shot; without it, the ruleset
     the state names (``state.rules``: a ruleset's ``initial_state`` and
-    ``decode_observation`` set it). A state of one game is never judged by another's
+    ``decode_observation`` set it). ``engine``: the physics engine
+    (``physics.ENGINES``; default ``physics.ENGINE``), the same result on each. A state of one game is never judged by another's
     rules: naming neither, or a ruleset other than the state's, raises ``ValueError``.
 
     Returns:
@@ -44,9 +46,9 @@ def play_shot(
     ruleset = rules_for(state, rules)
     state, strike = ruleset.prepare(state, action, clip=clip)
     if keep_system:
-        shot, system = simulate_system(state, strike, rng, noise, max_events=max_events)
+        shot, system = simulate_system(state, strike, rng, noise, max_events=max_events, engine=engine)
     else:
-        shot, system = simulate(state, strike, rng, noise, max_events=max_events), None
+        shot, system = simulate(state, strike, rng, noise, max_events=max_events, engine=engine), None
     return ruleset.judge(state, shot), system
 
 
@@ -71,8 +73,9 @@ def simulate_and_judge(
     rng: np.random.Generator | None = None,
     noise: NoiseModel | bool | float | dict | None = None,
     max_events: int = MAX_EVENTS,
+    engine: str | None = None,
 ) -> ShotOutcome:
     """Simulate ``action`` from ``state`` (optionally with noise) and judge it: the
     planners' call, :func:`play_shot` with the action clipped as ``env()`` does (the
     rules: ``rules``, else the state's own)."""
-    return play_shot(state, action, rules=rules, rng=rng, noise=noise, max_events=max_events)[0]
+    return play_shot(state, action, rules=rules, rng=rng, noise=noise, max_events=max_events, engine=engine)[0]

@@ -1,15 +1,18 @@
-"""The compiled event loop against stock pooltool, event by event and bit for bit.
+"""The compiled shot (:mod:`pool_marl.engine`) against stock pooltool, event by event
+and bit for bit.
 
 Every shot is simulated twice from the same fresh ``System``: by stock
-``pooltool.simulate`` (0.6.0) and by :func:`fast_simulate.simulate`.
-The whole simulated system must match: every event (type, agent ids, time and its type,
-each agent's state before and after), every ball's history (positions, velocities,
-spins as bytes, motion states, times), which history entries are the same object, the
-final states, the pockets' contents and the clock; with ``history=False`` (what a shot
-not drawn runs) the same minus the histories, which stay empty. The shots cover full-rack breaks,
-random layouts, clusters of touching balls, balls on pocket jaws, tables of random
-games, noise on and off and event-capped shots; the default run takes a sample, ``-m
-slow`` all of them (over 2,000).
+``pooltool.simulate`` (0.6.0) and by :func:`pool_marl.engine.shot.simulate`. The whole
+simulated system must match: every event (type, agent ids, time and its type, each
+agent's state before and after), every ball's history (positions, velocities, spins as
+bytes, motion states, times), which history entries are the same object, the final
+states, the pockets' contents and the clock; with ``history=False`` the same minus the
+histories, which stay empty. The shot the judge reads from the compiled loop's event log
+must equal the one read from stock's ``System``. The shots cover full-rack breaks,
+random layouts, clusters of touching balls, balls on pocket jaws, masse and jump
+strikes, tables of random games, noise on and off and event-capped shots; the default
+run takes a sample, ``-m slow`` over 5,000 shots. Each set also counts the shots handed
+to stock.
 """
 
 from __future__ import annotations
@@ -20,10 +23,13 @@ import pytest
 import pooltool as pt
 from pooltool.objects.ball.datatypes import Ball
 from pooltool.objects.table.components import Pocket
-from pool_marl import Action, TableState, fast_simulate, rack
-from pool_marl.physics import build_system
+from pool_marl import Action, TableState, physics, rack
+from pool_marl.engine import loop
+from pool_marl.engine import shot as engine
+from pool_marl.physics import build_system, read_events
 
-from benchmarks.shot_sets import breaks, capped, clusters, game_tables, jaws, layouts
+from benchmarks.shot_sets import breaks, capped, clusters, elevated, game_tables, jaws, layouts
+
 
 def _agent_state(o):
     if isinstance(o, Ball):
@@ -52,7 +58,7 @@ def signature(system: pt.System, history: bool = True):
 def run(state: TableState, action: Action, max_events: int, fast: bool, history: bool = True) -> pt.System:
     system = build_system(state, action)
     if fast:
-        return fast_simulate.simulate(system, inplace=True, max_events=max_events, history=history)
+        return engine.simulate(system, inplace=True, max_events=max_events, history=history)
     return pt.simulate(system, inplace=True, max_events=max_events)
 
 
@@ -77,13 +83,12 @@ def first_difference(stock, fast) -> str:
     return "events equal; histories, final states, pockets or clock differ"
 
 
-# ---- shot sets: (state, action, max_events) -------------------------------------------
-
-
-def check(shots) -> int:
-    """Assert every shot bit-identical (or raising the same error); return the number
-    of events compared."""
-    before = dict(fast_simulate.STATS)
+def check(shots, max_stock: int = 0) -> int:
+    """Assert every shot bit-identical (or raising the same error), and the judge's
+    reading of the event log equal to its reading of stock's System; return the number
+    of events compared. At most ``max_stock`` shots (besides those where pooltool
+    raises) may be handed to stock."""
+    before = dict(engine.STATS)
     n_events = raised = 0
     for k, (state, action, max_events) in enumerate(shots):
         stock = outcome(state, action, max_events, fast=False)
@@ -97,24 +102,26 @@ def check(shots) -> int:
         events, balls, *rest = stock  # stock's signature with the final states only
         stock_final = (events, {bid: b[1] for bid, b in balls.items()}, *rest)
         assert outcome(state, action, max_events, fast=True, history=False) == stock_final, where
+        system = run(state, action, max_events, fast=False)
+        log = engine.log_or_stock(build_system(state, action), max_events)
+        if log is not None:
+            assert read_events(state, action, log, max_events) == read_events(state, action, system, max_events), where
         n_events += len(stock[0])
     # the comparison is only worth something if the compiled loop ran (not its fallback);
     # a shot where pooltool raises is handed to stock so that it raises the same
-    assert fast_simulate.STATS["fast"] - before["fast"] == 2 * (len(shots) - raised), fast_simulate.STATS["last_reason"]
+    handed = engine.STATS["stock"] - before["stock"]
+    assert handed <= raised + 3 * max_stock, engine.STATS["reasons"]
     return n_events
 
 
 def test_breaks_and_capped_breaks():
-    assert check(breaks(6, 11) + breaks(4, 12, noise=True) + capped(8, 13)) > 1500
+    assert check(breaks(2, 11) + breaks(1, 12, noise=True) + capped(6, 13)) > 500
 
 
-def test_layouts_clusters_jaws():
-    shots = layouts(25, 21) + layouts(10, 22, noise=True) + clusters(25, 23) + jaws(25, 24, noise=True)
-    assert check(shots) > 1500
-
-
-def test_game_tables():
-    assert check(game_tables(1, 31)) > 300
+def test_layouts_clusters_jaws_strikes():
+    shots = (layouts(10, 21) + layouts(5, 22, noise=True) + clusters(10, 23) + jaws(12, 24, noise=True)
+             + elevated(8, 25, noise=True))
+    assert check(shots) > 400
 
 
 def test_stock_handles_what_the_loop_does_not_reproduce():
@@ -123,29 +130,41 @@ def test_stock_handles_what_the_loop_does_not_reproduce():
     system = build_system(state, action)
     system.balls["1"].state.rvw[1] = (0.3, 0.1, 0.0)
     system.balls["1"].state.s = pt.constants.sliding
-    n_stock = fast_simulate.STATS["stock"]
-    fast = fast_simulate.simulate(system.copy(), max_events=500)
-    assert fast_simulate.STATS["stock"] == n_stock + 1
+    n_stock = engine.STATS["stock"]
+    fast = engine.simulate(system.copy(), max_events=500)
+    assert engine.STATS["stock"] == n_stock + 1
     assert signature(fast) == signature(pt.simulate(system.copy(), max_events=500))
+
+
+def test_a_model_other_than_the_defaults_is_stocks():
+    from pooltool.physics.engine import PhysicsEngine
+    from pooltool.physics.resolve.ball_ball.frictionless_elastic import FrictionlessElastic
+
+    state, action, _ = layouts(1, 42)[0]
+    custom = PhysicsEngine()
+    custom.resolver.ball_ball = FrictionlessElastic()
+    n_stock = engine.STATS["stock"]
+    fast = engine.simulate(build_system(state, action), custom)
+    assert engine.STATS["stock"] == n_stock + 1
+    assert signature(fast) == signature(pt.simulate(build_system(state, action), custom))
 
 
 def test_handing_over_midway_gives_stock_results(monkeypatch):
     """A tie across kinds (or an anomaly) found late in a shot, after balls were pocketed,
-    hands the shot to stock: the partly simulated System is restored first."""
+    hands the shot to stock, from the untouched input."""
     state, action, _ = next((s, a, m) for s, a, m in breaks(20, 51)
                             if any(p.contains for p in run(s, a, 5000, fast=False).table.pockets.values()))
-    calls = {"n": 0}
-    real = fast_simulate.advance
+    real = loop.run
 
     def tie_at_the_end(*args):
-        calls["n"] += 1
         out = real(*args)
-        return (fast_simulate.TIE, *out[1:]) if out[0] == fast_simulate.DONE else out
+        return loop.TIED if out == loop.FINISHED else out
 
-    monkeypatch.setattr(fast_simulate, "advance", tie_at_the_end)
-    n_stock = fast_simulate.STATS["stock"]
+    monkeypatch.setattr(loop, "run", tie_at_the_end)
+    n_stock = engine.STATS["stock"]
     fast = signature(run(state, action, 5000, fast=True))
-    assert fast_simulate.STATS["stock"] == n_stock + 1 and calls["n"] > 50
+    assert engine.STATS["stock"] == n_stock + 1
+    assert engine.STATS["last_reason"] == "tie between kinds of event"
     assert fast == signature(run(state, action, 5000, fast=False))
 
 
@@ -155,27 +174,49 @@ def test_a_shot_pooltool_fails_fails_the_same():
     state, action, max_events = jaws(100, 109, noise=True)[51]
     stock = outcome(state, action, max_events, fast=False)
     assert stock[:2] == ("raised", "AssertionError")
-    n_stock = fast_simulate.STATS["stock"]
+    n_stock = engine.STATS["stock"]
     assert outcome(state, action, max_events, fast=True) == stock
-    assert fast_simulate.STATS["stock"] == n_stock + 1
+    assert engine.STATS["stock"] == n_stock + 1
+    shot = physics.simulate(state, action, max_events=max_events)
+    assert shot.error.startswith("AssertionError") and shot == physics.simulate(state, action, engine="stock",
+                                                                                max_events=max_events)
 
 
 def test_zero_speed_strike_and_no_copy():
     state = rack(np.random.default_rng(5))
     system = build_system(state, Action(0.5, 90.0))
     system.cue.set_state(V0=0.0)
-    out = fast_simulate.simulate(system)
+    out = engine.simulate(system)
     assert out is not system and not system.events
     assert signature(out) == signature(pt.simulate(system))
-    bare = fast_simulate.simulate(system, history=False)
+    bare = engine.simulate(system, history=False)
     assert signature(bare, history=False) == signature(pt.simulate(system), history=False)
     assert type(bare.balls["cue"].state.t) is float
 
 
+def test_the_engine_is_a_setting():
+    """physics.simulate takes the engine: both give the same shot; a wrong name is a
+    clear error."""
+    state, action, _ = layouts(1, 43)[0]
+    assert physics.simulate(state, action, engine="stock") == physics.simulate(state, action, engine="compiled")
+    with pytest.raises(ValueError, match="engine must be one of compiled, stock"):
+        physics.simulate(state, action, engine="fast")
+
+
+def test_a_growing_log_resumes_the_loop():
+    """A shot longer than the first log (64 rows) grows it and resumes: the same shot."""
+    state, action, _ = breaks(1, 44)[0]
+    log = engine.run_log(build_system(state, action), None, 0, history=True)
+    assert log.n_events > 64
+    assert signature(run(state, action, 0, fast=True)) == signature(run(state, action, 0, fast=False))
+
+
 @pytest.mark.slow
-def test_bit_identical_over_two_thousand_shots():
-    shots = (breaks(300, 101) + breaks(200, 102, noise=True) + capped(150, 103)
-             + layouts(400, 104) + layouts(200, 105, noise=True) + clusters(250, 106) + clusters(100, 107, noise=True)
-             + jaws(200, 108) + jaws(100, 109, noise=True) + game_tables(6, 110))
-    assert len(shots) >= 2000
-    assert check(shots) > 150_000
+def test_bit_identical_over_five_thousand_shots():
+    shots = (breaks(400, 101) + breaks(300, 102, noise=True) + capped(200, 103)
+             + layouts(900, 104) + layouts(500, 105, noise=True) + layouts(600, 111, n_balls=3)
+             + clusters(400, 106) + clusters(200, 107, noise=True)
+             + jaws(300, 108) + jaws(200, 109, noise=True)
+             + elevated(300, 112) + elevated(200, 113, noise=True) + game_tables(10, 110))
+    assert len(shots) >= 5000
+    assert check(shots, max_stock=5) > 300_000

@@ -1,0 +1,180 @@
+"""The event loop of one shot, compiled: pooltool 0.6.0's ``simulate`` on arrays, from
+the first search to the last event, with every default resolver compiled, writing the
+event log (:mod:`pool_marl.engine.log`) as it goes.
+
+:func:`run` takes plain arrays only and holds no Python object, so it runs without the
+GIL. It returns when the shot is done, when the log is full (the caller grows it and
+calls again: the loop state lives in ``LS`` and ``LT``), when an event needs Python, or
+when the shot leaves what it reproduces bit for bit (the caller then hands the shot to
+stock pooltool)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pool_marl.engine.ball_ball import resolve_ball_ball
+from pool_marl.engine.jit import SLIDING, STATIONARY, has_energy, kernel
+from pool_marl.engine.pocket import resolve_pocket
+from pool_marl.engine.search import (
+    BALL_BALL, CIRCULAR, DONE, EB_, G_, M_, OK, POCKET, R_, STICK, TIE, TRANSITION,
+    next_event, refresh,
+)
+from pool_marl.engine.strike import strike
+from pool_marl.engine.transition import resolve_transition
+
+# What run returns.
+FINISHED, CAPPED, LOG_FULL, NEEDS_PYTHON, TIED, ANOMALOUS, REFUSED = range(7)
+"""The shot ended by itself; it reached ``max_events`` (every ball stopped); the log
+or history is full; the event in the log's next row waits for Python to resolve it;
+two kinds of event tie (pooltool then ranks them by energy); a NaN or time running
+backwards; a resolver met one of pooltool's failing assertions."""
+
+# The loop state: LS (int64) and LT (float64) columns.
+STAGE, LAST_A, LAST_B, NUM_EVENTS, N_LOGGED, SEQ, STICK_KNOWN, N_ROWS = range(8)
+N_LS = 8
+SHOT_T, STICK_T, EVENT_T = range(3)
+N_LT = 3
+SEARCH, RESOLVED = 0, 1
+
+# Event log columns: LI (int64) and LF (float64).
+KIND, BALL_A, OTHER, S_A0, S_A1, S_B0, S_B1 = range(7)
+N_LI = 7
+TIME, T_A0, T_A1, T_B0, T_B1 = range(5)
+RVW_A0, RVW_A1, RVW_B0, RVW_B1 = 5, 14, 23, 32
+N_LF = 41
+
+# Cue and model parameters (C and MP).
+V0, PHI, THETA, A_, B_, CUE_M, END_MASS = range(7)
+N_C = 7
+FRIC_A, FRIC_B, FRIC_C, ENGLISH, SQUIRT = range(5)
+N_MP = 5
+
+
+@kernel
+def _any_energy(rvw, P):
+    for i in range(rvw.shape[0]):
+        if has_energy(rvw[i], P[i, R_], P[i, M_]):
+            return True
+    return False
+
+
+@kernel
+def _put(LI, LF, k, i, s_col, t_col, rvw_col, rvw, s, bt):
+    LI[k, s_col] = s[i]
+    LF[k, t_col] = bt[i]
+    LF[k, rvw_col:rvw_col + 9] = rvw[i].ravel()
+
+
+@kernel
+def init_state(n, width):
+    """Fresh caches and loop state for a shot of ``n`` balls and ``width - n - 1`` table
+    objects: ``(T, Q, LS, LT)``."""
+    T = np.full((n, width), np.inf)
+    Q = np.zeros((n, width), dtype=np.int64)
+    LS = np.zeros(N_LS, dtype=np.int64)
+    LS[LAST_A] = LS[LAST_B] = -2
+    LS[STICK_KNOWN] = 0
+    LT = np.zeros(N_LT)
+    return T, Q, LS, LT
+
+
+@kernel
+def _resolve(rvw, s, bt, P, G, C, MP, kind, i, j, t_ev):
+    """Resolve the event in place; returns OK, NEEDS_PYTHON or REFUSED."""
+    if kind == STICK:
+        strike(rvw[i], P[i, M_], P[i, R_], C[CUE_M], C[END_MASS], C[V0], C[PHI], C[THETA], C[A_], C[B_],
+               MP[ENGLISH], MP[SQUIRT])
+        s[i] = SLIDING
+        bt[i] = t_ev
+    elif kind == TRANSITION:
+        new = resolve_transition(rvw[i], s[i], j)
+        if new < 0:
+            return REFUSED
+        s[i] = new
+    elif kind == BALL_BALL:
+        code = resolve_ball_ball(rvw[i], s[i], P[i, R_], P[i, EB_], rvw[j], s[j], P[j, R_], P[j, EB_],
+                                 MP[FRIC_A], MP[FRIC_B], MP[FRIC_C])
+        if code != 0:
+            return REFUSED
+        s[i] = s[j] = SLIDING
+        bt[i] = bt[j] = t_ev
+    elif kind == POCKET:
+        s[i] = resolve_pocket(rvw[i], G[j, 0], G[j, 1], G[j, 3])
+        bt[i] = t_ev
+    else:
+        return NEEDS_PYTHON
+    return OK
+
+
+@kernel
+def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LS, LT, LI, LF, H, Hs, history):
+    """Run (or resume) the shot; returns one of :data:`FINISHED` ... :data:`REFUSED`.
+
+    ``rvw``, ``s``, ``bt``: the balls' states and clocks (updated in place); ``P`` their
+    parameters; ``G``, ``cnt``: the table objects and their counts; ``C``, ``MP``: the
+    cue's and the models' parameters; ``T``, ``Q``, ``LS``, ``LT``: from
+    :func:`init_state`; ``LI``, ``LF``: the event log; ``H``, ``Hs``: the balls' states
+    after each event (written only if ``history``)."""
+    n = rvw.shape[0]
+    cand_i = np.empty((6, 2), dtype=np.int64)
+    cand_t = np.empty(6)
+    seq = LS[SEQ:SEQ + 1]
+    while True:
+        if LS[STAGE] == SEARCH:
+            k = LS[N_LOGGED]
+            if k + 1 > LI.shape[0] or (history and LS[N_ROWS] + 2 > H.shape[0]):
+                return LOG_FULL
+            shot_t = LT[SHOT_T]
+            refresh(rvw, s, bt, P, G, cnt, T, Q, seq, LS[LAST_A], LS[LAST_B], shot_t)
+            if history:
+                H[LS[N_ROWS]] = rvw
+                Hs[LS[N_ROWS]] = s
+            LS[N_ROWS] += 1
+            with_stick = shot_t == 0
+            if with_stick and LS[STICK_KNOWN] == 0:
+                LT[STICK_T] = 0.0 if C[V0] > 0 and not _any_energy(rvw, P) else np.inf
+                LS[STICK_KNOWN] = 1
+            t_stick = LT[STICK_T] if LS[STICK_KNOWN] == 1 else np.inf
+            status, kind, i, j, t_ev = next_event(rvw, s, bt, P, G, cnt, T, Q, cand_i, cand_t, with_stick,
+                                                  shot_t, t_stick)
+            if status == DONE:
+                return FINISHED
+            if status != OK:
+                return TIED if status == TIE else ANOMALOUS
+            if kind == STICK:
+                i, j = cue_i, -1
+            elif kind >= CIRCULAR:
+                j = j - n
+            LI[k, KIND], LI[k, BALL_A], LI[k, OTHER] = kind, i, j
+            LF[k, TIME] = t_ev
+            LT[EVENT_T] = t_ev
+            _put(LI, LF, k, i, S_A0, T_A0, RVW_A0, rvw, s, bt)
+            if kind == BALL_BALL:
+                _put(LI, LF, k, j, S_B0, T_B0, RVW_B0, rvw, s, bt)
+            LS[STAGE] = RESOLVED
+            code = _resolve(rvw, s, bt, P, G, C, MP, kind, i, j, t_ev)
+            if code != OK:
+                return code
+        # the event in row k is resolved: log it, then pooltool's bookkeeping
+        k = LS[N_LOGGED]
+        kind, i, j = LI[k, KIND], LI[k, BALL_A], LI[k, OTHER]
+        _put(LI, LF, k, i, S_A1, T_A1, RVW_A1, rvw, s, bt)
+        if kind == BALL_BALL:
+            _put(LI, LF, k, j, S_B1, T_B1, RVW_B1, rvw, s, bt)
+        LS[N_LOGGED] = k + 1
+        LT[SHOT_T] = LT[EVENT_T]
+        if max_events > 0 and LS[NUM_EVENTS] > max_events:  # pooltool stops every ball
+            for b in range(n):
+                rvw[b, 1:] = 0.0
+                s[b] = STATIONARY
+            if history:
+                H[LS[N_ROWS]] = rvw
+                Hs[LS[N_ROWS]] = s
+            LS[N_ROWS] += 1
+            return CAPPED
+        LS[NUM_EVENTS] += 1
+        if i == cue_i or (kind == BALL_BALL and j == cue_i):
+            LS[STICK_KNOWN] = 0
+        LS[LAST_A] = i
+        LS[LAST_B] = j if kind == BALL_BALL else -1
+        LS[STAGE] = SEARCH

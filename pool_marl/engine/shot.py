@@ -1,0 +1,271 @@
+"""One shot through the compiled loop, from a pooltool ``System``: its arrays built,
+:func:`pool_marl.engine.loop.run` called (once, unless its log fills or an event
+needs Python), the result as a :class:`~pool_marl.engine.log.ShotLog`; and
+:func:`simulate`, a drop-in for ``pooltool.simulate`` on top of it.
+
+Whatever the compiled loop does not reproduce bit for bit is handed to stock pooltool
+from the untouched input, so its outcome is stock's by construction, and counted in
+:data:`STATS`: a model other than pooltool's defaults, ``t_final`` or a custom
+``include``, balls moving at the start, two kinds of event at exactly the same time
+(pooltool then ranks them by energy), a NaN or time running backwards, and a resolver
+meeting one of pooltool's failing assertions (stock then raises the same error)."""
+
+from __future__ import annotations
+
+import contextlib
+import gc
+import math
+
+import numpy as np
+
+import pooltool as pt
+import pooltool.constants as const
+import pooltool.evolution.event_based.simulate as _stock
+from pooltool.evolution.continuous import continuize
+from pooltool.evolution.event_based.config import INCLUDED_EVENTS
+from pooltool.objects.ball.datatypes import BallState
+from pooltool.physics.resolve.ball_ball.frictional_inelastic import FrictionalInelastic
+from pooltool.physics.resolve.ball_ball.friction import AlciatoreBallBallFriction
+from pooltool.physics.resolve.ball_cushion.stronge_compliant.model import (
+    StrongeCompliantCircular,
+    StrongeCompliantLinear,
+)
+from pooltool.physics.resolve.ball_pocket import CanonicalBallPocket
+from pooltool.physics.resolve.stick_ball.instantaneous_point import InstantaneousPoint
+from pooltool.physics.resolve.stronge_compliant import (
+    resolve_collinear_compliant_frictional_inelastic_collision as _stronge_1d,
+)
+from pooltool.physics.resolve.transition import CanonicalTransition
+from pooltool.ptmath import get_ball_energy
+from pooltool.ptmath.utils import cross, decompose_normal_tangent, surface_velocity
+
+from pool_marl.engine import loop as L
+from pool_marl.engine.jit import SLIDING
+from pool_marl.engine.log import ShotLog
+from pool_marl.engine.search import LINEAR, N_PARAMS
+
+STATS: dict = {"compiled": 0, "stock": 0, "last_reason": None, "reasons": {}}
+"""Shots run by the compiled loop, shots handed to stock pooltool, and why."""
+
+_REASONS = {L.TIED: "tie between kinds of event", L.ANOMALOUS: "NaN or time backwards",
+            L.REFUSED: "a resolver's assertion fails"}
+
+
+class Fallback(Exception):
+    """The shot leaves the path the compiled loop reproduces: stock pooltool runs it."""
+
+
+@contextlib.contextmanager
+def collector_paused():
+    """Python's cyclic garbage collector off for the block (and back as it was after).
+
+    The shot makes no reference cycles, so a collection during it only costs time. A
+    caller that also drops the simulated ``System`` inside the block frees its objects
+    before any collection meets them."""
+    collecting = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if collecting:
+            gc.enable()
+
+
+def _models(engine):
+    """The parameters of pooltool's default models, or None for any other model."""
+    r = engine.resolver
+    if not (type(r.ball_ball) is FrictionalInelastic and type(r.ball_ball.friction) is AlciatoreBallBallFriction
+            and type(r.ball_linear_cushion) is StrongeCompliantLinear
+            and type(r.ball_circular_cushion) is StrongeCompliantCircular
+            and type(r.ball_pocket) is CanonicalBallPocket and type(r.stick_ball) is InstantaneousPoint
+            and type(r.transition) is CanonicalTransition):
+        return None
+    f, st = r.ball_ball.friction, r.stick_ball
+    mp = np.empty(L.N_MP)
+    mp[L.FRIC_A], mp[L.FRIC_B], mp[L.FRIC_C] = f.a, f.b, f.c
+    mp[L.ENGLISH], mp[L.SQUIRT] = st.english_throttle, st.squirt_throttle
+    return mp
+
+
+_GEOMETRY: dict = {}
+
+
+def _geometry(table):
+    """The table as arrays: linear cushions (lx, ly, l0, p1, p2, direction), then
+    circular ones (a, b, r), then pockets (a, b, r, depth), one row each, their counts,
+    and the objects in the same order (the order pooltool's loops visit them)."""
+    cushions = table.cushion_segments
+    pockets = list(table.pockets.values()) if table.has_pockets else []
+    key = (id(cushions), tuple((p.id, p.a, p.b, p.radius, p.depth) for p in pockets))
+    hit = _GEOMETRY.get(key)
+    if hit is None or hit[0] is not cushions:
+        lin = list(cushions.linear.values()) if table.has_linear_cushions else []
+        circ = list(cushions.circular.values()) if table.has_circular_cushions else []
+        G = np.zeros((len(lin) + len(circ) + len(pockets), 10))
+        for k, c in enumerate(lin):
+            G[k, :3] = c.lx, c.ly, c.l0
+            G[k, 3:6], G[k, 6:9], G[k, 9] = c.p1, c.p2, c.direction
+        for k, c in enumerate(circ, start=len(lin)):
+            G[k, :3] = c.a, c.b, c.radius
+        for k, p in enumerate(pockets, start=len(lin) + len(circ)):
+            G[k, :4] = p.a, p.b, p.radius, p.depth
+        if len(_GEOMETRY) > 16:
+            _GEOMETRY.clear()
+        hit = _GEOMETRY[key] = (cushions, G, np.array([len(lin), len(circ), len(pockets)], dtype=np.int64),
+                                lin + circ)
+    _, G, cnt, objects = hit
+    return G, cnt, objects + pockets
+
+
+def _params(b) -> list[float]:
+    p = b.params
+    return [p.R, p.m, p.u_s, p.u_sp, p.u_r, p.g, p.e_b, p.f_c, p.e_c]
+
+
+def run_log(shot: pt.System, engine=None, max_events: int = 0, history: bool = False) -> ShotLog:
+    """Run ``shot`` (not modified) through the compiled loop. Raises :class:`Fallback`
+    where stock pooltool must run it instead."""
+    engine = engine or _stock.DEFAULT_ENGINE
+    mp = _models(engine)
+    if mp is None:
+        raise Fallback("a model other than pooltool's defaults")
+    balls = list(shot.balls.values())
+    ids = [b.id for b in balls]
+    cue = shot.cue
+    if not balls or cue.cue_ball_id not in ids:
+        raise Fallback("no cue ball")
+    n = len(balls)
+    rvw = np.array([b.state.rvw for b in balls], dtype=np.float64)
+    s = np.array([b.state.s for b in balls], dtype=np.int64)
+    if any(x not in (const.stationary, const.pocketed) for x in s.tolist()):
+        raise Fallback("balls moving at the start")
+    if any(bool(get_ball_energy(b.state.rvw, b.params.R, b.params.m)) for b in balls):
+        raise Fallback("balls moving at the start")
+    P = np.array([_params(b) for b in balls], dtype=np.float64).reshape(n, N_PARAMS)
+    bt = np.array([b.state.t for b in balls], dtype=np.float64)
+    G, cnt, objects = _geometry(shot.table)
+    C = np.array([cue.V0, cue.phi, cue.theta, cue.a, cue.b, cue.specs.M, cue.specs.end_mass], dtype=np.float64)
+    T, Q, LS, LT = L.init_state(n, n + len(objects) + 1)
+    cap = 64 if max_events <= 0 else min(max_events + 3, 1024)
+    LI = np.zeros((cap, L.N_LI), dtype=np.int64)
+    LF = np.zeros((cap, L.N_LF))
+    H = np.empty((cap + 2 if history else 1, n, 3, 3))
+    Hs = np.empty((H.shape[0], n), dtype=np.int64)
+    cue_i = ids.index(cue.cue_ball_id)
+    while True:
+        status = L.run(rvw, s, bt, P, G, cnt, C, mp, cue_i, max_events, T, Q, LS, LT, LI, LF, H, Hs, history)
+        if status == L.LOG_FULL:
+            LI = np.concatenate([LI, np.zeros_like(LI)])
+            LF = np.concatenate([LF, np.zeros_like(LF)])
+            if history:
+                H = np.concatenate([H, np.empty_like(H)])
+                Hs = np.concatenate([Hs, np.empty_like(Hs)])
+        elif status == L.NEEDS_PYTHON:
+            _resolve_cushion(engine, balls, objects, rvw, s, bt, LI, LF, int(LS[L.N_LOGGED]))
+        elif status in (L.FINISHED, L.CAPPED):
+            break
+        else:
+            raise Fallback(_REASONS[status])
+    K = int(LS[L.N_LOGGED])
+    return ShotLog(ids, LI, LF, K, rvw, s, status == L.CAPPED, objects, int(cnt[0]), int(cnt[1]),
+                   H if history else None, Hs if history else None)
+
+
+def _resolve_cushion(engine, balls, objects, rvw, s, bt, LI, LF, k) -> None:
+    """The cushion event in log row ``k`` by pooltool's Stronge compliant model (the
+    same ``make_kiss`` and arithmetic as its resolver, without its debug logging)."""
+    i, row, kind = int(LI[k, L.BALL_A]), int(LI[k, L.OTHER]), int(LI[k, L.KIND])
+    r = engine.resolver
+    model = r.ball_linear_cushion if kind == LINEAR else r.ball_circular_cushion
+    cushion = objects[row]
+    ball = balls[i].copy(drop_history=True)
+    ball.state = BallState(rvw[i].copy(), int(s[i]), float(bt[i]))
+    try:
+        model.make_kiss(ball, cushion)
+    except Exception as e:  # noqa: BLE001  stock raises the same
+        raise Fallback(repr(e)) from e
+    R = ball.params.R
+    new = ball.state.rvw.copy()
+    normal = cushion.get_normal_3d(ball.xyz)
+    v_n_0, v_t_0, tangent = decompose_normal_tangent(surface_velocity(new, -normal, R), normal, True)
+    beta_t, beta_n = 3.5, 1.0
+    v_t_f, v_n_f = _stronge_1d(
+        v_t_0=v_t_0, v_n_0=v_n_0, m=ball.params.m, beta_t=beta_t, beta_n=beta_n, mu=ball.params.f_c,
+        e_n=ball.params.e_c, k_n=1e3, eta_squared=(beta_t / beta_n / model.omega_ratio**2),
+    )
+    dv_n = (v_n_f - v_n_0) / beta_n
+    new[1] += dv_n * normal
+    dv_t = (v_t_f - v_t_0) / beta_t
+    new[1] += dv_t * tangent
+    new[2] += (2.5 / R) * cross(-normal, dv_t * tangent)
+    contact = v_n_f * normal + v_t_f * tangent
+    if not _allclose(contact, surface_velocity(new, -normal, R)):  # pooltool's own check
+        raise Fallback("the cushion model's assertion fails")
+    new[1][2] = 0.0
+    rvw[i] = new
+    s[i] = SLIDING
+    bt[i] = LF[k, L.TIME]
+
+
+def _allclose(x, y) -> bool:
+    """``np.allclose(x, y)`` of two small float arrays, by numpy's own formula."""
+    return all((abs(a - b) <= 1e-08 + 1e-05 * abs(b) and math.isfinite(b)) or a == b
+               for a, b in zip(x.tolist(), y.tolist()))
+
+
+def simulate(
+    shot: pt.System,
+    engine=None,
+    inplace: bool = False,
+    continuous: bool = False,
+    dt: float | None = None,
+    t_final: float | None = None,
+    include=INCLUDED_EVENTS,
+    max_events: int = 0,
+    *,
+    history: bool = True,
+) -> pt.System:
+    """Drop-in for ``pooltool.simulate`` (same arguments, same result, bit for bit).
+
+    ``history=False`` leaves every ball's ``history`` empty (a state per ball and
+    event, only drawing reads them); the events and the final states are the same. A
+    shot handed to stock pooltool keeps its history."""
+    if not inplace:
+        shot = shot.copy()
+    engine = engine or _stock.DEFAULT_ENGINE
+    if t_final is not None or include != INCLUDED_EVENTS:
+        _count_stock("t_final or include")
+        return _stock.simulate(shot, engine, True, continuous, dt, t_final, include, max_events)
+    with collector_paused():
+        try:
+            log = run_log(shot, engine, max_events, history)
+        except Exception as e:  # noqa: BLE001  stock decides: the same result, or the same error
+            _count_stock(str(e) if isinstance(e, Fallback) else repr(e))
+            _stock.simulate(shot, engine, True, False, None, None, include, max_events)
+        else:
+            STATS["compiled"] += 1
+            balls = list(shot.balls.values())
+            log.write_into(shot, balls, [b.state for b in balls], history)
+    if continuous:
+        continuize(shot, dt=0.01 if dt is None else dt, inplace=True)
+    return shot
+
+
+def log_or_stock(shot: pt.System, max_events: int = 0) -> ShotLog | None:
+    """The shot's :class:`ShotLog` from the compiled loop (``shot`` untouched), or None
+    once stock pooltool has simulated ``shot`` in place instead (its error, if any,
+    propagates)."""
+    try:
+        log = run_log(shot, None, max_events)
+    except Exception as e:  # noqa: BLE001  stock decides: the same result, or the same error
+        _count_stock(str(e) if isinstance(e, Fallback) else repr(e))
+        _stock.simulate(shot, None, True, False, None, None, INCLUDED_EVENTS, max_events)
+        return None
+    STATS["compiled"] += 1
+    return log
+
+
+def _count_stock(reason: str) -> None:
+    STATS["stock"] += 1
+    STATS["last_reason"] = reason
+    STATS["reasons"][reason] = STATS["reasons"].get(reason, 0) + 1
