@@ -4,37 +4,35 @@ event log (:mod:`pool_marl.engine.log`) as it goes.
 
 :func:`run` takes plain arrays only and holds no Python object, so it runs without the
 GIL. It returns when the shot is done, when the log is full (the caller grows it and
-calls again: the loop state lives in ``LS`` and ``LT``), when an event needs Python, or
-when the shot leaves what it reproduces bit for bit (the caller then hands the shot to
-stock pooltool)."""
+calls again: the loop state lives in ``LS`` and ``LT``), or when the shot leaves what
+it reproduces bit for bit (the caller then hands the shot to stock pooltool)."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from pool_marl.engine import cushion
 from pool_marl.engine.ball_ball import resolve_ball_ball
 from pool_marl.engine.jit import SLIDING, STATIONARY, has_energy, kernel
 from pool_marl.engine.pocket import resolve_pocket
 from pool_marl.engine.search import (
-    BALL_BALL, CIRCULAR, DONE, EB_, G_, M_, OK, POCKET, R_, STICK, TIE, TRANSITION,
+    BALL_BALL, CIRCULAR, DONE, EB_, EC_, FC_, LINEAR, M_, OK, POCKET, R_, STICK, TIE, TRANSITION,
     next_event, refresh,
 )
 from pool_marl.engine.strike import strike
 from pool_marl.engine.transition import resolve_transition
 
 # What run returns.
-FINISHED, CAPPED, LOG_FULL, NEEDS_PYTHON, TIED, ANOMALOUS, REFUSED = range(7)
+FINISHED, CAPPED, LOG_FULL, TIED, ANOMALOUS, REFUSED = range(6)
 """The shot ended by itself; it reached ``max_events`` (every ball stopped); the log
-or history is full; the event in the log's next row waits for Python to resolve it;
-two kinds of event tie (pooltool then ranks them by energy); a NaN or time running
-backwards; a resolver met one of pooltool's failing assertions."""
+or history is full; two kinds of event tie (pooltool then ranks them by energy); a NaN
+or time running backwards; a resolver met one of pooltool's failing assertions."""
 
 # The loop state: LS (int64) and LT (float64) columns.
-STAGE, LAST_A, LAST_B, NUM_EVENTS, N_LOGGED, SEQ, STICK_KNOWN, N_ROWS = range(8)
-N_LS = 8
-SHOT_T, STICK_T, EVENT_T = range(3)
-N_LT = 3
-SEARCH, RESOLVED = 0, 1
+LAST_A, LAST_B, NUM_EVENTS, N_LOGGED, SEQ, STICK_KNOWN, N_ROWS = range(7)
+N_LS = 7
+SHOT_T, STICK_T = range(2)
+N_LT = 2
 
 # Event log columns: LI (int64) and LF (float64).
 KIND, BALL_A, OTHER, S_A0, S_A1, S_B0, S_B1 = range(7)
@@ -46,8 +44,8 @@ N_LF = 41
 # Cue and model parameters (C and MP).
 V0, PHI, THETA, A_, B_, CUE_M, END_MASS = range(7)
 N_C = 7
-FRIC_A, FRIC_B, FRIC_C, ENGLISH, SQUIRT = range(5)
-N_MP = 5
+FRIC_A, FRIC_B, FRIC_C, ENGLISH, SQUIRT, OMEGA_LINEAR, OMEGA_CIRCULAR = range(7)
+N_MP = 7
 
 
 @kernel
@@ -80,7 +78,7 @@ def init_state(n, width):
 
 @kernel
 def _resolve(rvw, s, bt, P, G, C, MP, kind, i, j, t_ev):
-    """Resolve the event in place; returns OK, NEEDS_PYTHON or REFUSED."""
+    """Resolve the event in place; returns OK or REFUSED."""
     if kind == STICK:
         strike(rvw[i], P[i, M_], P[i, R_], C[CUE_M], C[END_MASS], C[V0], C[PHI], C[THETA], C[A_], C[B_],
                MP[ENGLISH], MP[SQUIRT])
@@ -102,7 +100,17 @@ def _resolve(rvw, s, bt, P, G, C, MP, kind, i, j, t_ev):
         s[i] = resolve_pocket(rvw[i], G[j, 0], G[j, 1], G[j, 3])
         bt[i] = t_ev
     else:
-        return NEEDS_PYTHON
+        if kind == LINEAR:
+            new, new_s, code = cushion.resolve_linear(rvw[i], s[i], P[i, R_], P[i, M_], P[i, FC_], P[i, EC_],
+                                                      G[j, 3:6], G[j, 6:9], MP[OMEGA_LINEAR])
+        else:
+            new, new_s, code = cushion.resolve_circular(rvw[i], s[i], P[i, R_], P[i, M_], P[i, FC_], P[i, EC_],
+                                                        G[j, 3:6], G[j, 2], MP[OMEGA_CIRCULAR])
+        if code != cushion.OK:
+            return REFUSED
+        rvw[i] = new
+        s[i] = new_s
+        bt[i] = t_ev
     return OK
 
 
@@ -120,49 +128,42 @@ def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LS, LT, LI, LF, H
     cand_t = np.empty(6)
     seq = LS[SEQ:SEQ + 1]
     while True:
-        if LS[STAGE] == SEARCH:
-            k = LS[N_LOGGED]
-            if k + 1 > LI.shape[0] or (history and LS[N_ROWS] + 2 > H.shape[0]):
-                return LOG_FULL
-            shot_t = LT[SHOT_T]
-            refresh(rvw, s, bt, P, G, cnt, T, Q, seq, LS[LAST_A], LS[LAST_B], shot_t)
-            if history:
-                H[LS[N_ROWS]] = rvw
-                Hs[LS[N_ROWS]] = s
-            LS[N_ROWS] += 1
-            with_stick = shot_t == 0
-            if with_stick and LS[STICK_KNOWN] == 0:
-                LT[STICK_T] = 0.0 if C[V0] > 0 and not _any_energy(rvw, P) else np.inf
-                LS[STICK_KNOWN] = 1
-            t_stick = LT[STICK_T] if LS[STICK_KNOWN] == 1 else np.inf
-            status, kind, i, j, t_ev = next_event(rvw, s, bt, P, G, cnt, T, Q, cand_i, cand_t, with_stick,
-                                                  shot_t, t_stick)
-            if status == DONE:
-                return FINISHED
-            if status != OK:
-                return TIED if status == TIE else ANOMALOUS
-            if kind == STICK:
-                i, j = cue_i, -1
-            elif kind >= CIRCULAR:
-                j = j - n
-            LI[k, KIND], LI[k, BALL_A], LI[k, OTHER] = kind, i, j
-            LF[k, TIME] = t_ev
-            LT[EVENT_T] = t_ev
-            _put(LI, LF, k, i, S_A0, T_A0, RVW_A0, rvw, s, bt)
-            if kind == BALL_BALL:
-                _put(LI, LF, k, j, S_B0, T_B0, RVW_B0, rvw, s, bt)
-            LS[STAGE] = RESOLVED
-            code = _resolve(rvw, s, bt, P, G, C, MP, kind, i, j, t_ev)
-            if code != OK:
-                return code
-        # the event in row k is resolved: log it, then pooltool's bookkeeping
         k = LS[N_LOGGED]
-        kind, i, j = LI[k, KIND], LI[k, BALL_A], LI[k, OTHER]
+        if k + 1 > LI.shape[0] or (history and LS[N_ROWS] + 2 > H.shape[0]):
+            return LOG_FULL
+        shot_t = LT[SHOT_T]
+        refresh(rvw, s, bt, P, G, cnt, T, Q, seq, LS[LAST_A], LS[LAST_B], shot_t)
+        if history:
+            H[LS[N_ROWS]] = rvw
+            Hs[LS[N_ROWS]] = s
+        LS[N_ROWS] += 1
+        with_stick = shot_t == 0
+        if with_stick and LS[STICK_KNOWN] == 0:
+            LT[STICK_T] = 0.0 if C[V0] > 0 and not _any_energy(rvw, P) else np.inf
+            LS[STICK_KNOWN] = 1
+        t_stick = LT[STICK_T] if LS[STICK_KNOWN] == 1 else np.inf
+        status, kind, i, j, t_ev = next_event(rvw, s, bt, P, G, cnt, T, Q, cand_i, cand_t, with_stick,
+                                              shot_t, t_stick)
+        if status == DONE:
+            return FINISHED
+        if status != OK:
+            return TIED if status == TIE else ANOMALOUS
+        if kind == STICK:
+            i, j = cue_i, -1
+        elif kind >= CIRCULAR:
+            j = j - n
+        LI[k, KIND], LI[k, BALL_A], LI[k, OTHER] = kind, i, j
+        LF[k, TIME] = t_ev
+        _put(LI, LF, k, i, S_A0, T_A0, RVW_A0, rvw, s, bt)
+        if kind == BALL_BALL:
+            _put(LI, LF, k, j, S_B0, T_B0, RVW_B0, rvw, s, bt)
+        if _resolve(rvw, s, bt, P, G, C, MP, kind, i, j, t_ev) != OK:
+            return REFUSED
         _put(LI, LF, k, i, S_A1, T_A1, RVW_A1, rvw, s, bt)
         if kind == BALL_BALL:
             _put(LI, LF, k, j, S_B1, T_B1, RVW_B1, rvw, s, bt)
         LS[N_LOGGED] = k + 1
-        LT[SHOT_T] = LT[EVENT_T]
+        LT[SHOT_T] = t_ev
         if max_events > 0 and LS[NUM_EVENTS] > max_events:  # pooltool stops every ball
             for b in range(n):
                 rvw[b, 1:] = 0.0
@@ -177,4 +178,3 @@ def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LS, LT, LI, LF, H
             LS[STICK_KNOWN] = 0
         LS[LAST_A] = i
         LS[LAST_B] = j if kind == BALL_BALL else -1
-        LS[STAGE] = SEARCH

@@ -1,6 +1,5 @@
 """One shot through the compiled loop, from a pooltool ``System``: its arrays built,
-:func:`pool_marl.engine.loop.run` called (once, unless its log fills or an event
-needs Python), the result as a :class:`~pool_marl.engine.log.ShotLog`; and
+:func:`pool_marl.engine.loop.run` called (once, unless its log fills), the result as a :class:`~pool_marl.engine.log.ShotLog`; and
 :func:`simulate`, a drop-in for ``pooltool.simulate`` on top of it.
 
 Whatever the compiled loop does not reproduce bit for bit is handed to stock pooltool
@@ -14,7 +13,6 @@ from __future__ import annotations
 
 import contextlib
 import gc
-import math
 
 import numpy as np
 
@@ -23,7 +21,6 @@ import pooltool.constants as const
 import pooltool.evolution.event_based.simulate as _stock
 from pooltool.evolution.continuous import continuize
 from pooltool.evolution.event_based.config import INCLUDED_EVENTS
-from pooltool.objects.ball.datatypes import BallState
 from pooltool.physics.resolve.ball_ball.frictional_inelastic import FrictionalInelastic
 from pooltool.physics.resolve.ball_ball.friction import AlciatoreBallBallFriction
 from pooltool.physics.resolve.ball_cushion.stronge_compliant.model import (
@@ -32,17 +29,13 @@ from pooltool.physics.resolve.ball_cushion.stronge_compliant.model import (
 )
 from pooltool.physics.resolve.ball_pocket import CanonicalBallPocket
 from pooltool.physics.resolve.stick_ball.instantaneous_point import InstantaneousPoint
-from pooltool.physics.resolve.stronge_compliant import (
-    resolve_collinear_compliant_frictional_inelastic_collision as _stronge_1d,
-)
 from pooltool.physics.resolve.transition import CanonicalTransition
 from pooltool.ptmath import get_ball_energy
-from pooltool.ptmath.utils import cross, decompose_normal_tangent, surface_velocity
 
 from pool_marl.engine import loop as L
-from pool_marl.engine.jit import SLIDING
 from pool_marl.engine.log import ShotLog
-from pool_marl.engine.search import LINEAR, N_PARAMS
+from pool_marl.engine.search import N_PARAMS
+
 
 STATS: dict = {"compiled": 0, "stock": 0, "last_reason": None, "reasons": {}}
 """Shots run by the compiled loop, shots handed to stock pooltool, and why."""
@@ -84,6 +77,7 @@ def _models(engine):
     mp = np.empty(L.N_MP)
     mp[L.FRIC_A], mp[L.FRIC_B], mp[L.FRIC_C] = f.a, f.b, f.c
     mp[L.ENGLISH], mp[L.SQUIRT] = st.english_throttle, st.squirt_throttle
+    mp[L.OMEGA_LINEAR], mp[L.OMEGA_CIRCULAR] = r.ball_linear_cushion.omega_ratio, r.ball_circular_cushion.omega_ratio
     return mp
 
 
@@ -92,7 +86,7 @@ _GEOMETRY: dict = {}
 
 def _geometry(table):
     """The table as arrays: linear cushions (lx, ly, l0, p1, p2, direction), then
-    circular ones (a, b, r), then pockets (a, b, r, depth), one row each, their counts,
+    circular ones (a, b, r, centre), then pockets (a, b, r, depth), one row each, their counts,
     and the objects in the same order (the order pooltool's loops visit them)."""
     cushions = table.cushion_segments
     pockets = list(table.pockets.values()) if table.has_pockets else []
@@ -107,6 +101,7 @@ def _geometry(table):
             G[k, 3:6], G[k, 6:9], G[k, 9] = c.p1, c.p2, c.direction
         for k, c in enumerate(circ, start=len(lin)):
             G[k, :3] = c.a, c.b, c.radius
+            G[k, 3:6] = c.center
         for k, p in enumerate(pockets, start=len(lin) + len(circ)):
             G[k, :4] = p.a, p.b, p.radius, p.depth
         if len(_GEOMETRY) > 16:
@@ -160,8 +155,6 @@ def run_log(shot: pt.System, engine=None, max_events: int = 0, history: bool = F
             if history:
                 H = np.concatenate([H, np.empty_like(H)])
                 Hs = np.concatenate([Hs, np.empty_like(Hs)])
-        elif status == L.NEEDS_PYTHON:
-            _resolve_cushion(engine, balls, objects, rvw, s, bt, LI, LF, int(LS[L.N_LOGGED]))
         elif status in (L.FINISHED, L.CAPPED):
             break
         else:
@@ -169,48 +162,6 @@ def run_log(shot: pt.System, engine=None, max_events: int = 0, history: bool = F
     K = int(LS[L.N_LOGGED])
     return ShotLog(ids, LI, LF, K, rvw, s, status == L.CAPPED, objects, int(cnt[0]), int(cnt[1]),
                    H if history else None, Hs if history else None)
-
-
-def _resolve_cushion(engine, balls, objects, rvw, s, bt, LI, LF, k) -> None:
-    """The cushion event in log row ``k`` by pooltool's Stronge compliant model (the
-    same ``make_kiss`` and arithmetic as its resolver, without its debug logging)."""
-    i, row, kind = int(LI[k, L.BALL_A]), int(LI[k, L.OTHER]), int(LI[k, L.KIND])
-    r = engine.resolver
-    model = r.ball_linear_cushion if kind == LINEAR else r.ball_circular_cushion
-    cushion = objects[row]
-    ball = balls[i].copy(drop_history=True)
-    ball.state = BallState(rvw[i].copy(), int(s[i]), float(bt[i]))
-    try:
-        model.make_kiss(ball, cushion)
-    except Exception as e:  # noqa: BLE001  stock raises the same
-        raise Fallback(repr(e)) from e
-    R = ball.params.R
-    new = ball.state.rvw.copy()
-    normal = cushion.get_normal_3d(ball.xyz)
-    v_n_0, v_t_0, tangent = decompose_normal_tangent(surface_velocity(new, -normal, R), normal, True)
-    beta_t, beta_n = 3.5, 1.0
-    v_t_f, v_n_f = _stronge_1d(
-        v_t_0=v_t_0, v_n_0=v_n_0, m=ball.params.m, beta_t=beta_t, beta_n=beta_n, mu=ball.params.f_c,
-        e_n=ball.params.e_c, k_n=1e3, eta_squared=(beta_t / beta_n / model.omega_ratio**2),
-    )
-    dv_n = (v_n_f - v_n_0) / beta_n
-    new[1] += dv_n * normal
-    dv_t = (v_t_f - v_t_0) / beta_t
-    new[1] += dv_t * tangent
-    new[2] += (2.5 / R) * cross(-normal, dv_t * tangent)
-    contact = v_n_f * normal + v_t_f * tangent
-    if not _allclose(contact, surface_velocity(new, -normal, R)):  # pooltool's own check
-        raise Fallback("the cushion model's assertion fails")
-    new[1][2] = 0.0
-    rvw[i] = new
-    s[i] = SLIDING
-    bt[i] = LF[k, L.TIME]
-
-
-def _allclose(x, y) -> bool:
-    """``np.allclose(x, y)`` of two small float arrays, by numpy's own formula."""
-    return all((abs(a - b) <= 1e-08 + 1e-05 * abs(b) and math.isfinite(b)) or a == b
-               for a, b in zip(x.tolist(), y.tolist()))
 
 
 def simulate(
