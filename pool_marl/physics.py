@@ -279,22 +279,46 @@ def _simulated(state: TableState, action: Action, rng: np.random.Generator | Non
         raise TypeError(f"simulate: expected an Action, got {type(action).__name__} "
                         "(a ruleset's prepare() turns a player's action into one)")
     engine = engine_name(engine)
-    model = NoiseModel.from_spec(noise)
-    played = action
-    if model is not None:
-        if rng is None:
-            raise ValueError("simulate: noise is on but no rng was given")
-        played = action.with_strike(model.apply(action.to_array(), rng))
+    played = noisy(action, rng, noise)
     with compiled.collector_paused():
-        system = build_system(state, played, reuse=not keep)
-        log, error = _event_loop(system, max_events, engine, keep)
-        if error is not None:
-            shot = ShotEvents(played, None, (), (), state, error=error, requested=action)
-        else:
-            shot = read_events(state, played, system if log is None else log, max_events, requested=action)
-        if not keep:
-            system = None
-    return shot, system
+        return shot_events(state, played, action, max_events, engine, keep)
+
+
+def shot_events(state: TableState, played: Action, action: Action, max_events: int, engine: str,
+                keep: bool = False) -> tuple[ShotEvents, pt.System | None]:
+    """The events of ``played`` (``action`` after its noise) from ``state`` on
+    ``engine``, and the simulated ``System`` if ``keep`` (the part of a shot after the
+    noise draw; :mod:`pool_marl.batch` runs it for the shots its threads hand back)."""
+    system = build_system(state, played, reuse=not keep)
+    log, error = _event_loop(system, max_events, engine, keep)
+    if error is not None:
+        shot = ShotEvents(played, None, (), (), state, error=error, requested=action)
+    else:
+        shot = read_events(state, played, system if log is None else log, max_events, requested=action)
+    return shot, system if keep else None
+
+
+def compiled_events(state: TableState, played: Action, action: Action, max_events: int) -> ShotEvents | None:
+    """:func:`shot_events` on the compiled engine, for a worker thread: the compiled
+    loop (without the GIL) and its log read, or None where the serial path would hand
+    the shot to stock pooltool (which then runs in the caller's thread). Counts nothing
+    (the caller counts) and leaves the garbage collector alone (the caller pauses it)."""
+    system = build_system(state, played, reuse=True)
+    try:
+        log = compiled.run_log(system, None, max_events)
+    except Exception:  # noqa: BLE001  the serial path (shot_events) decides: stock, or its error
+        return None
+    return read_events(state, played, log, max_events, requested=action)
+
+
+def noisy(action: Action, rng: np.random.Generator | None, noise) -> Action:
+    """``action`` with ``noise`` (a :class:`NoiseModel` or a spec) drawn from ``rng``."""
+    model = NoiseModel.from_spec(noise)
+    if model is None:
+        return action
+    if rng is None:
+        raise ValueError("simulate: noise is on but no rng was given")
+    return action.with_strike(model.apply(action.to_array(), rng))
 
 
 def simulate_system(

@@ -1,0 +1,165 @@
+"""Many independent shots in one call: :func:`simulate_batch`, the batch form of
+:func:`pool_marl.shot.simulate_and_judge`.
+
+The caller's thread prepares every shot and draws its noise in order (so a generator
+shared by the shots gives each the draws the serial loop would); then a pool of
+threads plays them (the compiled loop releases the GIL, so shots run on every core
+while another thread reads a log or judges); a shot the compiled loop hands to stock
+pooltool runs afterwards in the caller's thread. The outcomes come back in order,
+equal to one call each: a shot's result depends on its own input only.
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+import threading
+from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
+from typing import Any
+
+import numpy as np
+
+from pool_marl import jit_cache
+from pool_marl.engine import shot as compiled
+from pool_marl.noise import NoiseModel
+from pool_marl.physics import MAX_EVENTS, compiled_events, engine_name, noisy, shot_events
+from pool_marl.rules import Ruleset, ShotOutcome
+from pool_marl.shot import rules_for, simulate_and_judge
+from pool_marl.table_state import TableState
+
+Noise = NoiseModel | bool | float | dict | None
+
+
+def default_threads() -> int:
+    """The cores this process may run on (its CPU affinity, else ``os.cpu_count()``)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+def thread_count(threads: int | None) -> int:
+    """``threads`` checked (None: :func:`default_threads`)."""
+    if threads is None:
+        return default_threads()
+    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+        raise ValueError(f"threads must be a positive int or None, not {threads!r}")
+    return int(threads)
+
+
+def _per_shot(value: Any, n: int, name: str, kind: type | tuple[type, ...]) -> list:
+    """``value`` for every shot: one shared value, or a sequence of ``n``."""
+    if value is None or isinstance(value, kind):
+        return [value] * n
+    items = list(value)
+    if len(items) != n:
+        raise ValueError(f"{name}: {len(items)} given for {n} shots")
+    return items
+
+
+def simulate_batch(
+    states: TableState | Sequence[TableState],
+    actions: Sequence[Any],
+    *,
+    rules: str | Ruleset | None = None,
+    rng: np.random.Generator | Sequence[np.random.Generator | None] | None = None,
+    noise: Noise | Sequence[Noise] = None,
+    max_events: int = MAX_EVENTS,
+    threads: int | None = None,
+    engine: str | None = None,
+) -> list[ShotOutcome]:
+    """``[simulate_and_judge(s, a, rules=rules, rng=r, noise=z, max_events=max_events)
+    for each shot]``, the shots played on ``threads`` threads.
+
+    Args:
+        states: the table of every shot, or one table for all.
+        actions: one action a shot (as ``simulate_and_judge`` takes them; clipped).
+        rules: the ruleset (name or object); None: each state's own.
+        rng: the noise's generator: one shared by the shots (drawn in shot order, as the
+            serial loop draws), or one a shot (a shot without noise may have None).
+        noise: the noise (a :class:`NoiseModel` or a spec), one for all or one a shot.
+        threads: threads playing the shots (None: the process's cores); 1 is the serial
+            loop itself. Any count gives the same outcomes.
+        engine: the physics engine (``physics.ENGINES``); stock pooltool plays serially.
+
+    Raises what the serial loop raises first (a refused action, noise without a rng),
+    before any shot is played; an error of a shot's own code, once every shot ran.
+    """
+    actions = list(actions)
+    n = len(actions)
+    states = _per_shot(states, n, "states", TableState)
+    rngs = _per_shot(rng, n, "rng", np.random.Generator)
+    noises = _per_shot(noise, n, "noise", (NoiseModel, bool, float, int, dict))
+    threads = thread_count(threads)
+    engine = engine_name(engine)
+    if threads == 1 or engine != "compiled" or n <= 1:
+        return [simulate_and_judge(states[i], actions[i], rules=rules, rng=rngs[i], noise=noises[i],
+                                   max_events=max_events, engine=engine) for i in range(n)]
+    shots = []  # (ruleset, prepared state, requested strike, played strike), in order
+    for i in range(n):
+        ruleset = rules_for(states[i], rules)
+        state, strike = ruleset.prepare(states[i], actions[i], clip=True)
+        shots.append((ruleset, state, strike, noisy(strike, rngs[i], noises[i])))
+    jit_cache.notice_once()
+
+    def play(i: int) -> ShotOutcome | None:
+        ruleset, state, strike, played = shots[i]
+        events = compiled_events(state, played, strike, max_events)
+        return None if events is None else ruleset.judge(state, events)
+
+    with compiled.collector_paused():
+        out = _run_threads(play, n, threads)
+        for i, outcome in enumerate(out):
+            if outcome is None:  # the serial path: stock pooltool (counted), or its error
+                ruleset, state, strike, played = shots[i]
+                out[i] = ruleset.judge(state, shot_events(state, played, strike, max_events, engine)[0])
+            else:
+                compiled.STATS["compiled"] += 1
+    return out
+
+
+_POOLS: dict[int, ThreadPoolExecutor] = {}
+_POOLS_LOCK = threading.Lock()
+
+
+def _pool(workers: int) -> ThreadPoolExecutor:
+    """The process's pool of ``workers`` threads (made once, reused by every batch)."""
+    with _POOLS_LOCK:
+        pool = _POOLS.get(workers)
+        if pool is None:
+            pool = _POOLS[workers] = ThreadPoolExecutor(workers, thread_name_prefix="pool-marl-batch")
+        return pool
+
+
+def _run_threads(fn, n: int, threads: int) -> list:
+    """``[fn(i) for i in range(n)]`` on ``threads`` threads (the caller's among them),
+    each taking the next index as it is free. The first error by index is raised once
+    all have stopped; an interruption of the caller (e.g. a decision alarm) stops the
+    others taking new shots."""
+    out: list = [None] * n
+    errors: dict[int, BaseException] = {}
+    indices = itertools.count()  # next() on it is atomic under the GIL
+    stop = threading.Event()
+
+    def work() -> None:
+        while not stop.is_set():
+            i = next(indices)
+            if i >= n:
+                return
+            try:
+                out[i] = fn(i)
+            except Exception as e:  # noqa: BLE001  re-raised in the caller, in shot order
+                errors[i] = e
+
+    workers = min(threads, n) - 1
+    futures = [_pool(workers).submit(work) for _ in range(workers)] if workers else []
+    try:
+        work()
+    finally:
+        stop.set()  # taken shots finish; no new ones after an interruption
+        for f in futures:
+            f.result()
+    if errors:
+        raise errors[min(errors)]
+    return out

@@ -1,0 +1,127 @@
+"""The batch call: many shots on threads, the same outcomes (and the same noise draws)
+as one ``simulate_and_judge`` each."""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+import pytest
+
+import pool_marl.batch as batch
+import pool_marl.engine.shot as compiled
+from pool_marl import eight_ball_v0, get_ruleset, simulate_and_judge
+from pool_marl.batch import simulate_batch
+
+
+def game_tables(rules: str, n_games: int, seed: int):
+    """Tables of random games under ``rules`` and an action of each ruleset's space."""
+    env = eight_ball_v0.env(rules=rules)
+    out = []
+    for g in range(n_games):
+        env.reset(seed=seed + g)
+        space = env.action_space("player_0")
+        space.seed(seed + g)
+        for _agent in env.agent_iter():
+            _, _, term, trunc, _ = env.last()
+            if term or trunc:
+                env.step(None)
+                continue
+            action = space.sample()
+            out.append((env.unwrapped.table_state, action))
+            env.step(action)
+            if len(out) >= 6 * (g + 1):
+                break
+    return out
+
+
+def serial(shots, rng, noise, rules=None):
+    return [simulate_and_judge(s, a, rules=rules, rng=rng, noise=noise) for s, a in shots]
+
+
+@pytest.mark.parametrize("rules", ["classroom", "standard"])
+def test_batch_equals_the_serial_loop_on_any_thread_count(rules):
+    shots = game_tables(rules, 2, seed=3)
+    states, actions = [s for s, _ in shots], [a for _, a in shots]
+    rng = np.random.default_rng(11)
+    reference = serial(shots, rng, True)
+    for threads in (1, 2, 3):
+        r = np.random.default_rng(11)
+        assert simulate_batch(states, actions, rng=r, noise=True, threads=threads) == reference
+        assert r.bit_generator.state == rng.bit_generator.state  # the same draws, in the same order
+    assert simulate_batch(states, actions, threads=2) == serial(shots, None, None)  # noise off
+
+
+def test_one_generator_a_shot_and_one_state_for_all():
+    state, action = game_tables("classroom", 1, seed=5)[0]
+    actions = [np.array([v, phi, 0.0, 0.0, 0.0]) for v in (1.0, 3.0) for phi in (0.0, 90.0, 200.0)]
+    seeds = range(len(actions))
+    noise = [True, None] * 3
+    reference = [simulate_and_judge(state, a, rng=np.random.default_rng(k), noise=z)
+                 for a, k, z in zip(actions, seeds, noise)]
+    got = simulate_batch(state, actions, rng=[np.random.default_rng(k) for k in seeds], noise=noise, threads=2)
+    assert got == reference
+    with pytest.raises(ValueError, match="rng: 2 given for 6 shots"):
+        simulate_batch(state, actions, rng=[None, None], threads=2)
+
+
+def test_a_refused_input_raises_before_any_shot():
+    state, _ = game_tables("classroom", 1, seed=5)[0]
+    rng = np.random.default_rng(0)
+    with pytest.raises(ValueError, match="noise is on but no rng"):
+        simulate_batch(state, [[2.0, 0.0, 0, 0, 0]] * 3, noise=True, threads=2)
+    with pytest.raises(ValueError, match="threads must be a positive int"):
+        simulate_batch(state, [[2.0, 0.0, 0, 0, 0]] * 3, rng=rng, threads=0)
+    assert batch.default_threads() >= 1
+
+
+def test_shots_the_compiled_loop_hands_back_run_on_stock_in_the_callers_thread(monkeypatch):
+    shots = game_tables("classroom", 1, seed=8)
+    states, actions = [s for s, _ in shots], [a for _, a in shots]
+    reference = serial(shots, np.random.default_rng(2), True)
+    run_log, stock = compiled.run_log, compiled._stock.simulate
+    stock_threads = []
+
+    def some_fall_back(shot, *a, **kw):  # a Fallback for the shots aimed at an even degree
+        if int(shot.cue.phi) % 2 == 0:
+            raise compiled.Fallback("tie between kinds of event")
+        return run_log(shot, *a, **kw)
+
+    def stock_here(*a, **kw):
+        stock_threads.append(threading.current_thread())
+        return stock(*a, **kw)
+
+    monkeypatch.setattr(compiled, "run_log", some_fall_back)
+    monkeypatch.setattr(compiled._stock, "simulate", stock_here)
+    before = dict(compiled.STATS["reasons"])
+    got = simulate_batch(states, actions, rng=np.random.default_rng(2), noise=True, threads=2)
+    assert got == reference
+    assert stock_threads and set(stock_threads) == {threading.main_thread()}
+    assert len(stock_threads) < len(states)  # and the others compiled
+    assert compiled.STATS["reasons"]["tie between kinds of event"] > before.get("tie between kinds of event", 0)
+
+
+def test_an_error_of_a_shot_is_raised_in_shot_order(monkeypatch):
+    shots = game_tables("classroom", 1, seed=8)
+    states, actions = [s for s, _ in shots], [a for _, a in shots]
+    ruleset = get_ruleset("classroom")
+    judge = type(ruleset).judge
+    seen: list = []
+
+    def failing(self, state, shot):
+        seen.append(state)
+        for k in (4, 2):
+            if state == states[k]:
+                raise KeyError(f"bug at {k}")
+        return judge(self, state, shot)
+
+    monkeypatch.setattr(type(ruleset), "judge", failing)
+    with pytest.raises(KeyError, match="bug at 2"):
+        simulate_batch(states, actions, rules=ruleset, threads=2)
+    assert len(seen) == len(states)  # every shot ran
+
+
+def test_the_threads_run_at_the_same_time():
+    barrier = threading.Barrier(2, timeout=30)
+    names = batch._run_threads(lambda i: (barrier.wait(), threading.current_thread().name)[1], 2, 2)
+    assert len(set(names)) == 2
