@@ -9,7 +9,7 @@ import numpy as np
 
 from agents.core import BasePolicy
 from pool_marl.geometry import aim_phi, distance, ghost_ball
-from agents.lookahead import as_action, score_shot
+from agents.lookahead import as_action, score_shot, score_shots
 from agents.placement import choose_break, choose_spot, lookahead_score
 from pool_marl.noise import NoiseModel
 from pool_marl.observation import decode
@@ -60,6 +60,8 @@ class BasicAgentPro(BasePolicy):
         noise: the look-ahead noise (:data:`PRO_NOISE`).
         max_events: pooltool event cap of a look-ahead shot.
         rules: the game's ruleset (name or object): targets, placement, the judge.
+        threads: threads of the look-ahead's batch calls (None: the process's cores;
+            the same decisions on any count).
     """
 
     name = "basic_pro"
@@ -74,18 +76,22 @@ class BasicAgentPro(BasePolicy):
         noise: NoiseModel = PRO_NOISE,
         max_events: int = MAX_EVENTS,
         rules: str | Ruleset = "classroom",
+        threads: int | None = None,
     ):
         self.n_candidates, self.n_sims, self.c = n_candidates, n_sims, c
+        self.threads = threads
         self.noise, self.max_events = noise, max_events
         super().__init__(seed, rules=rules)
 
     def act(self, observation: np.ndarray) -> np.ndarray:
         state = decode(observation)
         if self.rules.constraints(state).is_break:  # a placement where the rules allow and a power break
-            return self.finish(*choose_break(state, self.rules, BASIC_PRO, max_events=self.max_events))
+            return self.finish(*choose_break(state, self.rules, BASIC_PRO, max_events=self.max_events,
+                                             threads=self.threads))
         # Ball in hand (if the rules give it): the spot its own look-ahead likes best.
         state = choose_spot(state, self.rules, lambda s: lookahead_score(s, self.rules, BASIC_PRO,
-                                                                         max_events=self.max_events))
+                                                                         max_events=self.max_events,
+                                                                         threads=self.threads))
         targets = self.rules.legal_targets(state)
         cands, pockets = ghost_candidates(state, targets), ghost_pockets(targets)
         order = self.rng.permutation(len(cands))[: self.n_candidates]
@@ -93,12 +99,16 @@ class BasicAgentPro(BasePolicy):
         n = len(cands)
         visits = np.zeros(n)
         total = np.zeros(n)
-        for k in range(self.n_sims):
-            if k < n:
-                i = k
-            else:
-                mean = total / visits
-                i = int(np.argmax(mean + self.c * np.sqrt(math.log(visits.sum() + 1) / visits)))
+        # The first pass plays every candidate once: independent shots, one batch call
+        # (noise drawn in the loop's order); UCB then picks one shot at a time.
+        first = score_shots(state, cands[: self.n_sims], BASIC_PRO, rules=self.rules, rng=self.rng,
+                            noise=self.noise, max_events=self.max_events, threads=self.threads)
+        for i, s in enumerate(first):
+            visits[i] += 1
+            total[i] += normalise(s)
+        for _ in range(len(first), self.n_sims):
+            mean = total / visits
+            i = int(np.argmax(mean + self.c * np.sqrt(math.log(visits.sum() + 1) / visits)))
             s = score_shot(state, cands[i], BASIC_PRO, rules=self.rules, rng=self.rng, noise=self.noise,
                            max_events=self.max_events)
             visits[i] += 1

@@ -32,7 +32,10 @@ A decision, in order (each ingredient a switch, for the ablation):
 
 The budget is counted in simulation cost units (one per simulation plus one per
 ``EVENTS_PER_UNIT`` pooltool events), never in wall time, so a decision depends on the
-seed alone.
+seed alone. Independent simulations (a screening stretch, the fine variants, one pass
+of the noisy evaluation over the live candidates, the ball-in-hand spot's ideas) go
+through one batch call (:func:`pool_marl.batch.simulate_batch`), the noise drawn in the
+order of the one-at-a-time loop, so the decision is the same on any thread count.
 """
 
 from __future__ import annotations
@@ -52,7 +55,7 @@ from agents.position import LeaveValue, ShotIdea, shot_ideas
 from pool_marl.noise import NoiseModel
 from pool_marl.observation import decode
 from pool_marl.physics import MAX_EVENTS
-from pool_marl.shot import simulate_and_judge
+from pool_marl import batch
 from pool_marl.rules import EndReason, Ruleset, ShotOutcome
 from pool_marl.table_state import BALL_INDEX, CUE, EIGHT, R, TableState
 
@@ -154,6 +157,8 @@ class ChampionAgent(BasePolicy):
         veto, adaptive, rich, position, safety, book: the ingredients (all on).
         noise: the noise of the look-ahead (the environment's Table I).
         max_events: pooltool event cap of a look-ahead shot.
+        threads: threads of the look-ahead's batch calls (None: the process's cores;
+            the same decisions on any count).
     """
 
     name = "champion"
@@ -179,8 +184,10 @@ class ChampionAgent(BasePolicy):
         book: bool = True,
         noise: NoiseModel | None = None,
         max_events: int = MAX_EVENTS,
+        threads: int | None = None,
     ):
         super().__init__(seed, rules=rules)
+        self.threads = threads
         self.budget, self.screen_share = budget, screen_share
         self.n_ideas, self.n_keep, self.n_fine, self.fine_phi = n_ideas, n_keep, n_fine, fine_phi
         self.risk, self.veto, self.adaptive = risk, veto, adaptive
@@ -191,15 +198,14 @@ class ChampionAgent(BasePolicy):
         self.max_events = max_events
         self.spent = 0.0
 
-    # -- one simulation ----------------------------------------------------------------
-    def _simulate(self, state: TableState, action: np.ndarray, noisy: bool, pocket: str | None = None) -> ShotOutcome:
-        o = simulate_and_judge(
-            state, as_action(state, action, pocket) if self.dict_action else action,
-            rules=self.rules, rng=self.rng if noisy else None,
-            noise=self.noise if noisy else None, max_events=self.max_events,
-        )
-        self.spent += 1.0 + o.shot.n_events / EVENTS_PER_UNIT
-        return o
+    # -- simulations -------------------------------------------------------------------
+    def _outcomes(self, state: TableState, arms: list[Arm], noisy: bool) -> list[ShotOutcome]:
+        """The arms' shots from ``state`` in one batch call (noise drawn in arm order);
+        their cost is not counted yet (:meth:`_record` counts it)."""
+        actions = [as_action(state, a.action, a.pocket) if self.dict_action else a.action for a in arms]
+        return batch.simulate_batch(state, actions, rules=self.rules, rng=self.rng if noisy else None,
+                                    noise=self.noise if noisy else None, max_events=self.max_events,
+                                    threads=self.threads)
 
     def value(self, me: int, o: ShotOutcome) -> float:
         """The shooter's chance to win after outcome ``o``."""
@@ -208,10 +214,16 @@ class ChampionAgent(BasePolicy):
         v = self.leave(o.next_state)
         return v if o.next_state.shooter == me else 1.0 - v
 
-    def _sample(self, state: TableState, arm: Arm, noisy: bool = True) -> None:
-        o = self._simulate(state, arm.action, noisy, arm.pocket)
+    def _record(self, state: TableState, arm: Arm, o: ShotOutcome) -> None:
+        """One simulation of ``arm``: its cost spent, its value and loss recorded."""
+        self.spent += 1.0 + o.shot.n_events / EVENTS_PER_UNIT
         arm.values.append(self.value(state.shooter, o))
         arm.lost += o.end in LOSSES and o.winner != state.shooter
+
+    def _sample(self, state: TableState, arms: list[Arm], noisy: bool = True) -> None:
+        """One simulation of each of ``arms``, recorded in order."""
+        for arm, o in zip(arms, self._outcomes(state, arms, noisy)):
+            self._record(state, arm, o)
 
     # -- the decision ------------------------------------------------------------------
     def act(self, observation: np.ndarray) -> np.ndarray:
@@ -243,9 +255,9 @@ class ChampionAgent(BasePolicy):
         """A ball-in-hand spot, by the champion's noise-free look-ahead: the best value
         of the base-speed shot at each of its 3 best shot ideas."""
         ideas = [i for i in shot_ideas(placed, self.rules.legal_targets(placed), banks=False) if i.p > 0][:3]
-        me = placed.shooter
-        return max((self.value(me, self._simulate(placed, np.array([base_speed(i.travel), i.phi, 0, 0, 0]),
-                                                  False, i.pocket)) for i in ideas), default=-math.inf)
+        arms = [Arm(np.array([base_speed(i.travel), i.phi, 0, 0, 0]), "spot", pocket=i.pocket) for i in ideas]
+        self._sample(placed, arms, noisy=False)
+        return max((arm.values[0] for arm in arms), default=-math.inf)
 
     def _candidates(self, state: TableState, targets: tuple[str, ...]) -> list[Arm]:
         ideas = [i for i in shot_ideas(state, targets, banks=self.rich) if i.p > 0][: self.n_ideas]
@@ -280,20 +292,34 @@ class ChampionAgent(BasePolicy):
         screening share); the best ``n_keep`` plus fine aim variants of the top few."""
         cap = self.screen_share * self.budget
         done: list[Arm] = []
-        for arm in arms:
+        cost, stop = 0.0, False  # the screening's cost so far (it sizes the stretches)
+        while not stop and len(done) < len(arms):
             if self.spent >= cap and len(done) >= self.n_keep:
                 break
-            self._sample(state, arm, noisy=False)
-            done.append(arm)
+            # A stretch in one batch: the arms surely screened (up to n_keep), else as many
+            # as the share left buys at the mean cost so far; any past the cap are dropped.
+            more = self.n_keep - len(done)
+            if more <= 0:
+                more = max(1, math.ceil((cap - self.spent) / (cost / len(done)))) if done else 1
+            stretch = arms[len(done): len(done) + more]
+            for arm, o in zip(stretch, self._outcomes(state, stretch, noisy=False)):
+                if self.spent >= cap and len(done) >= self.n_keep:
+                    stop = True
+                    break
+                before = self.spent
+                self._record(state, arm, o)
+                cost += self.spent - before
+                done.append(arm)
         done.sort(key=lambda a: -(a.values[0] - (1.0 if a.lost else 0.0)))
         keep = done[: self.n_keep]
+        fines = []
         for arm in keep[: self.n_fine]:
             for d in (-self.fine_phi, self.fine_phi):
                 act = arm.action.copy()
                 act[1] = (act[1] + d) % 360.0
-                fine = Arm(act, arm.label + f"{d:+.1f}", arm.prior, arm.pocket)
-                self._sample(state, fine, noisy=False)
-                keep.append(fine)
+                fines.append(Arm(act, arm.label + f"{d:+.1f}", arm.prior, arm.pocket))
+        self._sample(state, fines, noisy=False)
+        keep += fines
         keep.sort(key=lambda a: -(a.values[0] - (1.0 if a.lost else 0.0)))
         for arm in keep:  # the noise-free value ranked them; the noisy ones decide
             arm.values.clear()
@@ -316,11 +342,8 @@ class ChampionAgent(BasePolicy):
             if left <= 0 and r > 0:
                 break
             per = max(2, int(left / (rounds - r) / (len(alive) * unit)))
-            for _ in range(per):
-                for arm in alive:
-                    if self.veto and arm.lost:
-                        continue
-                    self._sample(state, arm)
+            for _ in range(per):  # a pass: each live arm once (only its own sample can veto it)
+                self._sample(state, [arm for arm in alive if not (self.veto and arm.lost)])
             alive.sort(key=self._key, reverse=True)
             if self.adaptive and r < rounds - 1:
                 alive = alive[: max(2, math.ceil(len(alive) / 2))]

@@ -1,7 +1,8 @@
 """One scored look-ahead shot: simulate-and-judge, then the agent's reward table.
 
-Every planner in :mod:`agents` evaluates a candidate action through :func:`score_shot`,
-so the judge (``pool_marl``'s ruleset) is the only place a rule lives.
+Every planner in :mod:`agents` evaluates a candidate action through :func:`score_shot`
+(several independent ones at once through :func:`score_shots`, the batch call on the
+process's cores), so the judge (``pool_marl``'s ruleset) is the only place a rule lives.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ import math
 import attrs
 import numpy as np
 
+from pool_marl import batch
 from pool_marl.action import Action, parse_action
 from pool_marl.noise import NoiseModel
 from pool_marl.physics import MAX_EVENTS
@@ -50,6 +52,25 @@ def score_shot(
     outcome = simulate_and_judge(state, as_action(state, action), rules=rules, rng=rng, noise=noise,
                                  max_events=max_events)
     return score_outcome(table, outcome)
+
+
+def score_shots(
+    state: TableState,
+    actions: list[np.ndarray | Action],
+    table: RewardTable,
+    *,
+    rules: str | Ruleset = "classroom",
+    rng: np.random.Generator | None = None,
+    noise: NoiseModel | None = None,
+    max_events: int = MAX_EVENTS,
+    threads: int | None = None,
+) -> list[float]:
+    """``[score_shot(state, a, ...) for a in actions]`` in one batch call
+    (:func:`pool_marl.batch.simulate_batch` on ``threads`` threads): the same scores and
+    the same draws from ``rng``, in the same order."""
+    outcomes = batch.simulate_batch(state, [as_action(state, a) for a in actions], rules=rules, rng=rng,
+                                    noise=noise, max_events=max_events, threads=threads)
+    return [score_outcome(table, o) for o in outcomes]
 
 
 def as_action(state: TableState, action: np.ndarray | Action, pocket: str | None = None) -> Action:

@@ -13,7 +13,7 @@ import numpy as np
 from agents.core import BasePolicy
 from pool_marl.geometry import aim_phi, distance
 from agents.pairs import S_PATH, PairPlan, analyse_pairs, base_speed  # noqa: F401 (S_PATH: re-exported)
-from agents.lookahead import as_action, nearest_pocket, score_shot
+from agents.lookahead import as_action, nearest_pocket, score_shots
 from agents.placement import choose_break, choose_spot, lookahead_score
 from pool_marl.noise import NoiseModel
 from pool_marl.observation import decode
@@ -60,6 +60,8 @@ class NewAgent(BasePolicy):
         noise: the noise model of the robustness trials (the environment's Table I).
         max_events: pooltool event cap of a look-ahead shot.
         rules: the game's ruleset (name or object): targets, placement, the judge.
+        threads: threads of the look-ahead's batch calls (None: the process's cores;
+            the same decisions on any count).
     """
 
     name = "new"
@@ -78,7 +80,9 @@ class NewAgent(BasePolicy):
         noise: NoiseModel | None = None,
         max_events: int = MAX_EVENTS,
         rules: str | Ruleset = "classroom",
+        threads: int | None = None,
     ):
+        self.threads = threads
         self.n_candidates, self.n_robust, self.n_noisy, self.n_local = n_candidates, n_robust, n_noisy, n_local
         self.early_stop, self.fallback_below = early_stop, fallback_below
         self.refine_always = refine_always
@@ -86,18 +90,20 @@ class NewAgent(BasePolicy):
         self.max_events = max_events
         super().__init__(seed, rules=rules)
 
-    def _score(self, state: TableState, action: np.ndarray, noisy: bool = False,
-               pair: PairPlan | None = None) -> float:
-        """The look-ahead score (the call: ``pair``'s pocket)."""
-        return score_shot(
-            state, as_action(state, action, pair.pocket if pair else None), NEW_AGENT, rules=self.rules,
-            rng=self.rng if noisy else None, noise=self.noise if noisy else None, max_events=self.max_events,
-        )
+    def _scores(self, state: TableState, cands: list[Candidate], noisy: list[bool]) -> list[float]:
+        """The look-ahead scores of ``cands[k]`` (noise on where ``noisy[k]``; the call:
+        its pair's pocket), in one batch call: the noisy ones draw from the agent's
+        generator in list order, as one call each would."""
+        actions = [as_action(state, c.action, c.pair.pocket if c.pair else None) for c in cands]
+        return score_shots(state, actions, NEW_AGENT, rules=self.rules,
+                           rng=[self.rng if z else None for z in noisy], noise=[self.noise if z else None for z in noisy],
+                           max_events=self.max_events, threads=self.threads)
 
     def act(self, observation: np.ndarray) -> np.ndarray:
         state = decode(observation)
         if self.rules.constraints(state).is_break:  # a placement where the rules allow and a power break
-            return self.finish(*choose_break(state, self.rules, NEW_AGENT, max_events=self.max_events))
+            return self.finish(*choose_break(state, self.rules, NEW_AGENT, max_events=self.max_events,
+                                             threads=self.threads))
         # Ball in hand (if the rules give it): the spot its own look-ahead likes best.
         state = choose_spot(state, self.rules, self._spot_score)
         targets = self.rules.legal_targets(state)
@@ -112,7 +118,7 @@ class NewAgent(BasePolicy):
                     cands.append(Candidate(np.array([v + dv, plan.phi, 0.0, 0.0, 0.0]), plan))
 
         # Step 3: noise-free screening; 8-risk candidates scoring below 50 lose 100.
-        screened = [self._screen(state, c.action, c.pair) for c in cands]
+        screened = self._screen(state, cands)
         screened.sort(key=lambda c: -c.s_ideal)
 
         # Step 4: noise robustness, S_combined = 0.4 S_ideal + 0.6 mean(S_noisy).
@@ -136,34 +142,45 @@ class NewAgent(BasePolicy):
 
     def _spot_score(self, placed: TableState) -> float:
         """A ball-in-hand spot, by the noise-free look-ahead of its two best pairs."""
-        return lookahead_score(placed, self.rules, NEW_AGENT, max_events=self.max_events)
+        return lookahead_score(placed, self.rules, NEW_AGENT, max_events=self.max_events, threads=self.threads)
 
-    def _screen(self, state: TableState, action: np.ndarray, pair: PairPlan | None) -> Candidate:
-        """Step 3 for one action: its noise-free score S_ideal; a candidate flagged for
-        8-ball risk scoring below 50 loses 100 more."""
-        s = self._score(state, action, pair=pair)
-        if pair is not None and pair.eight_risk and s < 50:
-            s -= 100.0
-        return Candidate(action, pair, s)
+    def _screen(self, state: TableState, cands: list[Candidate], scores: list[float] | None = None) -> list[Candidate]:
+        """Step 3: each candidate with its noise-free score S_ideal (``scores``, else
+        simulated in one batch); a candidate flagged for 8-ball risk scoring below 50
+        loses 100 more."""
+        if scores is None:
+            scores = self._scores(state, cands, [False] * len(cands))
+        out = []
+        for c, s in zip(cands, scores):
+            if c.pair is not None and c.pair.eight_risk and s < 50:
+                s -= 100.0
+            out.append(Candidate(c.action, c.pair, s))
+        return out
 
     def _local(self, state: TableState, best: Candidate, best_comb: float) -> tuple[Candidate, float]:
         """Step 5: random perturbations of the best action, each scored as in step 4
-        (S_combined: one noise-free and ``n_noisy`` noisy simulations); an improvement
-        replaces the best."""
+        (S_combined: one noise-free and ``n_noisy`` noisy simulations, one batch call a
+        round); an improvement replaces the best."""
         for i in range(self.n_local):
             dphi, dv = LOCAL_MOVES[i % len(LOCAL_MOVES)]
             a = best.action.copy()
             a[1] = (a[1] + self.rng.uniform(-dphi, dphi)) % 360.0 if dphi else a[1]
             a[0] = float(np.clip(a[0] + self.rng.uniform(-dv, dv), 0.5, 8.0)) if dv else a[0]
-            c = self._screen(state, a, best.pair)
-            comb = self._robust(state, c)
+            trial = Candidate(a, best.pair)
+            scores = self._scores(state, [trial] * (1 + self.n_noisy), [False] + [True] * self.n_noisy)
+            c = self._screen(state, [trial], scores[:1])[0]
+            comb = self._combined(c, scores[1:])
             if comb > best_comb:
                 best, best_comb = c, comb
         return best, best_comb
 
     def _robust(self, state: TableState, c: Candidate) -> float:
-        """S_combined = 0.4 S_ideal + 0.6 mean(S_noisy) over ``n_noisy`` noisy trials."""
-        noisy = [self._score(state, c.action, noisy=True, pair=c.pair) for _ in range(self.n_noisy)]
+        """S_combined of ``c`` over ``n_noisy`` noisy trials (one batch call)."""
+        return self._combined(c, self._scores(state, [c] * self.n_noisy, [True] * self.n_noisy))
+
+    @staticmethod
+    def _combined(c: Candidate, noisy: list[float]) -> float:
+        """S_combined = 0.4 S_ideal + 0.6 mean(S_noisy)."""
         return 0.4 * c.s_ideal + 0.6 * float(np.mean(noisy))
 
     def _fallback(self, state: TableState, targets: tuple[str, ...]) -> np.ndarray:

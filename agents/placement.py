@@ -14,7 +14,8 @@ from collections.abc import Callable
 import numpy as np
 
 from pool_marl.geometry import aim_phi, distance
-from agents.lookahead import as_action, score_shot
+from agents.lookahead import as_action, score_outcome, score_shots
+from pool_marl import batch
 from agents.pairs import analyse_pairs, base_speed, best_s_geo, pot_line_table
 from pool_marl.physics import MAX_EVENTS
 from pool_marl.rewards import RewardTable
@@ -30,12 +31,14 @@ def geometric_score(state: TableState, rules: Ruleset) -> float:
 
 
 def lookahead_score(state: TableState, rules: Ruleset, table: RewardTable, *, n_pairs: int = 2,
-                    max_events: int = MAX_EVENTS) -> float:
+                    max_events: int = MAX_EVENTS, threads: int | None = None) -> float:
     """The player's noise-free look-ahead from a placed state: the best score of the
-    ghost-ball shot (NewAgent's base speed) at each of the ``n_pairs`` best pairs."""
+    ghost-ball shot (NewAgent's base speed) at each of the ``n_pairs`` best pairs (one
+    batch call on ``threads`` threads)."""
     plans = analyse_pairs(state, rules.legal_targets(state))[:n_pairs]
-    return max((score_shot(state, as_action(state, np.array([base_speed(p), p.phi, 0, 0, 0]), p.pocket),
-                           table, rules=rules, max_events=max_events) for p in plans), default=-np.inf)
+    actions = [as_action(state, np.array([base_speed(p), p.phi, 0, 0, 0]), p.pocket) for p in plans]
+    return max(score_shots(state, actions, table, rules=rules, max_events=max_events, threads=threads),
+               default=-np.inf)
 
 
 def choose_spot(
@@ -70,26 +73,31 @@ def choose_break(
     *,
     spots: int = 3,
     max_events: int = MAX_EVENTS,
+    threads: int | None = None,
 ) -> tuple[TableState, np.ndarray]:
     """The break, played with ball in hand: ``spots`` placements along the far edge of
     the area the ruleset allows (``constraints(state).area``: the kitchen's head
     string; the legal spots nearest them, the ruleset says), each with a centre-ball
     stroke at the object ball nearest the cue at every :data:`BREAK_SPEEDS` speed; the
-    one the player's look-ahead (noise-free, its reward table, the one judge) scores
-    best. Returns the placed state and the five numbers."""
+    one the player's look-ahead (noise-free, its reward table, the one judge; one batch
+    call on ``threads`` threads) scores best (the first of equals). Returns the placed
+    state and the five numbers."""
     area = rules.constraints(state).area
     if area is None:
         raise ValueError("choose_break: the breaker has no ball in hand under these rules")
-    best, best_score = (state, np.array([BREAK_SPEEDS[-1], 90.0, 0, 0, 0])), -np.inf
+    tries = []  # (placed state, strike), in the order they are compared
     for x in np.linspace(TABLE.w / 2 - 0.25, TABLE.w / 2 + 0.25, spots):
         placed = rules.place_cue(state, (float(x), area.y1), clip=True)
         cue = placed.xy[BALL_INDEX[CUE]]
         apex = min((b for b in placed.balls_on_table() if b != CUE),
                    key=lambda b: distance(cue, placed.xy[BALL_INDEX[b]]))
         phi = aim_phi(cue, placed.xy[BALL_INDEX[apex]])
-        for v in BREAK_SPEEDS:
-            strike = np.array([v, phi, 0.0, 0.0, 0.0])
-            score = score_shot(placed, strike, table, rules=rules, max_events=max_events)
-            if score > best_score:
-                best, best_score = (placed, strike), score
+        tries += [(placed, np.array([v, phi, 0.0, 0.0, 0.0])) for v in BREAK_SPEEDS]
+    outcomes = batch.simulate_batch([p for p, _ in tries], [as_action(p, a) for p, a in tries], rules=rules,
+                                    max_events=max_events, threads=threads)
+    best, best_score = (state, np.array([BREAK_SPEEDS[-1], 90.0, 0, 0, 0])), -np.inf
+    for tried, outcome in zip(tries, outcomes):
+        score = score_outcome(table, outcome)
+        if score > best_score:
+            best, best_score = tried, score
     return best

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from pool_marl.geometry import aim_phi
-from agents.new_agent import NewAgent, analyse_pairs, base_speed
+from agents.new_agent import Candidate, NewAgent, analyse_pairs, base_speed
 from tests.agents.conftest import (
     EARLY_EIGHT, EIGHT_HANGER, MID_GAME, STRAIGHT_IN, assert_repeats_and_leaves_obs, in_bounds, obs_of, outcome, rack_obs,
     state_of, straight_in_pots,
@@ -61,7 +61,7 @@ def test_fallback_when_nothing_scores():
 def test_local_optimisation_only_keeps_improvements():
     agent = NewAgent(seed=0)
     state = state_of(MID_GAME)
-    start = agent._screen(state, np.array([2.0, 10.0, 0, 0, 0]), None)
+    start = agent._screen(state, [Candidate(np.array([2.0, 10.0, 0, 0, 0]), None)])[0]
     best, comb = agent._local(state, start, -50.0)
     assert comb >= -50.0
     if comb == -50.0:
@@ -72,8 +72,9 @@ def test_local_rounds_also_run_after_an_early_stop_by_default(monkeypatch):
     import agents.new_agent as mod
 
     calls = []
-    real = mod.score_shot
-    monkeypatch.setattr(mod, "score_shot", lambda *a, **k: calls.append(1) or real(*a, **k))
+    real = mod.score_shots
+    monkeypatch.setattr(mod, "score_shots", lambda state, actions, *a, **k: calls.extend(actions) or real(
+        state, actions, *a, **k))
     obs = obs_of(STRAIGHT_IN)  # an easy pot: the first noise-tested candidate stops the search
     NewAgent(seed=0, refine_always=False).act(obs)
     stopped = len(calls)
