@@ -62,7 +62,7 @@ def simulate_batch(
     states: TableState | Sequence[TableState],
     actions: Sequence[Any],
     *,
-    rules: str | Ruleset | None = None,
+    rules: str | Ruleset | None | Sequence[str | Ruleset | None] = None,
     rng: np.random.Generator | Sequence[np.random.Generator | None] | None = None,
     noise: Noise | Sequence[Noise] = None,
     max_events: int = MAX_EVENTS,
@@ -75,7 +75,8 @@ def simulate_batch(
     Args:
         states: the table of every shot, or one table for all.
         actions: one action a shot (as ``simulate_and_judge`` takes them; clipped).
-        rules: the ruleset (name or object); None: each state's own.
+        rules: the ruleset (name or object), one for all or one a shot; None: each
+            state's own.
         rng: the noise's generator: one shared by the shots (drawn in shot order, as the
             serial loop draws), or one a shot (a shot without noise may have None).
         noise: the noise (a :class:`NoiseModel` or a spec), one for all or one a shot.
@@ -89,16 +90,17 @@ def simulate_batch(
     actions = list(actions)
     n = len(actions)
     states = _per_shot(states, n, "states", TableState)
+    rules = _per_shot(rules, n, "rules", (str, Ruleset))
     rngs = _per_shot(rng, n, "rng", np.random.Generator)
     noises = _per_shot(noise, n, "noise", (NoiseModel, bool, float, int, dict))
     threads = thread_count(threads)
     engine = engine_name(engine)
     if threads == 1 or engine != "compiled" or n <= 1:
-        return [simulate_and_judge(states[i], actions[i], rules=rules, rng=rngs[i], noise=noises[i],
+        return [simulate_and_judge(states[i], actions[i], rules=rules[i], rng=rngs[i], noise=noises[i],
                                    max_events=max_events, engine=engine) for i in range(n)]
     shots = []  # (ruleset, prepared state, requested strike, played strike), in order
     for i in range(n):
-        ruleset = rules_for(states[i], rules)
+        ruleset = rules_for(states[i], rules[i])
         state, strike = ruleset.prepare(states[i], actions[i], clip=True)
         shots.append((ruleset, state, strike, noisy(strike, rngs[i], noises[i])))
     jit_cache.notice_once()

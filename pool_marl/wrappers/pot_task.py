@@ -119,12 +119,20 @@ class PotTaskEnv(gym.Env):
         return self.view.observe(self.state, 0), info
 
     def step(self, action: Any):
+        return self.after_shot(simulate_and_judge(**self.shot(action)))
+
+    def shot(self, action: Any) -> dict[str, Any]:
+        """The step's shot as :func:`pool_marl.simulate_and_judge`'s arguments (a batch
+        vector env plays its sub-envs' shots in one call, then :meth:`after_shot`)."""
         if self.state is None:
             raise RuntimeError("step() before reset(): call reset() first")
         scale = self.noise_scale
-        outcome: ShotOutcome = simulate_and_judge(
-            self.state, self.view.to_action(action, self.state), rules=self.view.rules, rng=self.np_random,
-            noise=scale if scale > 0 else None, max_events=self.max_events)
+        return {"state": self.state, "action": self.view.to_action(action, self.state), "rules": self.view.rules,
+                "rng": self.np_random, "noise": scale if scale > 0 else None, "max_events": self.max_events}
+
+    def after_shot(self, outcome: ShotOutcome):
+        """The rest of ``step`` once its shot is judged: ``(obs, reward, terminated, truncated, info)``."""
+        scale = self.noise_scale
         potted = not outcome.fouls and (bool(outcome.own_pocketed) or outcome.winner == 0)
         reward = float(potted)
         if potted and self.position and not outcome.done and has_easy_shot(outcome.next_state, self.view.rules):
