@@ -63,3 +63,17 @@ def square(x):
     """``x ** 2`` as Python and numpy compute it for a float: the C library's
     ``pow(x, 2.0)``."""
     return _libm_pow(x, 2.0)
+
+
+@intrinsic
+def fma(typingctx, x, y, z):
+    """``x * y + z`` rounded once (LLVM's ``llvm.fma``: the CPU's instruction where it
+    has one, the C library's exact ``fma`` where not, the same result)."""
+    sig = types.float64(types.float64, types.float64, types.float64)
+
+    def codegen(context, builder, signature, args):
+        d = ir.DoubleType()
+        fn = builder.module.declare_intrinsic("llvm.fma", [d], ir.FunctionType(d, [d, d, d]))
+        return builder.call(fn, args)
+
+    return sig, codegen

@@ -66,14 +66,18 @@ def _put(LI, LF, k, i, s_col, t_col, rvw_col, rvw, s, bt):
 @kernel
 def init_state(n, width):
     """Fresh caches and loop state for a shot of ``n`` balls and ``width - n - 1`` table
-    objects: ``(T, Q, LS, LT)``."""
+    objects: ``(T, Q, LZ, PR, PM, PT, LS, LT)`` (see :func:`search.refresh`)."""
     T = np.full((n, width), np.inf)
     Q = np.zeros((n, width), dtype=np.int64)
+    LZ = np.zeros((n, width), dtype=np.bool_)
+    PR = np.zeros((n, n, 3, 3))
+    PM = np.zeros((n, n), dtype=np.int64)
+    PT = np.zeros((n, n))
     LS = np.zeros(N_LS, dtype=np.int64)
     LS[LAST_A] = LS[LAST_B] = -2
     LS[STICK_KNOWN] = 0
     LT = np.zeros(N_LT)
-    return T, Q, LS, LT
+    return T, Q, LZ, PR, PM, PT, LS, LT
 
 
 @kernel
@@ -115,12 +119,12 @@ def _resolve(rvw, s, bt, P, G, C, MP, kind, i, j, t_ev):
 
 
 @kernel
-def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LS, LT, LI, LF, H, Hs, history):
+def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, LS, LT, LI, LF, H, Hs, history):
     """Run (or resume) the shot; returns one of :data:`FINISHED` ... :data:`REFUSED`.
 
     ``rvw``, ``s``, ``bt``: the balls' states and clocks (updated in place); ``P`` their
     parameters; ``G``, ``cnt``: the table objects and their counts; ``C``, ``MP``: the
-    cue's and the models' parameters; ``T``, ``Q``, ``LS``, ``LT``: from
+    cue's and the models' parameters; ``T`` ... ``LT``: from
     :func:`init_state`; ``LI``, ``LF``: the event log; ``H``, ``Hs``: the balls' states
     after each event (written only if ``history``)."""
     n = rvw.shape[0]
@@ -132,7 +136,7 @@ def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LS, LT, LI, LF, H
         if k + 1 > LI.shape[0] or (history and LS[N_ROWS] + 2 > H.shape[0]):
             return LOG_FULL
         shot_t = LT[SHOT_T]
-        refresh(rvw, s, bt, P, G, cnt, T, Q, seq, LS[LAST_A], LS[LAST_B], shot_t)
+        refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq, LS[LAST_A], LS[LAST_B], shot_t)
         if history:
             H[LS[N_ROWS]] = rvw
             Hs[LS[N_ROWS]] = s
@@ -142,7 +146,7 @@ def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LS, LT, LI, LF, H
             LT[STICK_T] = 0.0 if C[V0] > 0 and not _any_energy(rvw, P) else np.inf
             LS[STICK_KNOWN] = 1
         t_stick = LT[STICK_T] if LS[STICK_KNOWN] == 1 else np.inf
-        status, kind, i, j, t_ev = next_event(rvw, s, bt, P, G, cnt, T, Q, cand_i, cand_t, with_stick,
+        status, kind, i, j, t_ev = next_event(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, cand_i, cand_t, with_stick,
                                               shot_t, t_stick)
         if status == DONE:
             return FINISHED

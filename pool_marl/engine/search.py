@@ -5,16 +5,27 @@ evolution of every ball to the next event.
 
 Entries are numbered in the order pooltool's dicts receive them (``Q``), so that the
 least number wins a tie of times within a kind of event, as pooltool's ``min`` over a
-dict does. Collision times are pooltool's own numba kernels (``solve.*``)."""
+dict does. Collision times are pooltool's own numba kernels (``solve.*``).
+
+Most entries never matter: a ball far from a pocket reaches it (if ever) long after
+its next transition, which invalidates the entry first. So an entry whose ball (or
+pair of balls) is farther from its object than it can travel at its top speed before
+the event found next is not solved at once: ``T`` holds a lower bound of its time
+(``LZ`` marks it) and the states it would be solved from are kept (``RS``; ``PR`` for
+pairs). Whenever the next event is not earlier than a bound, that entry is solved
+from the kept states, exactly as pooltool solved it when it was refreshed, and the
+search runs again; so the event found, its ties and its time are pooltool's."""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
 from pooltool.evolution.event_based import solve
-from pooltool.physics.evolve import evolve_ball_motion
 from pooltool.ptmath.utils import norm3d
 
+from pool_marl.engine.evolve import evolve
 from pool_marl.engine.jit import POCKETED, ROLLING, SLIDING, STATIONARY, kernel
 from pool_marl.engine.transition import next_transition
 
@@ -38,47 +49,81 @@ def _mu(P, i, s):
 
 
 @kernel
-def pair_time(rvw, s, P, i, j, t):
-    """pooltool's ball-ball cache entry for balls ``i < j`` at time ``t``."""
-    si, sj = s[i], s[j]
-    if si == POCKETED or sj == POCKETED:
-        return np.inf
-    if not _moving(si) and not _moving(sj):
-        return np.inf
-    if norm3d(rvw[i, 0] - rvw[j, 0]) < P[i, R_] + P[j, R_]:
-        return t
+def pair_time(rvw_i, rvw_j, si, sj, P, i, j, t):
+    """pooltool's ball-ball cache entry for balls ``i < j`` (in these states) at time
+    ``t``, past its checks for pocketed, resting and overlapping balls."""
     return t + solve.ball_ball_collision_time(
-        rvw[i], rvw[j], si, sj, _mu(P, i, si), _mu(P, j, sj),
+        rvw_i, rvw_j, si, sj, _mu(P, i, si), _mu(P, j, sj),
         P[i, M_], P[j, M_], P[i, G_], P[j, G_], P[i, R_],
     )
 
 
 @kernel
-def object_time(rvw, s, P, G, nl, nc, i, k, t):
-    """pooltool's cache entry for ball ``i`` and table object ``k`` (the linear
-    cushions, then the circular ones, then the pockets) at time ``t``."""
-    si = s[i]
+def object_time(rvw_i, si, P, G, nl, nc, i, k, t):
+    """pooltool's cache entry for ball ``i`` (in this state) and table object ``k``
+    (the linear cushions, then the circular ones, then the pockets) at time ``t``."""
     if not _moving(si):
         return np.inf
     mu, m, g, R = _mu(P, i, si), P[i, M_], P[i, G_], P[i, R_]
     if k < nl:
         return t + solve.ball_linear_cushion_collision_time(
-            rvw[i], si, G[k, 0], G[k, 1], G[k, 2], G[k, 3:6], G[k, 6:9], int(G[k, 9]),
+            rvw_i, si, G[k, 0], G[k, 1], G[k, 2], G[k, 3:6], G[k, 6:9], int(G[k, 9]),
             mu, m, g, R,
         )
     if k < nl + nc:
         return t + solve.ball_circular_cushion_collision_time(
-            rvw[i], si, G[k, 0], G[k, 1], G[k, 2], mu, m, g, R
+            rvw_i, si, G[k, 0], G[k, 1], G[k, 2], mu, m, g, R
         )
-    return t + solve.ball_pocket_collision_time(rvw[i], si, G[k, 0], G[k, 1], G[k, 2], mu, m, g, R)
+    return t + solve.ball_pocket_collision_time(rvw_i, si, G[k, 0], G[k, 1], G[k, 2], mu, m, g, R)
+
+
+_GAP = 1e-6  # metres taken off every distance before it bounds a time
 
 
 @kernel
-def refresh(rvw, s, bt, P, G, cnt, T, Q, seq_, a, b, t):
+def top_speed(rvw, s, R):
+    """An upper bound of the ball's speed until its next transition: its speed, plus
+    for a sliding ball what friction can add before it rolls (2/7 of the contact
+    point's slip speed); 0 for a ball that does not translate."""
+    if not _moving(s):
+        return 0.0
+    v, w = rvw[1], rvw[2]
+    speed = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    if s == SLIDING:
+        ux, uy, uz = v[0] - R * w[1], v[1] + R * w[0], v[2]
+        speed += 2 / 7 * math.sqrt(ux * ux + uy * uy + uz * uz)
+    return speed * (1 + 1e-6) + 1e-12
+
+
+@kernel
+def _bound(t, distance, speed):
+    """A lower bound of when something ``distance`` away at top ``speed`` arrives (no
+    later than ``t`` when it may already be there)."""
+    gap = distance - _GAP
+    if gap <= 0.0 or not (speed > 0.0):
+        return t
+    return t + gap / speed * (1 - 1e-6)
+
+
+@kernel
+def _object_gap(r, R, G, nl, nc, k):
+    """How far the ball's centre at ``r`` is from touching table object ``k``, at least."""
+    if k < nl:
+        lx, ly, l0 = G[k, 0], G[k, 1], G[k, 2]
+        return abs(lx * r[0] + ly * r[1] + l0) / math.sqrt(lx * lx + ly * ly) - R
+    dx, dy = r[0] - G[k, 0], r[1] - G[k, 1]
+    return math.sqrt(dx * dx + dy * dy) - G[k, 2] - R
+
+
+@kernel
+def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq_, a, b, t):
     """Recompute what pooltool's caches drop after an event of balls ``a`` and ``b``
     (-1: none; ``a == -2``: every ball, the start), numbering the new entries in the
     order pooltool's dicts receive them. ``T[i, -1]`` is ball ``i``'s next transition
-    (its kind in ``Q[i, -1]``)."""
+    (its kind in ``Q[i, -1]``). An entry far from mattering gets a bound (``LZ``) and
+    its states are kept: ``PR``, ``PM``, ``PT`` hold the states, motion states and
+    clock a pair ``i < j`` was refreshed with at ``[i, j]`` (ball i) and ``[j, i]``
+    (ball j), and those of ball ``i``'s table entries at ``[i, i]``."""
     n = rvw.shape[0]
     nl, nc, npk = cnt[0], cnt[1], cnt[2]
     every = a == -2
@@ -92,26 +137,78 @@ def refresh(rvw, s, bt, P, G, cnt, T, Q, seq_, a, b, t):
     for i in range(n):  # ball-ball, in itertools.combinations order
         for j in range(i + 1, n):
             if every or i == a or i == b or j == a or j == b:
-                T[i, j] = pair_time(rvw, s, P, i, j, t)
                 Q[i, j] = seq
                 seq += 1
+                LZ[i, j] = False
+                si, sj = s[i], s[j]
+                if si == POCKETED or sj == POCKETED or (not _moving(si) and not _moving(sj)):
+                    T[i, j] = np.inf
+                    continue
+                distance = norm3d(rvw[i, 0] - rvw[j, 0])
+                if distance < P[i, R_] + P[j, R_]:
+                    T[i, j] = t
+                    continue
+                speed = top_speed(rvw[i], si, P[i, R_]) + top_speed(rvw[j], sj, P[j, R_])
+                bound = _bound(t, distance - P[i, R_] - P[j, R_], speed)
+                if bound > t:
+                    T[i, j] = bound
+                    LZ[i, j] = True
+                    PR[i, j] = rvw[i]
+                    PR[j, i] = rvw[j]
+                    PM[i, j], PM[j, i] = si, sj
+                    PT[i, j] = t
+                else:
+                    T[i, j] = pair_time(rvw[i], rvw[j], si, sj, P, i, j, t)
     for lo, hi in ((0, nl), (nl, nl + nc), (nl + nc, nl + nc + npk)):
         for i in range(n):  # ball-major, then the table's dict order
             if every or i == a or i == b:
+                speed = top_speed(rvw[i], s[i], P[i, R_])
+                if lo == 0:
+                    PR[i, i] = rvw[i]
+                    PM[i, i] = s[i]
+                    PT[i, i] = t
                 for k in range(lo, hi):
-                    T[i, n + k] = object_time(rvw, s, P, G, nl, nc, i, k, t)
                     Q[i, n + k] = seq
                     seq += 1
+                    LZ[i, n + k] = False
+                    if speed > 0.0:
+                        bound = _bound(t, _object_gap(rvw[i, 0], P[i, R_], G, nl, nc, k), speed)
+                        if bound > t:
+                            T[i, n + k] = bound
+                            LZ[i, n + k] = True
+                            continue
+                    T[i, n + k] = object_time(rvw[i], s[i], P, G, nl, nc, i, k, t)
     seq_[0] = seq
 
 
 @kernel
-def _best(T, Q, n, lo, hi, pairs):
-    """First entry pooltool's ``min`` over a cache meets: least time, then least seq."""
+def _settle(T, LZ, PR, PM, PT, P, G, cnt, n, t_next):
+    """Solve every bounded entry whose bound is not later than ``t_next`` (from the
+    states it was refreshed with); True if any was."""
+    nl, nc = cnt[0], cnt[1]
+    solved = False
+    for i in range(n):
+        for c in range(i + 1, T.shape[1] - 1):
+            if LZ[i, c] and T[i, c] <= t_next:
+                LZ[i, c] = False
+                solved = True
+                if c < n:
+                    T[i, c] = pair_time(PR[i, c], PR[c, i], PM[i, c], PM[c, i], P, i, c, PT[i, c])
+                else:
+                    T[i, c] = object_time(PR[i, i], PM[i, i], P, G, nl, nc, i, c - n, PT[i, i])
+    return solved
+
+
+@kernel
+def _best(T, Q, LZ, n, lo, hi, pairs):
+    """First entry pooltool's ``min`` over a cache meets: least time, then least seq
+    (bounded entries left out)."""
     bt_, bq, ba, bb = np.inf, np.iinfo(np.int64).max, -1, -1
     bad = False
     for i in range(n):
         for c in range(i + 1 if pairs else lo, hi):
+            if LZ[i, c]:
+                continue
             t = T[i, c]
             if t != t:
                 bad = True
@@ -126,19 +223,39 @@ def evolve_all(rvw, s, bt, P, t_now, t_event):
     dt = t_event - t_now
     for i in range(rvw.shape[0]):
         if s[i] != STATIONARY and s[i] != POCKETED:
-            new, _ = evolve_ball_motion(
-                s[i], rvw[i], P[i, R_], P[i, M_], P[i, US_], P[i, USP_], P[i, UR_], P[i, G_], dt
-            )
+            new, _ = evolve(s[i], rvw[i], P[i, R_], P[i, US_], P[i, USP_], P[i, UR_], P[i, G_], dt)
             rvw[i] = new
         bt[i] = t_now + dt
 
 
 @kernel
-def next_event(rvw, s, bt, P, G, cnt, T, Q, cand_i, cand_t, with_stick, t, t_stick):
+def next_event(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, cand_i, cand_t, with_stick, t, t_stick):
     """pooltool's ``get_next_event`` on the refreshed caches, and (unless it ties across
     kinds or is an anomaly) every ball evolved to it. Returns ``(status, kind, i, j,
     time)``: for a transition ``j`` is its kind, for a table object its column."""
-    n = rvw.shape[0]
+    while True:
+        first, bad = _candidates(T, Q, LZ, cnt, cand_i, cand_t, with_stick, rvw.shape[0], t_stick)
+        if not _settle(T, LZ, PR, PM, PT, P, G, cnt, rvw.shape[0], cand_t[first]):
+            break
+    t_ev = cand_t[first]
+    count = 0
+    for c in range(0 if with_stick else 1, 6):
+        if cand_t[c] == t_ev:
+            count += 1
+    if bad or t_ev < t:
+        return ANOMALY, first, -1, -1, t_ev
+    if t_ev == np.inf:
+        return DONE, first, -1, -1, t_ev
+    if count > 1:
+        return TIE, first, -1, -1, t_ev
+    evolve_all(rvw, s, bt, P, t, t_ev)
+    return OK, first, cand_i[first, 0], cand_i[first, 1], t_ev
+
+
+@kernel
+def _candidates(T, Q, LZ, cnt, cand_i, cand_t, with_stick, n, t_stick):
+    """The next event of each kind (in ``cand_i``, ``cand_t``), the earliest kind and
+    whether a time is NaN."""
     nl, nc, npk = cnt[0], cnt[1], cnt[2]
     tc = T.shape[1] - 1
     cand_t[:] = np.inf
@@ -154,23 +271,11 @@ def next_event(rvw, s, bt, P, G, cnt, T, Q, cand_i, cand_t, with_stick, t, t_sti
             cand_t[TRANSITION], cand_i[TRANSITION, 0], cand_i[TRANSITION, 1] = tt, i, Q[i, tc]
     for kind, lo, hi in ((BALL_BALL, 0, n), (CIRCULAR, n + nl, n + nl + nc),
                          (LINEAR, n, n + nl), (POCKET, n + nl + nc, n + nl + nc + npk)):
-        tk, ik, jk, badk = _best(T, Q, n, lo, hi, kind == BALL_BALL)
+        tk, ik, jk, badk = _best(T, Q, LZ, n, lo, hi, kind == BALL_BALL)
         cand_t[kind], cand_i[kind, 0], cand_i[kind, 1] = tk, ik, jk
         bad = bad or badk
     first = STICK if with_stick else TRANSITION
     for c in range(first + 1, 6):
         if cand_t[c] < cand_t[first]:
             first = c
-    t_ev = cand_t[first]
-    count = 0
-    for c in range(0 if with_stick else 1, 6):
-        if cand_t[c] == t_ev:
-            count += 1
-    if bad or t_ev < t:
-        return ANOMALY, first, -1, -1, t_ev
-    if t_ev == np.inf:
-        return DONE, first, -1, -1, t_ev
-    if count > 1:
-        return TIE, first, -1, -1, t_ev
-    evolve_all(rvw, s, bt, P, t, t_ev)
-    return OK, first, cand_i[first, 0], cand_i[first, 1], t_ev
+    return first, bad
