@@ -9,7 +9,8 @@ The public API for environments, agents and evaluation:
   :class:`ShotOutcome`; the one judge of a shot. ``constraints(state)`` -> a
   :class:`ShotConstraints`: what the next shot allows (ball in hand, targets, a call).
 - :func:`play_shot` (prepare -> simulate -> judge): the one shot path, used by the
-  environment and, as :func:`simulate_and_judge`, by every planner.
+  environment and, as :func:`simulate_and_judge`, by every planner;
+  :func:`simulate_batch`: many of them in one call, on the process's cores.
 - :class:`GameRecord` / :class:`ShotRecord`: the record of a played game (JSON via
   ``to_dict`` / ``from_dict``). :data:`SEATS`: the seats' agent names.
 - :func:`decode_observation`: an observation back into a :class:`TableState`.
@@ -18,6 +19,7 @@ The public API for environments, agents and evaluation:
 """
 
 from pool_marl.action import Action
+from pool_marl.batch import simulate_batch
 from pool_marl.noise import NoiseModel
 from pool_marl.observation import decode as decode_observation
 from pool_marl.observation import encode as encode_observation
@@ -32,7 +34,7 @@ __all__ = [
     "Action", "BALL_IDS", "EndReason", "Foul", "GameRecord", "Group", "MAX_EVENTS", "NoiseModel",
     "POCKETS", "R", "Ruleset", "SEATS", "ShotConstraints", "ShotEvents", "ShotOutcome", "ShotRecord", "TABLE",
     "TableState", "decode_observation", "derive_seed", "encode_observation", "get_ruleset", "play_shot", "rack",
-    "simulate", "simulate_and_judge",
+    "simulate", "simulate_and_judge", "simulate_batch",
 ]
 
 

@@ -1,0 +1,205 @@
+"""The batch call on 1 thread vs 2, and the planners' decision time before/after it.
+
+Shots: 64 of each set (full-rack breaks, mid-game tables of random games, 3-ball
+tables; ``shot_sets.py``) through ``pool_marl.batch.simulate_batch``, one batch a set,
+on 1 and 2 threads in alternating order, ``--rounds`` times; wall time and the process's
+CPU time (every thread), and the outcomes checked equal. One more serial pass times the
+compiled loop itself (``engine.loop.run``, CPU time of the thread) against the whole
+batch: the rest is Python (preparing, building the arrays, reading the log, judging),
+which holds the GIL, so on 2 idle cores 2 threads give at most min(2, 1 / Python share).
+
+Decisions: NewAgent and the champion on the same mid-game positions, a fresh player
+seeded per position, each configuration in its own process: the agents of git ``--before``
+(the one-shot-at-a-time look-ahead) and this tree's on 1 and 2 threads; the actions must
+be identical; median decision time of each.
+
+    uv run python benchmarks/batch_scaling.py --out benchmarks/results/batch_scaling.md
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tarfile
+import tempfile
+import time
+from pathlib import Path
+
+from timing import report
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def shot_sets(seed: int, n: int) -> dict:
+    from shot_sets import breaks, game_tables, layouts
+
+    mid = [s for s in game_tables(8, seed + 1000) if s[0].shot_count > 0]
+    return {"full-rack breaks": breaks(n, seed), "mid-game tables": mid[:n],
+            "3-ball tables": layouts(n, seed + 2000, n_balls=3)}
+
+
+def run_batch(shots, threads: int):
+    from pool_marl.batch import simulate_batch
+
+    states, actions = [s for s, _, _ in shots], [a for _, a, _ in shots]
+    t0, c0 = time.perf_counter(), time.process_time()
+    out = simulate_batch(states, actions, rules="classroom", threads=threads)
+    return out, time.perf_counter() - t0, time.process_time() - c0
+
+
+def compiled_share(shots) -> float:
+    """The share of a serial batch's CPU time (this thread's) in the compiled loop
+    (``loop.run``); the rest is Python, which holds the GIL."""
+    import pool_marl.engine.loop as L
+
+    run, spent = L.run, []
+
+    def timed(*a):
+        t = time.thread_time()
+        try:
+            return run(*a)
+        finally:
+            spent.append(time.thread_time() - t)
+
+    L.run = timed
+    try:
+        t = time.thread_time()
+        run_batch(shots, 1)
+        total = time.thread_time() - t
+    finally:
+        L.run = run
+    return sum(spent) / total
+
+
+def shots_table(a) -> list[str]:
+    sets = shot_sets(a.seed, a.shots)
+    run_batch(sets["3-ball tables"][:4], 2)  # warm: the JIT cache loaded, the pool started
+    lines = [f"### The batch call, {a.shots} shots a set, {a.rounds} rounds (1 and 2 threads alternating)", "",
+             "| set | shots | 1 thread wall s | 2 threads wall s | speed-up (wall) | CPU s 1 / 2 | "
+             "cores used (CPU / wall, 2 threads) | compiled loop share of the CPU (serial) | GIL bound on 2 idle "
+             "cores |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for name, shots in sets.items():
+        wall, cpu = {1: [], 2: []}, {1: [], 2: []}
+        ref = None
+        for r in range(a.rounds):
+            for t in ((1, 2) if r % 2 == 0 else (2, 1)):
+                out, w, c = run_batch(shots, t)
+                wall[t].append(w)
+                cpu[t].append(c)
+                if ref is None:
+                    ref = out
+                elif out != ref:
+                    raise SystemExit(f"{name}: outcomes differ between thread counts")
+        share = compiled_share(shots)
+        w1, w2 = sum(wall[1]), sum(wall[2])
+        lines.append(f"| {name} | {len(shots)} | {w1 / a.rounds:.4f} | {w2 / a.rounds:.4f} | {w1 / w2:.2f}x | "
+                     f"{sum(cpu[1]) / a.rounds:.4f} / {sum(cpu[2]) / a.rounds:.4f} | {sum(cpu[2]) / w2:.2f} | "
+                     f"{share:.0%} | {min(2.0, 1 / max(1 - share, 1e-9)):.2f}x |")
+    return lines
+
+
+DECIDE = """
+import json, sys, time
+sys.path.insert(0, {agents_root!r})
+import numpy as np
+import agents
+from pool_marl import decode_observation
+names, threads = {names!r}, {threads!r}
+positions = [np.array(p) for p in json.loads(open({positions!r}).read())]
+out = {{}}
+for name in names:
+    kw = {{}} if threads is None else {{"threads": threads}}
+    rows = []
+    for k, obs in enumerate(positions):
+        player = agents.make(name, seed=1000 + k, **kw)
+        t = time.perf_counter()
+        a = player.act(obs)
+        rows.append((time.perf_counter() - t, np.asarray(a, dtype=float).tolist()))
+    out[name] = rows
+print(json.dumps(out))
+"""
+
+
+def positions(seed: int, n: int) -> list[list[float]]:
+    """Observations of the shooter at mid-game tables of random games."""
+    from pool_marl import encode_observation
+
+    from shot_sets import game_tables
+
+    tables = [s for s, _, _ in game_tables(12, seed + 3000) if 0 < s.shot_count and s.pocketed[1:].sum() >= 2]
+    step = max(1, len(tables) // n)
+    return [encode_observation(s, s.shooter).tolist() for s in tables[::step][:n]]
+
+
+def decide(agents_root: Path, names: list[str], threads: int | None, pos_file: Path) -> dict:
+    code = DECIDE.format(agents_root=str(agents_root), names=names, threads=threads, positions=str(pos_file))
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    if res.returncode:
+        raise SystemExit(res.stderr)
+    return json.loads(res.stdout.strip().splitlines()[-1])
+
+
+def decisions_table(a) -> list[str]:
+    names = ["new", "champion"]
+    with tempfile.TemporaryDirectory() as tmp:
+        old = Path(tmp) / "before"
+        old.mkdir()
+        archive = subprocess.run(["git", "archive", a.before, "agents"], cwd=ROOT, capture_output=True, check=True)
+        with tarfile.open(fileobj=io.BytesIO(archive.stdout)) as t:
+            t.extractall(old, filter="data")
+        pos_file = Path(tmp) / "positions.json"
+        pos_file.write_text(json.dumps(positions(a.seed, a.positions)))
+        configs = {f"before ({a.before})": (old, None), "1 thread": (ROOT, 1), "2 threads": (ROOT, 2)}
+        times: dict = {c: {n: [] for n in names} for c in configs}
+        actions: dict = {}
+        order = list(configs)
+        for r in range(a.decision_rounds):
+            for c in (order if r % 2 == 0 else order[::-1]):
+                res = decide(configs[c][0], names, configs[c][1], pos_file)
+                for n in names:
+                    times[c][n].append([t for t, _ in res[n]])
+                    acts = [x for _, x in res[n]]
+                    if actions.setdefault(n, acts) != acts:
+                        raise SystemExit(f"{n}: {c} decides differently")
+    lines = [f"### Median decision time, {a.positions} mid-game positions, {a.decision_rounds} rounds "
+             "(actions identical in every configuration)", "",
+             "| player | " + " | ".join(configs) + " | before / 2 threads |", "|---|" + "---:|" * (len(configs) + 1)]
+    for n in names:
+        med = {c: statistics.median(min(ts) for ts in zip(*times[c][n])) for c in configs}
+        first = next(iter(configs))
+        lines.append(f"| {n} | " + " | ".join(f"{med[c]:.3f} s" for c in configs)
+                     + f" | {med[first] / med['2 threads']:.2f}x |")
+    return lines
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--shots", type=int, default=64)
+    p.add_argument("--rounds", type=int, default=5)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--positions", type=int, default=12)
+    p.add_argument("--decision-rounds", type=int, default=2)
+    p.add_argument("--before", default="engine", help="git ref of the agents before the batch call")
+    p.add_argument("--skip-decisions", action="store_true")
+    p.add_argument("--out")
+    a = p.parse_args(argv)
+    load = os.getloadavg()
+    lines = ["# The batch call: 1 thread vs 2", "",
+             f"`uv run python benchmarks/batch_scaling.py {' '.join(sys.argv[1:] if argv is None else argv)}`", "",
+             f"{os.cpu_count()} CPUs, load average at the start {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f} "
+             "(1 / 5 / 15 min).", ""]
+    lines += shots_table(a)
+    if not a.skip_decisions:
+        lines += [""] + decisions_table(a)
+    load = os.getloadavg()
+    lines += ["", f"Load average at the end {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f}."]
+    return report(lines, a.out)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
