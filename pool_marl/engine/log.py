@@ -65,6 +65,8 @@ class ShotLog:
     n_circular: int
     H: np.ndarray | None = None
     Hs: np.ndarray | None = None
+    kernel_calls: tuple = (0, 0, 0, 0)
+    """Collision-time kernels solved: ball-ball, linear cushion, circular cushion, pocket."""
 
     @property
     def t(self):

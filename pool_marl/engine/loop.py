@@ -29,8 +29,10 @@ or history is full; two kinds of event tie (pooltool then ranks them by energy);
 or time running backwards; a resolver met one of pooltool's failing assertions."""
 
 # The loop state: LS (int64) and LT (float64) columns.
-LAST_A, LAST_B, NUM_EVENTS, N_LOGGED, SEQ, STICK_KNOWN, N_ROWS = range(7)
-N_LS = 7
+LAST_A, LAST_B, NUM_EVENTS, N_LOGGED, SEQ, STICK_KNOWN, N_ROWS, CALLS = range(8)
+N_LS = CALLS + 4
+"""``LS[CALLS:CALLS + 4]`` counts the collision-time kernels solved: ball-ball, linear
+cushion, circular cushion, pocket (what the shot's floor is made of)."""
 SHOT_T, STICK_T = range(2)
 N_LT = 2
 
@@ -131,12 +133,13 @@ def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, L
     cand_i = np.empty((6, 2), dtype=np.int64)
     cand_t = np.empty(6)
     seq = LS[SEQ:SEQ + 1]
+    calls = LS[CALLS:CALLS + 4]
     while True:
         k = LS[N_LOGGED]
         if k + 1 > LI.shape[0] or (history and LS[N_ROWS] + 2 > H.shape[0]):
             return LOG_FULL
         shot_t = LT[SHOT_T]
-        refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq, LS[LAST_A], LS[LAST_B], shot_t)
+        refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq, calls, LS[LAST_A], LS[LAST_B], shot_t)
         if history:
             H[LS[N_ROWS]] = rvw
             Hs[LS[N_ROWS]] = s
@@ -146,7 +149,8 @@ def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, L
             LT[STICK_T] = 0.0 if C[V0] > 0 and not _any_energy(rvw, P) else np.inf
             LS[STICK_KNOWN] = 1
         t_stick = LT[STICK_T] if LS[STICK_KNOWN] == 1 else np.inf
-        status, kind, i, j, t_ev = next_event(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, cand_i, cand_t, with_stick,
+        status, kind, i, j, t_ev = next_event(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, calls, cand_i, cand_t,
+                                              with_stick,
                                               shot_t, t_stick)
         if status == DONE:
             return FINISHED

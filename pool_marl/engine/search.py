@@ -9,9 +9,11 @@ dict does. Collision times are pooltool's own numba kernels (``solve.*``).
 
 Most entries never matter: a ball far from a pocket reaches it (if ever) long after
 its next transition, which invalidates the entry first. So an entry whose ball (or
-pair of balls) is farther from its object than it can travel at its top speed before
-the event found next is not solved at once: ``T`` holds a lower bound of its time
-(``LZ`` marks it) and the states it would be solved from are kept (``RS``; ``PR`` for
+pair of balls) cannot reach its object before its next transition (the region its
+path can sweep until then misses it), or at its top speed before the event found
+next, is not solved at once:
+``T`` holds a lower bound of its time (just past the transition, or distance over top
+speed; ``LZ`` marks it) and the states it would be solved from are kept (``RS``; ``PR`` for
 pairs). Whenever the next event is not earlier than a bound, that entry is solved
 from the kept states, exactly as pooltool solved it when it was refreshed, and the
 search runs again; so the event found, its ties and its time are pooltool's."""
@@ -78,6 +80,10 @@ def object_time(rvw_i, si, P, G, nl, nc, i, k, t):
 
 
 _GAP = 1e-6  # metres taken off every distance before it bounds a time
+_AFTER = 1e-12
+"""Seconds past a ball's transition for the bound of an entry it cannot reach before it:
+the entry's own time is later by at least the time to cover ``_GAP`` (far more), and
+the transition, when it comes first, invalidates the entry unsolved."""
 
 
 @kernel
@@ -93,6 +99,79 @@ def top_speed(rvw, s, R):
         ux, uy, uz = v[0] - R * w[1], v[1] + R * w[0], v[2]
         speed += 2 / 7 * math.sqrt(ux * ux + uy * uy + uz * uz)
     return speed * (1 + 1e-6) + 1e-12
+
+
+@kernel
+def reach(rvw, s, P, i, t, t_transition):
+    """An upper bound of how far ball ``i`` travels from ``t`` until its next
+    transition at ``t_transition``: a rolling ball's stopping distance, else its top
+    speed for that long."""
+    if s[i] == ROLLING:
+        v = rvw[i, 1]
+        return (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) / (2 * P[i, UR_] * P[i, G_]) * (1 + 1e-6) + 1e-12
+    return top_speed(rvw[i], s[i], P[i, R_]) * (t_transition - t) * (1 + 1e-6) + 1e-12
+
+
+@kernel
+def sweep(rvw, s, P, i, t, t_transition):
+    """Where ball ``i``'s centre can be until its next transition: the triangle
+    (x0, y0), (x1, y1), (x2, y2), grown by ``D``. Its path is a parabola (sliding:
+    a constant deceleration ``u_s g`` along the slip; rolling: ``u_r g`` along its
+    velocity, up to its stop), which lies in the triangle of its start, the crossing
+    of its end tangents, and its end."""
+    r, v, w = rvw[i, 0], rvw[i, 1], rvw[i, 2]
+    R = P[i, R_]
+    speed = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    if s[i] == ROLLING:
+        dt = speed / (P[i, UR_] * P[i, G_])
+        ax, ay = -P[i, UR_] * P[i, G_] * v[0] / speed, -P[i, UR_] * P[i, G_] * v[1] / speed
+    else:
+        dt = t_transition - t
+        ux, uy = v[0] - R * w[1], v[1] + R * w[0]
+        slip = math.sqrt(ux * ux + uy * uy + v[2] * v[2])
+        ax, ay = (0.0, 0.0) if slip == 0.0 else (-P[i, US_] * P[i, G_] * ux / slip, -P[i, US_] * P[i, G_] * uy / slip)
+    x1, y1 = r[0] + v[0] * dt / 2, r[1] + v[1] * dt / 2
+    x2, y2 = r[0] + v[0] * dt + ax * dt * dt / 2, r[1] + v[1] * dt + ay * dt * dt / 2
+    size = abs(v[0] * dt) + abs(v[1] * dt) + abs(ax * dt * dt) + abs(ay * dt * dt)
+    return r[0], r[1], x1, y1, x2, y2, 1e-6 * size + 1e-9
+
+
+@kernel
+def _point_segment(px, py, x0, y0, x1, y1):
+    """Distance from (px, py) to the segment (x0, y0)-(x1, y1)."""
+    dx, dy = x1 - x0, y1 - y0
+    L2 = dx * dx + dy * dy
+    u = 0.0 if L2 == 0.0 else max(0.0, min(1.0, ((px - x0) * dx + (py - y0) * dy) / L2))
+    ex, ey = x0 + u * dx - px, y0 + u * dy - py
+    return math.sqrt(ex * ex + ey * ey)
+
+
+@kernel
+def _point_triangle(px, py, x0, y0, x1, y1, x2, y2):
+    """Distance from (px, py) to the triangle (0 inside)."""
+    c0 = (x1 - x0) * (py - y0) - (y1 - y0) * (px - x0)
+    c1 = (x2 - x1) * (py - y1) - (y2 - y1) * (px - x1)
+    c2 = (x0 - x2) * (py - y2) - (y0 - y2) * (px - x2)
+    if (c0 >= 0 and c1 >= 0 and c2 >= 0) or (c0 <= 0 and c1 <= 0 and c2 <= 0):
+        return 0.0
+    return min(_point_segment(px, py, x0, y0, x1, y1), _point_segment(px, py, x1, y1, x2, y2),
+               _point_segment(px, py, x2, y2, x0, y0))
+
+
+@kernel
+def _out_of_reach(G, nl, k, R, x0, y0, x1, y1, x2, y2, D):
+    """Whether no point within ``D`` of the triangle comes within touching distance of
+    table object ``k`` (a cushion's whole line, a jaw's or pocket's circle)."""
+    if k < nl:
+        lx, ly, l0 = G[k, 0], G[k, 1], G[k, 2]
+        norm = math.sqrt(lx * lx + ly * ly)
+        d0 = (lx * x0 + ly * y0 + l0) / norm
+        d1 = (lx * x1 + ly * y1 + l0) / norm
+        d2 = (lx * x2 + ly * y2 + l0) / norm
+        if not ((d0 > 0.0 and d1 > 0.0 and d2 > 0.0) or (d0 < 0.0 and d1 < 0.0 and d2 < 0.0)):
+            return False
+        return min(abs(d0), abs(d1), abs(d2)) - D - R > _GAP
+    return _point_triangle(G[k, 0], G[k, 1], x0, y0, x1, y1, x2, y2) - D - G[k, 2] - R > _GAP
 
 
 @kernel
@@ -116,14 +195,15 @@ def _object_gap(r, R, G, nl, nc, k):
 
 
 @kernel
-def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq_, a, b, t):
+def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq_, calls, a, b, t):
     """Recompute what pooltool's caches drop after an event of balls ``a`` and ``b``
     (-1: none; ``a == -2``: every ball, the start), numbering the new entries in the
     order pooltool's dicts receive them. ``T[i, -1]`` is ball ``i``'s next transition
     (its kind in ``Q[i, -1]``). An entry far from mattering gets a bound (``LZ``) and
     its states are kept: ``PR``, ``PM``, ``PT`` hold the states, motion states and
     clock a pair ``i < j`` was refreshed with at ``[i, j]`` (ball i) and ``[j, i]``
-    (ball j), and those of ball ``i``'s table entries at ``[i, i]``."""
+    (ball j), and those of ball ``i``'s table entries at ``[i, i]``. ``calls`` counts
+    the kernels solved (:func:`_count`)."""
     n = rvw.shape[0]
     nl, nc, npk = cnt[0], cnt[1], cnt[2]
     every = a == -2
@@ -148,8 +228,12 @@ def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq_, a, b, t):
                 if distance < P[i, R_] + P[j, R_]:
                     T[i, j] = t
                     continue
+                gap = distance - P[i, R_] - P[j, R_] - _GAP
+                far = np.inf
+                if gap > reach(rvw, s, P, i, t, T[i, tc]) + reach(rvw, s, P, j, t, T[j, tc]):
+                    far = min(T[i, tc], T[j, tc]) + _AFTER  # neither reaches the other before it changes
                 speed = top_speed(rvw[i], si, P[i, R_]) + top_speed(rvw[j], sj, P[j, R_])
-                bound = _bound(t, distance - P[i, R_] - P[j, R_], speed)
+                bound = max(_bound(t, distance - P[i, R_] - P[j, R_], speed), far if far < np.inf else t)
                 if bound > t:
                     T[i, j] = bound
                     LZ[i, j] = True
@@ -159,10 +243,12 @@ def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq_, a, b, t):
                     PT[i, j] = t
                 else:
                     T[i, j] = pair_time(rvw[i], rvw[j], si, sj, P, i, j, t)
+                    calls[0] += 1
     for lo, hi in ((0, nl), (nl, nl + nc), (nl + nc, nl + nc + npk)):
         for i in range(n):  # ball-major, then the table's dict order
             if every or i == a or i == b:
                 speed = top_speed(rvw[i], s[i], P[i, R_])
+                x0, y0, x1, y1, x2, y2, D = sweep(rvw, s, P, i, t, T[i, tc])
                 if lo == 0:
                     PR[i, i] = rvw[i]
                     PM[i, i] = s[i]
@@ -173,16 +259,26 @@ def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq_, a, b, t):
                     LZ[i, n + k] = False
                     if speed > 0.0:
                         bound = _bound(t, _object_gap(rvw[i, 0], P[i, R_], G, nl, nc, k), speed)
+                        if T[i, tc] > bound and _out_of_reach(G, nl, k, P[i, R_], x0, y0, x1, y1, x2, y2, D):
+                            bound = T[i, tc] + _AFTER  # out of its reach before it changes
                         if bound > t:
                             T[i, n + k] = bound
                             LZ[i, n + k] = True
                             continue
                     T[i, n + k] = object_time(rvw[i], s[i], P, G, nl, nc, i, k, t)
+                    if speed > 0.0:
+                        _count(calls, nl, nc, k)
     seq_[0] = seq
 
 
 @kernel
-def _settle(T, LZ, PR, PM, PT, P, G, cnt, n, t_next):
+def _count(calls, nl, nc, k):
+    """One more solve of table object ``k``'s kernel."""
+    calls[1 if k < nl else (2 if k < nl + nc else 3)] += 1
+
+
+@kernel
+def _settle(T, LZ, PR, PM, PT, P, G, cnt, calls, n, t_next):
     """Solve every bounded entry whose bound is not later than ``t_next`` (from the
     states it was refreshed with); True if any was."""
     nl, nc = cnt[0], cnt[1]
@@ -194,8 +290,10 @@ def _settle(T, LZ, PR, PM, PT, P, G, cnt, n, t_next):
                 solved = True
                 if c < n:
                     T[i, c] = pair_time(PR[i, c], PR[c, i], PM[i, c], PM[c, i], P, i, c, PT[i, c])
+                    calls[0] += 1
                 else:
                     T[i, c] = object_time(PR[i, i], PM[i, i], P, G, nl, nc, i, c - n, PT[i, i])
+                    _count(calls, nl, nc, c - n)
     return solved
 
 
@@ -229,13 +327,13 @@ def evolve_all(rvw, s, bt, P, t_now, t_event):
 
 
 @kernel
-def next_event(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, cand_i, cand_t, with_stick, t, t_stick):
+def next_event(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, calls, cand_i, cand_t, with_stick, t, t_stick):
     """pooltool's ``get_next_event`` on the refreshed caches, and (unless it ties across
     kinds or is an anomaly) every ball evolved to it. Returns ``(status, kind, i, j,
     time)``: for a transition ``j`` is its kind, for a table object its column."""
     while True:
         first, bad = _candidates(T, Q, LZ, cnt, cand_i, cand_t, with_stick, rvw.shape[0], t_stick)
-        if not _settle(T, LZ, PR, PM, PT, P, G, cnt, rvw.shape[0], cand_t[first]):
+        if not _settle(T, LZ, PR, PM, PT, P, G, cnt, calls, rvw.shape[0], cand_t[first]):
             break
     t_ev = cand_t[first]
     count = 0

@@ -162,7 +162,7 @@ def run_log(shot: pt.System, engine=None, max_events: int = 0, history: bool = F
             raise Fallback(_REASONS[status])
     K = int(LS[L.N_LOGGED])
     return ShotLog(ids, LI, LF, K, rvw, s, status == L.CAPPED, objects, int(cnt[0]), int(cnt[1]),
-                   H if history else None, Hs if history else None)
+                   H if history else None, Hs if history else None, tuple(LS[L.CALLS:L.CALLS + 4].tolist()))
 
 
 def simulate(

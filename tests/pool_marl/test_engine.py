@@ -62,15 +62,17 @@ def run(state: TableState, action: Action, max_events: int, fast: bool, history:
     return pt.simulate(system, inplace=True, max_events=max_events)
 
 
-def outcome(state: TableState, action: Action, max_events: int, fast: bool, history: bool = True):
+def outcome(state: TableState, action: Action, max_events: int, fast: bool, history: bool = True, out=None):
     """The signature of the simulated system (with or without the histories), or the
-    exception pooltool raised."""
+    exception pooltool raised; the system is appended to ``out`` if given."""
     try:
         system = run(state, action, max_events, fast, history)
     except Exception as e:  # noqa: BLE001  (pooltool's own assertions fail on some shots)
         return ("raised", type(e).__name__, str(e))
     if not history:  # the compiled loop leaves every history empty
         assert not any(len(b.history) or len(b.history_cts) for b in system.balls.values())
+    if out is not None:
+        out.append(system)
     return signature(system, history)
 
 
@@ -91,7 +93,8 @@ def check(shots, max_stock: int = 0) -> int:
     before = dict(engine.STATS)
     n_events = raised = 0
     for k, (state, action, max_events) in enumerate(shots):
-        stock = outcome(state, action, max_events, fast=False)
+        systems: list = []
+        stock = outcome(state, action, max_events, fast=False, out=systems)
         fast = outcome(state, action, max_events, fast=True)
         where = f"shot {k} ({action}, max_events={max_events})"
         if stock[0] == "raised":
@@ -102,10 +105,10 @@ def check(shots, max_stock: int = 0) -> int:
         events, balls, *rest = stock  # stock's signature with the final states only
         stock_final = (events, {bid: b[1] for bid, b in balls.items()}, *rest)
         assert outcome(state, action, max_events, fast=True, history=False) == stock_final, where
-        system = run(state, action, max_events, fast=False)
         log = engine.log_or_stock(build_system(state, action), max_events)
         if log is not None:
-            assert read_events(state, action, log, max_events) == read_events(state, action, system, max_events), where
+            assert read_events(state, action, log, max_events) == read_events(state, action, systems[0], max_events), \
+                where
         n_events += len(stock[0])
     # the comparison is only worth something if the compiled loop ran (not its fallback);
     # a shot where pooltool raises is handed to stock so that it raises the same
@@ -214,7 +217,7 @@ def test_a_growing_log_resumes_the_loop():
 @pytest.mark.slow
 def test_bit_identical_over_five_thousand_shots():
     shots = (breaks(400, 101) + breaks(300, 102, noise=True) + capped(200, 103)
-             + layouts(900, 104) + layouts(500, 105, noise=True) + layouts(600, 111, n_balls=3)
+             + layouts(900, 104) + layouts(500, 105, noise=True) + layouts(700, 111, n_balls=3)
              + clusters(400, 106) + clusters(200, 107, noise=True)
              + jaws(300, 108) + jaws(200, 109, noise=True)
              + elevated(300, 112) + elevated(200, 113, noise=True) + game_tables(10, 110))
