@@ -180,7 +180,7 @@ def main(argv: list[str] | None = None) -> int:
         f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, shared with other jobs "
         f"(load average {load0:.2f} at start / {os.getloadavg()[0]:.2f} at end); "
         f"Python {platform.python_version()}; {args.warmup} untimed warm-up game(s) first; event loop: "
-        + ("stock pooltool (`POOL_MARL_STOCK_POOLTOOL=1`)." if physics.STOCK_POOLTOOL else "ours (`fast_simulate`)."),
+        + ("stock pooltool (`POOL_MARL_STOCK_POOLTOOL=1`)." if physics.STOCK_POOLTOOL else "ours (`pool_marl/engine`)."),
         "",
         "| measure | value |",
         "|---|---|",
