@@ -109,42 +109,57 @@ sys.path.insert(0, {agents_root!r})
 import numpy as np
 import agents
 from pool_marl import decode_observation
-names, threads = {names!r}, {threads!r}
+names, threads, rules = {names!r}, {threads!r}, {rules!r}
 positions = [np.array(p) for p in json.loads(open({positions!r}).read())]
 out = {{}}
 for name in names:
     kw = {{}} if threads is None else {{"threads": threads}}
     rows = []
     for k, obs in enumerate(positions):
-        player = agents.make(name, seed=1000 + k, **kw)
+        player = agents.make(name, seed=1000 + k, rules=rules, **kw)
         t = time.perf_counter()
         a = player.act(obs)
-        rows.append((time.perf_counter() - t, np.asarray(a, dtype=float).tolist()))
+        dt = time.perf_counter() - t
+        rows.append((dt, np.asarray(a, dtype=float).tolist() if isinstance(a, (np.ndarray, list)) else repr(a)))
     out[name] = rows
 print(json.dumps(out))
 """
 
 
-def positions(seed: int, n: int) -> list[list[float]]:
-    """Observations of the shooter at mid-game tables of random games."""
-    from pool_marl import encode_observation
+def positions(seed: int, n: int, rules: str) -> list[list[float]]:
+    """Observations of the shooter at mid-game tables of random games under ``rules``
+    (under the standard rules ball in hand among them, where a game had it)."""
+    from pool_marl import eight_ball_v0, encode_observation
 
-    from shot_sets import game_tables
-
-    tables = [s for s, _, _ in game_tables(12, seed + 3000) if 0 < s.shot_count and s.pocketed[1:].sum() >= 2]
+    env = eight_ball_v0.env(rules=rules)
+    tables = []
+    for g in range(12):
+        env.reset(seed=seed + 3000 + g)
+        space = env.action_space("player_0")
+        space.seed(seed + g)
+        for _agent in env.agent_iter():
+            _, _, term, trunc, _ = env.last()
+            if term or trunc:
+                env.step(None)
+                continue
+            s = env.unwrapped.table_state
+            if s.shot_count > 0 and s.pocketed[1:].sum() >= 2:
+                tables.append(s)
+            env.step(space.sample())
     step = max(1, len(tables) // n)
-    return [encode_observation(s, s.shooter).tolist() for s in tables[::step][:n]]
+    return [encode_observation(s, s.shooter, extended=rules == "standard").tolist() for s in tables[::step][:n]]
 
 
-def decide(agents_root: Path, names: list[str], threads: int | None, pos_file: Path) -> dict:
-    code = DECIDE.format(agents_root=str(agents_root), names=names, threads=threads, positions=str(pos_file))
+def decide(agents_root: Path, names: list[str], threads: int | None, rules: str, pos_file: Path) -> dict:
+    code = DECIDE.format(agents_root=str(agents_root), names=names, threads=threads, rules=rules,
+                         positions=str(pos_file))
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
     if res.returncode:
         raise SystemExit(res.stderr)
     return json.loads(res.stdout.strip().splitlines()[-1])
 
 
-def decisions_table(a) -> list[str]:
+def decisions_table(a, rules: str) -> list[str]:
     names = ["new", "champion"]
     with tempfile.TemporaryDirectory() as tmp:
         old = Path(tmp) / "before"
@@ -153,21 +168,21 @@ def decisions_table(a) -> list[str]:
         with tarfile.open(fileobj=io.BytesIO(archive.stdout)) as t:
             t.extractall(old, filter="data")
         pos_file = Path(tmp) / "positions.json"
-        pos_file.write_text(json.dumps(positions(a.seed, a.positions)))
+        pos_file.write_text(json.dumps(positions(a.seed, a.positions, rules)))
         configs = {f"before ({a.before})": (old, None), "1 thread": (ROOT, 1), "2 threads": (ROOT, 2)}
         times: dict = {c: {n: [] for n in names} for c in configs}
         actions: dict = {}
         order = list(configs)
         for r in range(a.decision_rounds):
             for c in (order if r % 2 == 0 else order[::-1]):
-                res = decide(configs[c][0], names, configs[c][1], pos_file)
+                res = decide(configs[c][0], names, configs[c][1], rules, pos_file)
                 for n in names:
                     times[c][n].append([t for t, _ in res[n]])
                     acts = [x for _, x in res[n]]
                     if actions.setdefault(n, acts) != acts:
-                        raise SystemExit(f"{n}: {c} decides differently")
-    lines = [f"### Median decision time, {a.positions} mid-game positions, {a.decision_rounds} rounds "
-             "(actions identical in every configuration)", "",
+                        raise SystemExit(f"{n} ({rules}): {c} decides differently")
+    lines = [f"### Median decision time, {rules} rules, {a.positions} mid-game positions, {a.decision_rounds} "
+             "rounds (the fastest round a position; actions identical in every configuration)", "",
              "| player | " + " | ".join(configs) + " | before / 2 threads |", "|---|" + "---:|" * (len(configs) + 1)]
     for n in names:
         med = {c: statistics.median(min(ts) for ts in zip(*times[c][n])) for c in configs}
@@ -185,6 +200,7 @@ def main(argv=None) -> int:
     p.add_argument("--positions", type=int, default=12)
     p.add_argument("--decision-rounds", type=int, default=2)
     p.add_argument("--before", default="engine", help="git ref of the agents before the batch call")
+    p.add_argument("--rules", nargs="+", default=["classroom", "standard"], help="rulesets of the decisions")
     p.add_argument("--skip-decisions", action="store_true")
     p.add_argument("--out")
     a = p.parse_args(argv)
@@ -194,8 +210,8 @@ def main(argv=None) -> int:
              f"{os.cpu_count()} CPUs, load average at the start {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f} "
              "(1 / 5 / 15 min).", ""]
     lines += shots_table(a)
-    if not a.skip_decisions:
-        lines += [""] + decisions_table(a)
+    for rules in [] if a.skip_decisions else a.rules:
+        lines += [""] + decisions_table(a, rules)
     load = os.getloadavg()
     lines += ["", f"Load average at the end {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f}."]
     return report(lines, a.out)

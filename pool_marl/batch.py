@@ -48,14 +48,13 @@ def thread_count(threads: int | None) -> int:
     return int(threads)
 
 
-def _per_shot(value: Any, n: int, name: str, kind: type | tuple[type, ...]) -> list:
-    """``value`` for every shot: one shared value, or a sequence of ``n``."""
-    if value is None or isinstance(value, kind):
+def _per_shot(value: Any, n: int, name: str) -> list:
+    """``value`` for every shot: a list or tuple of ``n``, else one shared value."""
+    if not isinstance(value, (list, tuple)):
         return [value] * n
-    items = list(value)
-    if len(items) != n:
-        raise ValueError(f"{name}: {len(items)} given for {n} shots")
-    return items
+    if len(value) != n:
+        raise ValueError(f"{name}: {len(value)} given for {n} shots")
+    return list(value)
 
 
 def simulate_batch(
@@ -73,13 +72,13 @@ def simulate_batch(
     for each shot]``, the shots played on ``threads`` threads.
 
     Args:
-        states: the table of every shot, or one table for all.
+        states: the table of every shot (a list or tuple), or one table for all.
         actions: one action a shot (as ``simulate_and_judge`` takes them; clipped).
-        rules: the ruleset (name or object), one for all or one a shot; None: each
+        rules: the ruleset (name or object), or a list of one a shot; None: each
             state's own.
         rng: the noise's generator: one shared by the shots (drawn in shot order, as the
-            serial loop draws), or one a shot (a shot without noise may have None).
-        noise: the noise (a :class:`NoiseModel` or a spec), one for all or one a shot.
+            serial loop draws), or a list of one a shot (None for a shot without noise).
+        noise: the noise (a :class:`NoiseModel` or a spec), or a list of one a shot.
         threads: threads playing the shots (None: the process's cores); 1 is the serial
             loop itself. Any count gives the same outcomes.
         engine: the physics engine (``physics.ENGINES``); stock pooltool plays serially.
@@ -89,18 +88,22 @@ def simulate_batch(
     """
     actions = list(actions)
     n = len(actions)
-    states = _per_shot(states, n, "states", TableState)
-    rules = _per_shot(rules, n, "rules", (str, Ruleset))
-    rngs = _per_shot(rng, n, "rng", np.random.Generator)
-    noises = _per_shot(noise, n, "noise", (NoiseModel, bool, float, int, dict))
+    states = _per_shot(states, n, "states")
+    rules = _per_shot(rules, n, "rules")
+    rngs = _per_shot(rng, n, "rng")
+    noises = _per_shot(noise, n, "noise")
     threads = thread_count(threads)
     engine = engine_name(engine)
     if threads == 1 or engine != "compiled" or n <= 1:
         return [simulate_and_judge(states[i], actions[i], rules=rules[i], rng=rngs[i], noise=noises[i],
                                    max_events=max_events, engine=engine) for i in range(n)]
     shots = []  # (ruleset, prepared state, requested strike, played strike), in order
+    resolved: dict = {}  # rules_for by (the rules given, the state's rules): checked once
     for i in range(n):
-        ruleset = rules_for(states[i], rules[i])
+        key = (rules[i] if rules[i] is None or isinstance(rules[i], str) else id(rules[i]), states[i].rules)
+        ruleset = resolved.get(key)
+        if ruleset is None:
+            ruleset = resolved[key] = rules_for(states[i], rules[i])
         state, strike = ruleset.prepare(states[i], actions[i], clip=True)
         shots.append((ruleset, state, strike, noisy(strike, rngs[i], noises[i])))
     jit_cache.notice_once()
