@@ -129,23 +129,11 @@ print(json.dumps(out))
 def positions(seed: int, n: int, rules: str) -> list[list[float]]:
     """Observations of the shooter at mid-game tables of random games under ``rules``
     (under the standard rules ball in hand among them, where a game had it)."""
-    from pool_marl import eight_ball_v0, encode_observation
+    from pool_marl import encode_observation
 
-    env = eight_ball_v0.env(rules=rules)
-    tables = []
-    for g in range(12):
-        env.reset(seed=seed + 3000 + g)
-        space = env.action_space("player_0")
-        space.seed(seed + g)
-        for _agent in env.agent_iter():
-            _, _, term, trunc, _ = env.last()
-            if term or trunc:
-                env.step(None)
-                continue
-            s = env.unwrapped.table_state
-            if s.shot_count > 0 and s.pocketed[1:].sum() >= 2:
-                tables.append(s)
-            env.step(space.sample())
+    from shot_sets import sampled_games
+
+    tables = [s for s, _ in sampled_games(rules, 12, seed + 3000) if s.shot_count > 0 and s.pocketed[1:].sum() >= 2]
     step = max(1, len(tables) // n)
     return [encode_observation(s, s.shooter, extended=rules == "standard").tolist() for s in tables[::step][:n]]
 

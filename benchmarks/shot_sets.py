@@ -144,3 +144,28 @@ def elevated(n: int, seed: int, noise: bool = False):
                    float(rng.uniform(-0.5, 0.5)), float(rng.uniform(-0.5, 0.5)))
         out.append((state, _noisy(a, rng, noise), max_events))
     return out
+
+
+def sampled_games(rules: str, n_games: int, seed: int, per_game: int | None = None):
+    """``(state, action)`` of the shots of random games under ``rules``, each action
+    sampled from the ruleset's action space (under the standard rules: placements and
+    calls too); at most ``per_game`` a game."""
+    env = eight_ball_v0.env(rules=rules)
+    out = []
+    for g in range(n_games):
+        env.reset(seed=seed + g)
+        space = env.action_space("player_0")
+        space.seed(seed + g)
+        shots = 0
+        for _agent in env.agent_iter():
+            _, _, term, trunc, _ = env.last()
+            if term or trunc or (per_game is not None and shots >= per_game):
+                if not (term or trunc):
+                    break
+                env.step(None)
+                continue
+            action = space.sample()
+            out.append((env.unwrapped.table_state, action))
+            env.step(action)
+            shots += 1
+    return out

@@ -11,28 +11,13 @@ import pytest
 import pool_marl.batch as batch
 import pool_marl.engine.shot as compiled
 from pool_marl import eight_ball_v0, get_ruleset, simulate_and_judge
+from benchmarks.shot_sets import sampled_games
 from pool_marl.batch import simulate_batch
 
 
 def game_tables(rules: str, n_games: int, seed: int):
     """Tables of random games under ``rules`` and an action of each ruleset's space."""
-    env = eight_ball_v0.env(rules=rules)
-    out = []
-    for g in range(n_games):
-        env.reset(seed=seed + g)
-        space = env.action_space("player_0")
-        space.seed(seed + g)
-        for _agent in env.agent_iter():
-            _, _, term, trunc, _ = env.last()
-            if term or trunc:
-                env.step(None)
-                continue
-            action = space.sample()
-            out.append((env.unwrapped.table_state, action))
-            env.step(action)
-            if len(out) >= 6 * (g + 1):
-                break
-    return out
+    return sampled_games(rules, n_games, seed, per_game=6)
 
 
 def serial(shots, rng, noise, rules=None):
