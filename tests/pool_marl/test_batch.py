@@ -110,3 +110,11 @@ def test_the_threads_run_at_the_same_time():
     barrier = threading.Barrier(2, timeout=30)
     names = batch._run_threads(lambda i: (barrier.wait(), threading.current_thread().name)[1], 2, 2)
     assert len(set(names)) == 2
+
+
+def test_stock_pooltool_plays_the_batch_serially_with_the_same_outcomes(monkeypatch):
+    shots = game_tables("classroom", 1, seed=4)[:3]
+    states, actions = [s for s, _ in shots], [a for _, a in shots]
+    reference = [simulate_and_judge(s, a, engine="stock") for s, a in shots]
+    monkeypatch.setattr(batch, "_run_threads", None)  # no thread pool on the stock engine
+    assert simulate_batch(states, actions, threads=2, engine="stock") == reference
