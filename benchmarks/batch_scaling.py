@@ -117,10 +117,10 @@ for name in names:
     rows = []
     for k, obs in enumerate(positions):
         player = agents.make(name, seed=1000 + k, rules=rules, **kw)
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         a = player.act(obs)
-        dt = time.perf_counter() - t
-        rows.append((dt, np.asarray(a, dtype=float).tolist() if isinstance(a, (np.ndarray, list)) else repr(a)))
+        dt, dc = time.perf_counter() - t, time.process_time() - c
+        rows.append(((dt, dc), np.asarray(a, dtype=float).tolist() if isinstance(a, (np.ndarray, list)) else repr(a)))
     out[name] = rows
 print(json.dumps(out))
 """
@@ -170,13 +170,16 @@ def decisions_table(a, rules: str) -> list[str]:
                     if actions.setdefault(n, acts) != acts:
                         raise SystemExit(f"{n} ({rules}): {c} decides differently")
     lines = [f"### Median decision time, {rules} rules, {a.positions} mid-game positions, {a.decision_rounds} "
-             "rounds (the fastest round a position; actions identical in every configuration)", "",
-             "| player | " + " | ".join(configs) + " | before / 2 threads |", "|---|" + "---:|" * (len(configs) + 1)]
+             "rounds (a position's fastest round; wall s / CPU s of every thread; actions identical in every "
+             "configuration)", "",
+             "| player | " + " | ".join(configs) + " | before / 2 threads (wall) |",
+             "|---|" + "---:|" * (len(configs) + 1)]
+    first = next(iter(configs))
     for n in names:
-        med = {c: statistics.median(min(ts) for ts in zip(*times[c][n])) for c in configs}
-        first = next(iter(configs))
-        lines.append(f"| {n} | " + " | ".join(f"{med[c]:.3f} s" for c in configs)
-                     + f" | {med[first] / med['2 threads']:.2f}x |")
+        med = {c: [statistics.median(min(t[k] for t in ts) for ts in zip(*times[c][n])) for k in (0, 1)]
+               for c in configs}
+        lines.append(f"| {n} | " + " | ".join(f"{med[c][0]:.3f} / {med[c][1]:.3f}" for c in configs)
+                     + f" | {med[first][0] / med['2 threads'][0]:.2f}x |")
     return lines
 
 
