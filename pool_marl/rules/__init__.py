@@ -25,20 +25,20 @@ _CHECKED: set[type] = set()  # types that passed ``isinstance(x, Ruleset)``
 def get_ruleset(rules: str | Ruleset = "classroom", **kwargs) -> Ruleset:
     """A ruleset by name (``"classroom"``, ``"standard"``), or ``rules`` itself if
     already one; ``ValueError`` naming what an object lacks of the protocol."""
+    if isinstance(rules, str):  # a name: no protocol check (it costs about a judge)
+        try:
+            return RULESETS[rules](**kwargs)
+        except KeyError:
+            raise ValueError(f"unknown ruleset {rules!r}; known: {sorted(RULESETS)}") from None
     kind = type(rules)
     if kind in _CHECKED:  # a runtime protocol check costs about a judge: once a type
         return rules
     if isinstance(rules, Ruleset):
         _CHECKED.add(kind)
         return rules
-    if not isinstance(rules, str):
-        missing = sorted(n for n in PROTOCOL if not hasattr(rules, n))
-        raise ValueError(f"rules: a {kind.__name__} is not a Ruleset (missing {', '.join(missing)}; "
-                         "see pool_marl.rules.core.Ruleset)")
-    try:
-        return RULESETS[rules](**kwargs)
-    except KeyError:
-        raise ValueError(f"unknown ruleset {rules!r}; known: {sorted(RULESETS)}") from None
+    missing = sorted(n for n in PROTOCOL if not hasattr(rules, n))
+    raise ValueError(f"rules: a {kind.__name__} is not a Ruleset (missing {', '.join(missing)}; "
+                     "see pool_marl.rules.core.Ruleset)")
 
 
 __all__ = ["Classroom", "Standard", "Area", "EndReason", "Foul", "Ruleset", "ShotConstraints", "ShotDetails",
