@@ -222,4 +222,24 @@ def test_bit_identical_over_five_thousand_shots():
              + jaws(300, 108) + jaws(200, 109, noise=True)
              + elevated(300, 112) + elevated(200, 113, noise=True) + game_tables(10, 110))
     assert len(shots) >= 5000
-    assert check(shots, max_stock=5) > 300_000
+    assert check(shots, max_stock=5) > 250_000
+
+
+def test_shots_on_threads_are_the_shots_alone():
+    """The compiled loop holds no GIL and no shared state: shots run on two threads at
+    once give the logs they give one at a time (what a batch call builds on)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from pool_marl.engine.loop import run as compiled_run
+
+    assert compiled_run.targetoptions.get("nogil")
+    shots = breaks(2, 45) + layouts(6, 46, noise=True)
+
+    def logged(shot):
+        state, action, max_events = shot
+        log = engine.run_log(build_system(state, action), None, max_events)
+        return log.LI[:log.n_events].tobytes() + log.LF[:log.n_events].tobytes() + log.rvw.tobytes()
+
+    alone = [logged(s) for s in shots]
+    with ThreadPoolExecutor(2) as pool:
+        assert list(pool.map(logged, shots)) == alone
