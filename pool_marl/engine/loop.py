@@ -51,7 +51,8 @@ N_MP = 7
 
 
 @kernel
-def _any_energy(rvw, P):
+def any_energy(rvw, P):
+    """Whether a ball has energy (pooltool's ``_system_has_energy``)."""
     for i in range(rvw.shape[0]):
         if has_energy(rvw[i], P[i, R_], P[i, M_]):
             return True
@@ -146,7 +147,7 @@ def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, L
         LS[N_ROWS] += 1
         with_stick = shot_t == 0
         if with_stick and LS[STICK_KNOWN] == 0:
-            LT[STICK_T] = 0.0 if C[V0] > 0 and not _any_energy(rvw, P) else np.inf
+            LT[STICK_T] = 0.0 if C[V0] > 0 and not any_energy(rvw, P) else np.inf
             LS[STICK_KNOWN] = 1
         t_stick = LT[STICK_T] if LS[STICK_KNOWN] == 1 else np.inf
         status, kind, i, j, t_ev = next_event(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, calls, cand_i, cand_t,

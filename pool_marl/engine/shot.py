@@ -30,7 +30,6 @@ from pooltool.physics.resolve.ball_cushion.stronge_compliant.model import (
 from pooltool.physics.resolve.ball_pocket import CanonicalBallPocket
 from pooltool.physics.resolve.stick_ball.instantaneous_point import InstantaneousPoint
 from pooltool.physics.resolve.transition import CanonicalTransition
-from pooltool.ptmath import get_ball_energy
 
 from pool_marl.engine import loop as L
 from pool_marl.engine.log import ShotLog
@@ -87,12 +86,14 @@ _GEOMETRY: dict = {}
 def _geometry(table):
     """The table as arrays: linear cushions (lx, ly, l0, p1, p2, direction), then
     circular ones (a, b, r, centre), then pockets (a, b, r, depth), one row each, their counts,
-    and the objects in the same order (the order pooltool's loops visit them)."""
+    and the objects in the same order (the order pooltool's loops visit them). The rows
+    are cached per cushion set and pocket objects (whose geometry a shot never
+    changes)."""
     cushions = table.cushion_segments
     pockets = list(table.pockets.values()) if table.has_pockets else []
-    key = (id(cushions), tuple((p.id, p.a, p.b, p.radius, p.depth) for p in pockets))
+    key = (id(cushions), tuple(map(id, pockets)))
     hit = _GEOMETRY.get(key)
-    if hit is None or hit[0] is not cushions:
+    if hit is None or hit[0] is not cushions or any(a is not b for a, b in zip(hit[4], pockets)):
         lin = list(cushions.linear.values()) if table.has_linear_cushions else []
         circ = list(cushions.circular.values()) if table.has_circular_cushions else []
         G = np.zeros((len(lin) + len(circ) + len(pockets), 10))
@@ -107,8 +108,8 @@ def _geometry(table):
         if len(_GEOMETRY) > 16:
             _GEOMETRY.clear()
         hit = _GEOMETRY[key] = (cushions, G, np.array([len(lin), len(circ), len(pockets)], dtype=np.int64),
-                                lin + circ)
-    _, G, cnt, objects = hit
+                                lin + circ, pockets)
+    _, G, cnt, objects, _ = hit
     return G, cnt, objects + pockets
 
 
@@ -134,9 +135,9 @@ def run_log(shot: pt.System, engine=None, max_events: int = 0, history: bool = F
     s = np.array([b.state.s for b in balls], dtype=np.int64)
     if any(x not in (const.stationary, const.pocketed) for x in s.tolist()):
         raise Fallback("balls moving at the start")
-    if any(bool(get_ball_energy(b.state.rvw, b.params.R, b.params.m)) for b in balls):
-        raise Fallback("balls moving at the start")
     P = np.array([_params(b) for b in balls], dtype=np.float64).reshape(n, N_PARAMS)
+    if L.any_energy(rvw, P):
+        raise Fallback("balls moving at the start")
     bt = np.array([b.state.t for b in balls], dtype=np.float64)
     G, cnt, objects = _geometry(shot.table)
     C = np.array([cue.V0, cue.phi, cue.theta, cue.a, cue.b, cue.specs.M, cue.specs.end_mass], dtype=np.float64)
