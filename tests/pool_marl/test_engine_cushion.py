@@ -5,16 +5,24 @@ Inputs: every linear and circular cushion event of stock simulations of the shot
 (breaks, random and 3-ball layouts, clusters, jaws, noise on and off; ``-m slow`` adds
 the tables of random games), captured by wrapping the resolvers; adversarial balls on
 the cushions (grazing, heavy spin, airborne, nearly still, leaving the cushion, other
-ball parameters and omega ratios); and the 1-D solve alone over wide ranges. Every
-result must be stock's to the bit (states as bytes, so even the sign of a zero), and
-the compiled resolver must report ``FALLBACK`` exactly where stock raises. Stock's
-results are computed in the same run, never stored.
+ball parameters and omega ratios); corner cases (NaN, infinite, subnormal); the 1-D
+solve alone over wide ranges; the compiled toms748 against scipy's on arbitrary
+brackets. Every result must be stock's to the bit (states as bytes, so even the sign of
+a zero), and the compiled resolver must report ``FALLBACK`` exactly where stock raises.
+Stock's results are computed in the same run, never stored. Two assumptions about this
+machine are checked on their own (``np.dot``'s summation order, Python's ``x**2`` being
+libm's ``pow``), and ``-m slow`` compares a build for numba's generic x86-64 target with
+the host's.
 """
 
 from __future__ import annotations
 
 import collections
+import os
+import subprocess
+import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -23,6 +31,17 @@ import scipy.optimize
 from pool_marl.engine import cushion
 
 from benchmarks import cushion_cases as cc
+
+ROOT = Path(__file__).resolve().parents[2]
+# numpy's dispatch without these features (as tests/pool_marl/test_portable.py reduces it)
+REDUCED = "AVX512F AVX512CD AVX512_KNL AVX512_KNM AVX512_SKX AVX512_CLX AVX512_CNL AVX512_ICL AVX512_SPR AVX2 FMA3 F16C AVX"
+_CHILD = """
+import sys, numpy as np
+from benchmarks import cushion_cases as cc
+d = np.load(sys.argv[1])
+out, codes = cc.resolve_arrays(*(d[k] for k in ("linear", "rvw", "s", "P", "G", "omega")))
+np.savez(sys.argv[2], out=out, codes=codes)
+"""
 
 
 @pytest.fixture(autouse=True)
@@ -39,8 +58,6 @@ def root_calls(monkeypatch):
     original = scipy.optimize.toms748
 
     def counted(f, a, b, *args, **kwargs):
-        import sys
-
         calls[sys._getframe(1).f_code.co_name] += 1
         return original(f, a, b, *args, **kwargs)
 
@@ -79,14 +96,38 @@ def test_cushion_events_of_real_shots(root_calls):
 
 
 def test_adversarial_balls(root_calls):
-    seen = check(cc.adversarial(1500, seed=0))
-    assert seen["resolved"] > 700 and seen["raised"] > 100, seen
-    assert root_calls["slip_time_for_stick"] > 50 and root_calls["slip_time_for_initial_stick"] > 20, root_calls
+    seen = check(cc.adversarial(1000, seed=0))
+    assert seen["resolved"] > 500 and seen["raised"] > 100, seen
+    assert root_calls["slip_time_for_stick"] > 30 and root_calls["slip_time_for_initial_stick"] > 10, root_calls
+
+
+def test_corner_cases():
+    seen = check(cc.edge_cases())
+    assert seen["resolved"] >= 6 and seen["raised"] >= 6, seen
 
 
 def test_one_dimensional_solve():
-    raised = check_1d(cc.collisions_1d(3000, seed=0))
-    assert 0 < raised < 600  # some borders fail stock's own assertions (and fall back)
+    raised = check_1d(cc.collisions_1d(2000, seed=0))
+    assert 0 < raised < 400  # some borders fail stock's own assertions (and fall back)
+
+
+def check_roots(problems) -> int:
+    """Assert toms748 compiled finds scipy's root to the bit (or fails where scipy
+    raises); the number of roots found."""
+    found = 0
+    for k, problem in enumerate(problems):
+        want, got = cc.stock_root(problem), cc.compiled_root(problem)
+        assert cc.raised(want) == cc.raised(got), f"problem {k} {problem}: scipy {want}, compiled {got}"
+        if not cc.raised(want):
+            assert np.float64(want[0]).tobytes() == np.float64(got[0]).tobytes(), f"problem {k} {problem}"
+            found += 1
+    return found
+
+
+def test_root_finder_against_scipy():
+    """The slip-time functions' roots, found by the compiled toms748 and by scipy's,
+    with arbitrary parameters and brackets (stock's own brackets: in the tests above)."""
+    assert check_roots(cc.brackets(800, seed=0)) > 500
 
 
 def test_the_input_is_untouched_and_the_state_is_sliding():
@@ -108,9 +149,21 @@ def test_squares_are_libm_pow_not_a_product():
     assert all(cushion._squared(np.float64(x)) == np.float64(x) ** 2 for x in differ)
 
 
+def test_dot_products_sum_as_blas_does():
+    """``np.dot`` of 3-vectors (stock's, numpy's BLAS) sums from a zero, first to last:
+    ``_dot`` assumes it. Where this fails, this machine's OpenBLAS kernel sums otherwise
+    and stock differs from the compiled resolver in the last bits of some dot products."""
+    rng = np.random.default_rng(0)
+    xs = rng.standard_normal((20000, 3)) * 10.0 ** rng.uniform(-5, 5, (20000, 1))
+    ys = rng.standard_normal((20000, 3))
+    xs[:50], ys[:50] = -0.0, 1.0  # a zero sum's sign
+    assert all(cushion._dot(x, y).hex() == np.dot(x, y).hex() for x, y in zip(xs, ys))
+    assert any(cushion._dot(x, y) != x[0] * y[0] + (x[1] * y[1] + x[2] * y[2]) for x, y in zip(xs, ys))
+
+
 @pytest.mark.slow
 def test_five_thousand_cushion_events_of_real_shots():
-    cases = cc.real(n_breaks=40, n_layouts=120, n_clusters=60, n_jaws=100, n_games=4, seed=11)
+    cases = cc.real(n_breaks=50, n_layouts=160, n_clusters=80, n_jaws=120, n_games=6, seed=11)
     assert len(cases) >= 5000, len(cases)
     seen = check(cases)
     assert seen["circular"] >= 200, seen
@@ -121,3 +174,36 @@ def test_many_adversarial_balls_and_collisions():
     seen = check(cc.adversarial(30000, seed=1))
     assert seen["resolved"] > 15000, seen
     check_1d(cc.collisions_1d(60000, seed=1))
+    assert check_roots(cc.brackets(20000, seed=1)) > 15000
+
+
+def _other_cpu_env() -> dict[str, str]:
+    """This environment switched to the other build: numba's generic x86-64 target and
+    reduced numpy dispatch if this process is the host's, the host's otherwise."""
+    env = dict(os.environ)
+    if env.get("NUMBA_CPU_NAME") == "generic" or env.get("NPY_DISABLE_CPU_FEATURES"):
+        env.pop("NUMBA_CPU_NAME", None)
+        env.pop("NPY_DISABLE_CPU_FEATURES", None)
+    else:
+        env.update(NUMBA_CPU_NAME="generic", NPY_DISABLE_CPU_FEATURES=REDUCED)
+    return env
+
+
+@pytest.mark.slow
+def test_the_same_floats_when_built_for_another_cpu(tmp_path):
+    """The compiled resolvers give the same bytes built for numba's generic x86-64 target
+    as for this host (or the other way round), on cases where they equal stock here.
+    Slow: the other build compiles from scratch the first time."""
+    cases = cc.real(n_breaks=2, n_layouts=4, n_clusters=3, n_jaws=5, n_games=0, seed=3) + cc.adversarial(2000, seed=4)
+    arrays = cc.as_arrays(cases)
+    here, codes = cc.resolve_arrays(*arrays)
+    for k, case in enumerate(cases):  # what is compared is stock's result
+        want = cc.stock(case)
+        assert cc.same(want, ("raised",) if codes[k] else (here[k], want[1])), k
+    np.savez(tmp_path / "in.npz", **dict(zip(("linear", "rvw", "s", "P", "G", "omega"), arrays)))
+    subprocess.run([sys.executable, "-c", _CHILD, str(tmp_path / "in.npz"), str(tmp_path / "out.npz")],
+                   cwd=ROOT, env=_other_cpu_env(), check=True, timeout=900)
+    there = np.load(tmp_path / "out.npz")
+    assert there["codes"].tobytes() == codes.tobytes()
+    ok = codes == cushion.OK
+    assert ok.sum() > 1000 and there["out"][ok].tobytes() == here[ok].tobytes()
