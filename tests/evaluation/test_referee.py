@@ -177,7 +177,7 @@ def test_a_players_patches_do_not_reach_a_later_game():
     forks_of = zygote.pids()
     detector = run_task(task(PlayerSpec("referee_players:PatchDetector", label="p"), ENGINE, index=1))
     assert forks_of and zygote.pids() == forks_of
-    assert patcher["forfeit"] is None and detector["forfeit"] is None
+    assert patcher.forfeit is None and detector.forfeit is None
     assert same(detector, run_task(task(PlayerSpec("referee_players:Honest", label="p"), ENGINE, index=1)))
 
 
@@ -188,12 +188,12 @@ def test_a_zygote_that_died_is_replaced():
     [pid] = zygote.pids()
     os.kill(pid, signal.SIGKILL)
     again = run_task(honest)
-    assert same(again, first) and again["forfeit"] is None and zygote.pids() not in ([], [pid])
+    assert same(again, first) and again.forfeit is None and zygote.pids() not in ([], [pid])
 
 
 @needs_namespaces
 def test_a_hosted_player_holds_only_its_pipes():
-    assert run_task(task(ENGINE, "referee_players:OnlyItsPipes"))["forfeit"] is None
+    assert run_task(task(ENGINE, "referee_players:OnlyItsPipes")).forfeit is None
 
 
 @needs_namespaces
@@ -202,7 +202,7 @@ def test_the_runs_folder_is_read_only_to_hosted_players(tmp_path):
     records.write_text("{}\n")
     r = run_task(task(PlayerSpec("referee_players:Scribbler", {"path": str(records)}), ENGINE,
                       log_dir=str(tmp_path / "logs")))
-    assert records.read_text() == "{}\n" and r["forfeit"] is None
+    assert records.read_text() == "{}\n" and r.forfeit is None
     assert "could not scribble: [Errno 30] Read-only file system" in (tmp_path / "logs" / "game-00000.player_0.log").read_text()
 
 
