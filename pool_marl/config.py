@@ -179,7 +179,7 @@ class Option:
     field (checked by the field), how a value is written back, and its help."""
 
     flag: str
-    parse: Callable[[str], Any]
+    from_text: Callable[[str], Any]
     text: Callable[[Any], str]
     help: str
 
@@ -212,7 +212,7 @@ def add_game_options(parser: argparse.ArgumentParser, fields: Sequence[str] = GA
     default = GameConfig()
     for name in fields:
         option = OPTIONS[name]
-        parser.add_argument(option.flag, dest=name, type=_text_checked(option.parse), default=getattr(default, name),
+        parser.add_argument(option.flag, dest=name, type=_text_checked(option.from_text), default=getattr(default, name),
                             help=option.help)
 
 

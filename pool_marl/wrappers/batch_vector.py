@@ -53,7 +53,11 @@ class BatchVectorEnv(SyncVectorEnv):
                 obs, info = self.envs[i].reset()
                 results[i] = (obs, 0.0, False, False, info)
             else:
-                shots.append((i, self.envs[i].shot(action)))
+                shot = self.envs[i].shot(action)
+                if isinstance(shot, tuple):  # a masked-out slot: not played, its step's result
+                    results[i] = shot
+                else:
+                    shots.append((i, shot))
         args = [s for _, s in shots]
         outcomes = batch.simulate_batch(
             [a["state"] for a in args], [a["action"] for a in args], rules=[a["rules"] for a in args],

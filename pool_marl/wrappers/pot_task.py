@@ -134,11 +134,13 @@ class PotTaskEnv(gym.Env):
         return self.view.observe(self.state, 0), info
 
     def step(self, action: Any):
-        return self.after_shot(simulate_and_judge(**self.shot(action)))
+        shot = self.shot(action)
+        return shot if isinstance(shot, tuple) else self.after_shot(simulate_and_judge(**shot))
 
-    def shot(self, action: Any) -> dict[str, Any]:
+    def shot(self, action: Any) -> dict[str, Any] | tuple:
         """The step's shot as :func:`pool_marl.simulate_and_judge`'s arguments (a batch
-        vector env plays its sub-envs' shots in one call, then :meth:`after_shot`)."""
+        vector env plays its sub-envs' shots in one call, then :meth:`after_shot`); for a
+        masked-out slot, which is never played, already the step's result."""
         if self.state is None:
             raise RuntimeError("step() before reset(): call reset() first")
         if self.view.masked(action, self.state):  # never played: the same table, a penalty
