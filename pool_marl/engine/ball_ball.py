@@ -12,7 +12,7 @@ from pooltool.physics.resolve.ball_ball.frictional_inelastic import _resolve_bal
 from pooltool.ptmath.roots.quadratic import solve_complex
 from pooltool.ptmath.utils import norm3d, tangent_surface_velocity, unit_vector
 
-from pool_marl.engine.jit import MIN_DIST, kernel, nontranslating
+from pool_marl.engine.jit import MIN_DIST, dot, kernel, nontranslating
 
 OK, NO_ROOT, MOMENTUM = 0, 1, 2
 """What :func:`resolve_ball_ball` reports: resolved; ``make_kiss`` found no real root,
@@ -78,11 +78,6 @@ def alciatore_friction(rvw1, R1, rvw2, R2, a, b, c):
 
 
 @kernel
-def _dot(x, y):
-    return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]
-
-
-@kernel
 def _allclose(x, y, rtol):
     """``np.allclose(x, y, rtol)`` of two 3-vectors (``atol`` 1e-8)."""
     for k in range(3):
@@ -106,9 +101,9 @@ def touch_on(rvw1, rvw2):
     if not (v1_speed > 0 and v2_speed > 0):
         return True
     loc = unit_vector(r2 - r1)
-    v1_loc = _dot(v1, loc)
-    v2_loc = _dot(v2, loc)
-    aligned = _dot(v1, v2) / (v1_speed * v2_speed) > 0.9
+    v1_loc = dot(v1, loc)
+    v2_loc = dot(v2, loc)
+    aligned = dot(v1, v2) / (v1_speed * v2_speed) > 0.9
     if abs(v2_loc - v1_loc) < 0.01 and aligned:
         chaser = v1_loc if v1_loc > v2_loc else v2_loc
         stolen = chaser * 0.10

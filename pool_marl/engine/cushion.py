@@ -28,12 +28,12 @@ are; the Python parts (``make_kiss``, the model, the 1-D solve, ``toms748``) and
 kernels that call BLAS are written out with the same operations in the same order.
 ``np.dot`` of 3-vectors is OpenBLAS's ``ddot``, which on this machine's kernels
 (Haswell, and Zen and Sandybridge forced with ``OPENBLAS_CORETYPE``) sums the products
-first to last from a zero, unfused; ``_dot`` does that, the same on every CPU (an
+first to last from a zero, unfused; ``jit.dot`` does that, the same on every CPU (an
 OpenBLAS built for another kernel, e.g. forced to Prescott, sums otherwise: there stock
 would differ from this module in the last bit of some dot products). Python's and numpy's scalar
 ``x**2`` call libm's ``pow``, which differs from ``x*x`` in the last bit for about one
-value in a thousand; LLVM rewrites ``pow(x, 2.0)`` as ``x*x``, so ``_squared`` calls
-libm's ``pow`` under another name. ``math.sin/cos/acos/sqrt`` are libm's, as in Python.
+value in a thousand; LLVM rewrites ``pow(x, 2.0)`` as ``x*x``, so ``jit.square`` calls
+libm's ``pow`` as such (marked ``nobuiltin``). ``math.sin/cos/acos/sqrt`` are libm's, as in Python.
 No numpy vector math (``np.sin``, ``np.exp``, ...) is on the path.
 
 Nothing found so far is out of reach: ``tests/pool_marl/test_engine_cushion.py`` finds
@@ -46,31 +46,18 @@ target as for the host (tested).
 
 from __future__ import annotations
 
-import ctypes
-import ctypes.util
 import math
 
-import llvmlite.binding as _llvm
 import numpy as np
-from numba import njit, types
 from pooltool.constants import MIN_DIST, pocketed, sliding, spinning, stationary
 from pooltool.physics.resolve import stronge_compliant as _sc
 from pooltool.ptmath.roots.quadratic import solve_complex
 from pooltool.ptmath.utils import cross, norm3d, surface_velocity, unit_vector
 
+from pool_marl.engine.jit import dot, kernel, square
+
 OK = 0
 FALLBACK = 1
-
-_POW_SYMBOL = "pool_marl_engine_libm_pow"
-_llvm.add_symbol(_POW_SYMBOL, ctypes.cast(ctypes.CDLL(ctypes.util.find_library("m")).pow, ctypes.c_void_p).value)
-_pow = types.ExternalFunction(_POW_SYMBOL, types.float64(types.float64, types.float64))
-
-
-@njit(cache=True, nogil=True)
-def _squared(x):
-    """``x**2`` as Python and numpy scalars compute it: libm's ``pow(x, 2.0)``."""
-    return _pow(x, 2.0)
-
 
 _EPS = 2.220446049250313e-16  # np.finfo(float).eps
 _XTOL = 2e-12  # scipy.optimize toms748's defaults: xtol, rtol, maxiter
@@ -84,7 +71,7 @@ _K_N = 1e3
 _INITIAL_STICK = 0
 _STICK = 1
 
-_jit = njit(cache=True, nogil=True, error_model="numpy")
+_jit = kernel
 
 
 @_jit
@@ -387,16 +374,9 @@ def stronge_1d(v_t_0, v_n_0, m, beta_t, beta_n, mu, e_n, k_n, eta_squared):
 
 
 @_jit
-def _dot(x, y):
-    """``np.dot`` of two 3-vectors as OpenBLAS's ``ddot`` sums them here (from a
-    zero, first to last, each product rounded: also the sign of a zero sum)."""
-    return 0.0 + x[0] * y[0] + x[1] * y[1] + x[2] * y[2]
-
-
-@_jit
 def _decompose_normal_tangent(v, n):
     """``ptmath.decompose_normal_tangent(v, n, flip_tangent_direction=True)``."""
-    v_n = _dot(n, v)
+    v_n = dot(n, v)
     n_cross_v = cross(n, v)
     v_t = -norm3d(n_cross_v)
     t = cross(n_cross_v, n) / v_t if v_t != 0 else np.zeros(3)
@@ -427,9 +407,9 @@ def _kiss_linear(rvw, s, R, p1, p2, normal):
     r = rvw[0]
     v = rvw[1]
     if not _nontranslating(s):
-        n = normal if _dot(normal, v) > 0 else -normal
-        d0 = _dot(r - p1, n)
-        vn = _dot(v, n)
+        n = normal if dot(normal, v) > 0 else -normal
+        d0 = dot(r - p1, n)
+        vn = dot(v, n)
         t1 = (R + spacer - d0) / vn
         t2 = (-(R + spacer) - d0) / vn
         t = t1 if abs(t1) < abs(t2) else t2
@@ -437,10 +417,10 @@ def _kiss_linear(rvw, s, R, p1, p2, normal):
             rvw[0] = r + t * v
             return True
     diff = p2 - p1  # ptmath.point_on_line_closest_to_point(p1, p2, rvw[0])
-    length2 = _dot(diff, diff)
+    length2 = dot(diff, diff)
     if length2 == 0:  # a segment of no length: stock divides by zero and raises
         return False
-    c = p1 + diff * (-_dot(p1 - rvw[0], diff) / length2)
+    c = p1 + diff * (-dot(p1 - rvw[0], diff) / length2)
     c[2] = rvw[0, 2]
     direction = unit_vector(rvw[0] - c)
     rvw[0] = c + (R + spacer) * direction
@@ -458,9 +438,9 @@ def _kiss_circular(rvw, s, R, center, radius):
         c = np.array([center[0], center[1], r[2]])
         diff = r - c
         target = R + radius + spacer
-        alpha = _squared(v[0]) + _squared(v[1])
+        alpha = square(v[0]) + square(v[1])
         beta = 2 * (diff[0] * v[0] + diff[1] * v[1])
-        gamma = _squared(diff[0]) + _squared(diff[1]) - _squared(target)
+        gamma = square(diff[0]) + square(diff[1]) - square(target)
         roots = solve_complex(alpha, beta, gamma)
         t = np.nan
         best = np.inf
@@ -488,7 +468,7 @@ def _stronge_model(rvw, normal, R, m, f_c, e_c, omega_ratio):
     v_n_0, v_t_0, tangent = _decompose_normal_tangent(relative_contact_velocity, normal)
     beta_t_by_beta_n = _BETA_T / _BETA_N
     v_t_f, v_n_f, code = stronge_1d(
-        v_t_0, v_n_0, m, _BETA_T, _BETA_N, f_c, e_c, _K_N, beta_t_by_beta_n / _squared(omega_ratio)
+        v_t_0, v_n_0, m, _BETA_T, _BETA_N, f_c, e_c, _K_N, beta_t_by_beta_n / square(omega_ratio)
     )
     if code != OK:
         return code
@@ -515,7 +495,7 @@ def resolve_linear(rvw, s, R, m, f_c, e_c, p1, p2, omega_ratio):
     if not _kiss_linear(out, s, R, p1, p2, normal):
         return out, sliding, FALLBACK
     r = out[0] - p1
-    normal_3d = unit_vector(r - _dot(r, unit_axis) * unit_axis)
+    normal_3d = unit_vector(r - dot(r, unit_axis) * unit_axis)
     code = _stronge_model(out, normal_3d, R, m, f_c, e_c, omega_ratio)
     return out, sliding, code
 

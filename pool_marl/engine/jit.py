@@ -42,6 +42,14 @@ def has_energy(rvw, R, m):
     return lke + rke != 0.0
 
 
+@kernel
+def dot(x, y):
+    """``np.dot`` of two 3-vectors as OpenBLAS's ``ddot`` sums them (from a zero, first
+    to last, each product rounded), so also the sign of a zero sum is numpy's; the
+    same on every CPU."""
+    return 0.0 + x[0] * y[0] + x[1] * y[1] + x[2] * y[2]
+
+
 @intrinsic
 def _libm_pow(typingctx, x, y):
     """The C library's ``pow``, called as such: LLVM may not turn ``pow(x, 2.0)``

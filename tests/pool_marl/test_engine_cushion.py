@@ -28,7 +28,7 @@ import numpy as np
 import pytest
 
 import scipy.optimize
-from pool_marl.engine import cushion
+from pool_marl.engine import cushion, jit
 
 from benchmarks import cushion_cases as cc
 
@@ -145,8 +145,8 @@ def test_squares_are_libm_pow_not_a_product():
     xs = np.random.default_rng(0).standard_normal(20000) * 3.0
     differ = [x for x in xs.tolist() if x**2 != x * x]
     assert differ  # else the test shows nothing on this machine
-    assert all(cushion._squared(x) == x**2 for x in differ)
-    assert all(cushion._squared(np.float64(x)) == np.float64(x) ** 2 for x in differ)
+    assert all(jit.square(x) == x**2 for x in differ)
+    assert all(jit.square(np.float64(x)) == np.float64(x) ** 2 for x in differ)
 
 
 def test_dot_products_sum_as_blas_does():
@@ -157,8 +157,8 @@ def test_dot_products_sum_as_blas_does():
     xs = rng.standard_normal((20000, 3)) * 10.0 ** rng.uniform(-5, 5, (20000, 1))
     ys = rng.standard_normal((20000, 3))
     xs[:50], ys[:50] = -0.0, 1.0  # a zero sum's sign
-    assert all(cushion._dot(x, y).hex() == np.dot(x, y).hex() for x, y in zip(xs, ys))
-    assert any(cushion._dot(x, y) != x[0] * y[0] + (x[1] * y[1] + x[2] * y[2]) for x, y in zip(xs, ys))
+    assert all(jit.dot(x, y).hex() == np.dot(x, y).hex() for x, y in zip(xs, ys))
+    assert any(jit.dot(x, y) != x[0] * y[0] + (x[1] * y[1] + x[2] * y[2]) for x, y in zip(xs, ys))
 
 
 @pytest.mark.slow
