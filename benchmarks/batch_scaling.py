@@ -190,7 +190,8 @@ def main(argv=None) -> int:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--positions", type=int, default=12)
     p.add_argument("--decision-rounds", type=int, default=2)
-    p.add_argument("--before", default="engine", help="git ref of the agents before the batch call")
+    p.add_argument("--before", default="f2ba1b5",
+                   help="git ref of the agents before the batch call (default: the last commit before it)")
     p.add_argument("--rules", nargs="+", default=["classroom", "standard"], help="rulesets of the decisions")
     p.add_argument("--skip-decisions", action="store_true")
     p.add_argument("--out")

@@ -6,8 +6,8 @@ machine and printed beside the text's.
     uv run python benchmarks/docs_figures.py --out benchmarks/results/docs_figures.md
 
 A figure is *portable* when no float feeds it (a count of tests, a record read back); it is *machine-dependent* when a seeded game feeds it: the
-players' float paths and pooltool's strike go through numpy's CPU-dispatched vector
-math (docs/environment.md, "Same seed, same game"), so it holds on the kind of machine
+players' float paths go through numpy's CPU-dispatched vector math and BLAS, and the
+shot's collision kernels through OpenBLAS's dot (docs/environment.md, "Same seed, same game"), so it holds on the kind of machine
 that wrote it; and a *time* when it depends on the machine and its load. Portable figures must be equal;
 machine-dependent ones are equal on the machine that wrote them; times are compared
 within a factor of 1.5. The exit code is 1 when a portable figure differs.
@@ -167,21 +167,21 @@ FIGURES = [
            lambda: f"{cold_jit().cpu_s:.0f}", TIME),
     Figure("`pool-arena play --seed 7`: shots", "README.md", r"The game\s+above then played (\d+) shots",
            lambda: find(r"after (\d+) shots", play_seed_7().out), MACHINE,
-           "NewAgent and BasicAgentPro decide through numpy's vector math; pooltool's strike too"),
+           "NewAgent and BasicAgentPro decide through numpy's vector math; the shot's kernels use OpenBLAS's dot"),
     Figure("`pool-arena play --seed 7`: CPU s", "README.md", r"played \d+ shots in (\d+) s of CPU",
            lambda: f"{play_seed_7().cpu_s:.0f}", TIME),
     Figure("tests in the default run", "README.md", r"the test run is (\d+) tests",
            lambda: find(r"(\d+)(?:/\d+)? tests? collected", collected_tests().out), PORTABLE),
     Figure("env_overhead.py, classroom, 8 games seed 0: shots", "benchmarks/results/env_overhead.md",
            r"noise on\) \| (\d+) in 8 games", lambda: find(r"noise on\) \| (\d+) in 8 games", env_overhead().out), MACHINE,
-           "pooltool's strike calls numpy's float64 sin, cos and arctan2, dispatched to AVX-512 code where the CPU has it"),
+           "pooltool's collision kernels, which the compiled shot calls, use np.dot: OpenBLAS picks its kernel by CPU"),
     Figure("learned player vs random, 40 games: won-drawn-lost", "docs/training.md",
            r"vs `random`, 40 \(course rotation\) \| [^|]*\((\d+-\d+-\d+)\)",
            lambda: "-".join(re.search(r"\| training/checkpoints/ppo_pot \| \d+ \| (\d+) \| (\d+) \| (\d+) \|",
                                       learned_vs_random().out).groups()), MACHINE,
            "the learned player's network runs on numpy's vector math (tanh) and BLAS"),
     Figure("replay demo, game 0: shots", "docs/rendering.md", r"Game 0 of that demo \((\d+) shots\)",
-           lambda: demo_replay().out, MACHINE, "a seeded game: pooltool's strike (numpy's float64 sin, cos, arctan2)"),
+           lambda: demo_replay().out, MACHINE, "a seeded game: pooltool's collision kernels' np.dot (OpenBLAS, by CPU)"),
     Figure("the default test run, min", "README.md", r"the test run is \d+ tests, (\d+) min",
            lambda: minutes(test_run().wall_s), TIME, long=True),
     Figure("the README's evaluation commands at --games 4, min", "README.md",
