@@ -6,7 +6,8 @@ on 1 and 2 threads in alternating order, ``--rounds`` times; wall time and the p
 CPU time (every thread), and the outcomes checked equal. One more serial pass times the
 compiled loop itself (``engine.loop.run``, CPU time of the thread) against the whole
 batch: the rest is Python (preparing, building the arrays, reading the log, judging),
-which holds the GIL, so on 2 idle cores 2 threads give at most min(2, 1 / Python share).
+which holds the GIL, so on 2 idle cores 2 threads give at most
+1 / (Python share + compiled share / 2) (Amdahl's law with the Python part serial).
 
 Decisions: NewAgent and the champion on the same mid-game positions, a fresh player
 seeded per position, each configuration in its own process: the agents of git ``--before``
@@ -99,7 +100,7 @@ def shots_table(a) -> list[str]:
         w1, w2 = sum(wall[1]), sum(wall[2])
         lines.append(f"| {name} | {len(shots)} | {w1 / a.rounds:.4f} | {w2 / a.rounds:.4f} | {w1 / w2:.2f}x | "
                      f"{sum(cpu[1]) / a.rounds:.4f} / {sum(cpu[2]) / a.rounds:.4f} | {sum(cpu[2]) / w2:.2f} | "
-                     f"{share:.0%} | {min(2.0, 1 / max(1 - share, 1e-9)):.2f}x |")
+                     f"{share:.0%} | {1 / ((1 - share) + share / 2):.2f}x |")
     return lines
 
 
