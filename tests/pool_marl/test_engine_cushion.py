@@ -18,7 +18,6 @@ the host's.
 from __future__ import annotations
 
 import collections
-import os
 import subprocess
 import sys
 import warnings
@@ -31,10 +30,9 @@ import scipy.optimize
 from pool_marl.engine import cushion, jit
 
 from benchmarks import cushion_cases as cc
+from test_portable import other_cpu_env  # the other build: generic x86-64, reduced numpy dispatch
 
 ROOT = Path(__file__).resolve().parents[2]
-# numpy's dispatch without these features (as tests/pool_marl/test_portable.py reduces it)
-REDUCED = "AVX512F AVX512CD AVX512_KNL AVX512_KNM AVX512_SKX AVX512_CLX AVX512_CNL AVX512_ICL AVX512_SPR AVX2 FMA3 F16C AVX"
 _CHILD = """
 import sys, numpy as np
 from benchmarks import cushion_cases as cc
@@ -177,18 +175,6 @@ def test_many_adversarial_balls_and_collisions():
     assert check_roots(cc.brackets(20000, seed=1)) > 15000
 
 
-def _other_cpu_env() -> dict[str, str]:
-    """This environment switched to the other build: numba's generic x86-64 target and
-    reduced numpy dispatch if this process is the host's, the host's otherwise."""
-    env = dict(os.environ)
-    if env.get("NUMBA_CPU_NAME") == "generic" or env.get("NPY_DISABLE_CPU_FEATURES"):
-        env.pop("NUMBA_CPU_NAME", None)
-        env.pop("NPY_DISABLE_CPU_FEATURES", None)
-    else:
-        env.update(NUMBA_CPU_NAME="generic", NPY_DISABLE_CPU_FEATURES=REDUCED)
-    return env
-
-
 @pytest.mark.slow
 def test_the_same_floats_when_built_for_another_cpu(tmp_path):
     """The compiled resolvers give the same bytes built for numba's generic x86-64 target
@@ -202,7 +188,7 @@ def test_the_same_floats_when_built_for_another_cpu(tmp_path):
         assert cc.same(want, ("raised",) if codes[k] else (here[k], want[1])), k
     np.savez(tmp_path / "in.npz", **dict(zip(("linear", "rvw", "s", "P", "G", "omega"), arrays)))
     subprocess.run([sys.executable, "-c", _CHILD, str(tmp_path / "in.npz"), str(tmp_path / "out.npz")],
-                   cwd=ROOT, env=_other_cpu_env(), check=True, timeout=900)
+                   cwd=ROOT, env=other_cpu_env(), check=True, timeout=900)
     there = np.load(tmp_path / "out.npz")
     assert there["codes"].tobytes() == codes.tobytes()
     ok = codes == cushion.OK
