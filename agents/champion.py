@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from pathlib import Path
 
 import attrs
@@ -155,6 +156,10 @@ class ChampionAgent(BasePolicy):
         risk: score = mean - risk * std of the sampled values.
         q: the leave value's generic per-shot pot chance.
         veto, adaptive, rich, position, safety, book: the ingredients (all on).
+        leave: what a table at rest is worth to its shooter (a callable of the
+            state); None: the hand-written :class:`agents.position.LeaveValue`
+            (``position`` and ``q`` set it up). A learned player passes its own
+            (:class:`agents.value_player.LearnedValue`).
         noise: the noise of the look-ahead (the environment's Table I).
         max_events: pooltool event cap of a look-ahead shot.
         threads: threads of the look-ahead's batch calls (None: the process's cores;
@@ -185,6 +190,7 @@ class ChampionAgent(BasePolicy):
         noise: NoiseModel | None = None,
         max_events: int = MAX_EVENTS,
         threads: int | None = None,
+        leave: Callable[[TableState], float] | None = None,
     ):
         super().__init__(seed, rules=rules)
         self.threads = threads
@@ -192,11 +198,14 @@ class ChampionAgent(BasePolicy):
         self.n_ideas, self.n_keep, self.n_fine, self.fine_phi = n_ideas, n_keep, n_fine, fine_phi
         self.risk, self.veto, self.adaptive = risk, veto, adaptive
         self.rich, self.safety = rich, safety
-        self.leave = LeaveValue(self.rules, q=q, geometric=position)
+        self.leave = LeaveValue(self.rules, q=q, geometric=position) if leave is None else leave
         self.breaks = load_break() if book else {}
         self.noise = NoiseModel() if noise is None else noise
         self.max_events = max_events
         self.spent = 0.0
+        self.last_value: float | None = None
+        """The chosen shot's mean sampled value, the search's estimate of the shooter's
+        chance to win (None for a shipped break or a fallback shot)."""
 
     # -- simulations -------------------------------------------------------------------
     def _outcomes(self, state: TableState, arms: list[Arm], noisy: bool) -> list[ShotOutcome]:
@@ -229,6 +238,7 @@ class ChampionAgent(BasePolicy):
     def act(self, observation: np.ndarray) -> np.ndarray:
         state = decode(observation)
         self.spent = 0.0
+        self.last_value = None
         book = self._book(state)
         if book is not None:
             if self.rules.constraints(state).ball_in_hand is not None:
@@ -241,6 +251,7 @@ class ChampionAgent(BasePolicy):
             return self._fallback(state, targets)
         arms = self._screen(state, arms)
         best = self._evaluate(state, arms)
+        self.last_value = float(np.mean(best.values)) if best.values else None
         return self.finish(state, best.action, best.pocket)
 
     def _book(self, state: TableState) -> Break | None:
