@@ -2,7 +2,10 @@
 plays itself, a value network learns who wins from each table, the search plays with it.
 
 Generation 0 is the champion's search valuing a table by its ball counts alone
-(``champion-no-position``: no knowledge of position). Each generation ``k`` then:
+(``--start champion-no-position``: no knowledge of position, the value is learned from
+self-play alone), or the champion itself (``--start champion``: its hand-written
+position value is imitated by the first fit, then improved on by self-play). Each
+generation ``k`` then:
 
 1. **self-play**: the current best plays ``games`` games against itself (Table I noise,
    the breaker's group alternating); every table it decided from is kept with the result
@@ -67,7 +70,10 @@ from training.value_fit import FitConfig, fit
 CONFIG_FILE = "config.json"
 BEST_FILE = "best.json"
 CURVE_FILE = "curve.csv"
-START = ("champion-no-position", "generation 0: the champion's search valuing a table by its ball counts")
+STARTS = ("champion-no-position", "champion")
+"""Generation 0: the champion's search valuing a table by its ball counts alone (the
+value is learned from self-play only), or the champion itself (its hand-written
+position value is imitated first, then improved on by self-play)."""
 
 
 def _multiple_of_4(_: Any, a: attrs.Attribute, v: int) -> None:
@@ -85,6 +91,11 @@ def _unit(_: Any, a: attrs.Attribute, v: float) -> None:
         raise ValueError(f"{a.name}: expected a number in [0, 1], got {v}")
 
 
+def _choice(a: attrs.Attribute, v: str, choices: tuple[str, ...]) -> None:
+    if v not in choices:
+        raise ValueError(f"{a.name}: expected one of {', '.join(choices)}, got {v!r}")
+
+
 def _field(default: Any, help: str, validator: Any = _positive) -> Any:
     return attrs.field(default=default, validator=validator, converter=type(default),
                        metadata={"help": help})
@@ -97,6 +108,9 @@ class ExpertConfig:
     seed: int = _field(0, "the run's seed: self-play and match seeds, the networks' initialisation",
                        validator=None)
     rules: str = _field("classroom", "the ruleset trained and played under", validator=None)
+    start: str = _field(STARTS[0], "generation 0: champion-no-position (the search valuing a table by its ball "
+                                   "counts: the value learned from self-play alone) or champion (imitate its "
+                                   "hand-written position value first)", validator=lambda _, a, v: _choice(a, v, STARTS))
     generations: int = _field(3, "learned generations (a resumed run may raise it)")
     games: int = _field(96, "self-play games a generation", validator=_multiple_of_4)
     window: int = _field(3, "generations of self-play the network is fitted to (the latest)")
@@ -160,6 +174,7 @@ def decode_table(d: dict[str, Any], rules: str) -> TableState:
 def _selfplay_game(job: tuple[str, dict, str, int, int]) -> dict[str, Any]:
     """One self-play game of ``spec``: its tables, each with the shooter's result."""
     spec, params, rules, seed, index = job
+    c0 = time.process_time()
     players = tuple(Recording(agents.make(spec, rules=rules, **params)) for _ in range(2))
     record = play_game(players, seed, GameSettings(GameConfig(rules=rules), decision_timeout=None),
                        group=("solid", "stripe")[index % 2])
@@ -167,7 +182,8 @@ def _selfplay_game(job: tuple[str, dict, str, int, int]) -> dict[str, Any]:
     kept = [(t, v) for p in players for t, v in zip(p.tables, p.values) if not t.break_shot and t.shot_count > 0]
     results = [0.5 if winner is None else float(winner == t.shooter) for t, _ in kept]
     return {"game": index, "seed": seed, "winner": winner, "end": record.end,
-            "tables": [encode_table(t) for t, _ in kept], "results": results, "searched": [v for _, v in kept]}
+            "tables": [encode_table(t) for t, _ in kept], "results": results, "searched": [v for _, v in kept],
+            "cpu_s": round(time.process_time() - c0, 3)}
 
 
 def targets(games: list[tuple[int, dict]], mix: float) -> np.ndarray:
@@ -236,7 +252,7 @@ def _match(a: PlayerSpec, b: PlayerSpec, games: int, seed: int, out: Path, confi
 
 def _spec(folder: Path | None, config: ExpertConfig, label: str) -> PlayerSpec:
     if folder is None:
-        return PlayerSpec(START[0], {"budget": config.budget}, label=label)
+        return PlayerSpec(config.start, {"budget": config.budget}, label=label)
     return PlayerSpec(str(folder), label=label)
 
 
@@ -266,7 +282,7 @@ def check_folder(out: Path, config: ExpertConfig, resume: bool) -> None:
         return
     if not file.is_file():
         raise ValueError(f"{out}: no run to resume (no {CONFIG_FILE})")
-    then = json.loads(file.read_text())
+    then = {**ExpertConfig().to_dict(), **json.loads(file.read_text())}  # a key added since: its default
     now = config.to_dict()
     diff = sorted(k for k in now if k not in MAY_CHANGE and now[k] != then.get(k))
     if diff:
@@ -284,23 +300,23 @@ def run(out: str | Path, config: ExpertConfig, *, resume: bool = False) -> dict[
     best = json.loads(best_file.read_text()) if best_file.exists() else {"generation": 0, "gates": []}
     log = EventLog(out)
     rules = get_ruleset(config.rules)
-    if not (out / CURVE_FILE).exists() or "0," not in (out / CURVE_FILE).read_text():
+    if not (out / CURVE_FILE).exists() or "\n0," not in (out / CURVE_FILE).read_text():
         _curve_point(out, 0, _spec(None, config, "gen_000"), config, log)
     for gen in range(1, config.generations + 1):
         folder = out / f"gen_{gen:03d}"
-        t0 = time.time()
         if not (folder / WEIGHTS).exists():
             spec = _spec(None if best["generation"] == 0 else out / f"gen_{best['generation']:03d}", config, "best")
             selfplay(out / "data" / f"gen_{gen - 1:03d}.jsonl", spec.spec, spec.params, config, gen - 1)
             games = [(g, x) for g in range(max(0, gen - config.window), gen)
                      for x in read_games(out / "data" / f"gen_{g:03d}.jsonl")]
+            c0 = time.process_time()
             tables = [table_features(decode_table(t, config.rules), rules) for _, x in games for t in x["tables"]]
             y = targets(games, config.target_mix)
             ids = np.array([1000 * g + x["game"] for g, x in games for _ in x["tables"]])
             result = fit(stack(tables), y, ids, config.fit_config(), np.random.default_rng(derive_seed(config.seed, 3000, gen)))
             info = {"generation": gen, "tables": len(y), "games": len(games), "trained_on": sorted({g for g, _ in games}),
                     "best_epoch": result.best_epoch, "train_loss": result.train_loss,
-                    "held_out_loss": result.held_out_loss, "fit_s": round(time.time() - t0, 1)}
+                    "held_out_loss": result.held_out_loss, "fit_cpu_s": round(time.process_time() - c0, 1)}
             _write_checkpoint(folder, result.params, config, info)
             log.scalars(gen, {"fit/train_loss": result.train_loss[result.best_epoch],
                               "fit/held_out_loss": result.held_out_loss[result.best_epoch], "fit/tables": len(y)})

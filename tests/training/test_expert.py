@@ -49,7 +49,7 @@ def test_refusals_are_one_line(tmp_path, capsys):
     assert "no run to resume" in capsys.readouterr().err
     for bad, what in ((["--games", "6"], "multiple of 4"), (["--target-mix", "2"], "in [0, 1]"),
                       (["--rules", "snooker"], "snooker"), (["--gate-elo", "5,1"], "elo0 < elo1"),
-                      (["--seeds", "0,0"], "distinct")):
+                      (["--seeds", "0,0"], "distinct"), (["--start", "x"], "expected one of")):
         assert expert.main([*bad, "--out", str(tmp_path / "new")]) == 2
         err = capsys.readouterr().err
         assert what in err and len(err.strip().splitlines()) == 1, err
