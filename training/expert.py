@@ -345,6 +345,39 @@ def run(out: str | Path, config: ExpertConfig, *, resume: bool = False) -> dict[
     return best
 
 
+def cost(out: str | Path) -> dict[str, Any]:
+    """The run's CPU seconds as recorded: self-play games (each in its worker), fits,
+    and the curve's and gates' games (each in its worker); ``*_without_cpu`` counts
+    what was run before its CPU time was recorded."""
+    out = Path(out)
+    selfplay_s, missing_games, n_games = 0.0, 0, 0
+    for path in sorted((out / "data").glob("gen_*.jsonl")):
+        for g in read_games(path):
+            n_games += 1
+            if "cpu_s" in g:
+                selfplay_s += float(g["cpu_s"])
+            else:
+                missing_games += 1
+    fit_s, missing_fits = 0.0, 0
+    for path in sorted(out.glob("gen_*/fit.json")):
+        info = json.loads(path.read_text())
+        if "fit_cpu_s" in info:
+            fit_s += float(info["fit_cpu_s"])
+        else:
+            missing_fits += 1
+    match_s = {"curve": 0.0, "gates": 0.0}
+    for kind in match_s:
+        for path in sorted((out / kind).glob("*/games.jsonl")):
+            for line in path.read_text().splitlines():
+                if line.strip():
+                    match_s[kind] += float(json.loads(line).get("meta", {}).get("timing", {}).get("cpu_s", 0.0))
+    total = selfplay_s + fit_s + sum(match_s.values())
+    return {"selfplay_cpu_s": round(selfplay_s, 1), "selfplay_games": n_games,
+            "selfplay_games_without_cpu": missing_games, "fit_cpu_s": round(fit_s, 1), "fits_without_cpu": missing_fits,
+            "curve_cpu_s": round(match_s["curve"], 1), "gates_cpu_s": round(match_s["gates"], 1),
+            "total_cpu_h": round(total / 3600, 3)}
+
+
 # -- command line ------------------------------------------------------------------------
 def plot_curves(out: Path, folders: Sequence[Path], reference: str) -> Path:
     """The seeds' curves (win rate against the reference by generation: mean and the
@@ -414,22 +447,24 @@ def main(argv: Sequence[str] | None = None) -> int:
         plans = []
         for folder, s in runs:
             c = config_of(args, folder)
-            plans.append((folder, c if s is None else attrs.evolve(c, seed=s)))
-        for folder, c in plans:
-            check_folder(folder, c, args.resume)
+            # under --seeds, a seed's folder that holds no run yet starts fresh on --resume
+            resume = args.resume and (s is None or (folder / CONFIG_FILE).is_file())
+            plans.append((folder, c if s is None else attrs.evolve(c, seed=s), resume))
+        for folder, c, resume in plans:
+            check_folder(folder, c, resume)
     except (ValueError, TypeError, OSError) as e:
         print(f"training.expert: {e}", file=sys.stderr)
         return 2
     with first_only():
         try:
-            for folder, c in plans:
-                best = run(folder, c, resume=args.resume)
+            for folder, c, resume in plans:
+                best = run(folder, c, resume=resume)
                 print(f"{folder}: best is gen_{best['generation']:03d}", flush=True)
         except KeyboardInterrupt:
             print("training.expert: interrupted; the same command with --resume continues", file=sys.stderr)
             return 130
     if seeds:
-        print(f"curves: {plot_curves(out, [f for f, _ in plans], plans[0][1].reference)}", flush=True)
+        print(f"curves: {plot_curves(out, [f for f, _, _ in plans], plans[0][1].reference)}", flush=True)
     return 0
 
 

@@ -32,6 +32,9 @@ def test_a_small_run_makes_a_player_a_curve_and_a_gate(tmp_path, capsys):
     assert gate["generation"] == 1 and gate["against"] == 0 and gate["games"] <= 4
     assert best["generation"] == (1 if gate["accepted"] else 0)
     assert list((out / "tb").iterdir())
+    spent = json.loads((out / "cost.json").read_text())
+    assert spent["selfplay_games"] == 4 and spent["selfplay_games_without_cpu"] == spent["fits_without_cpu"] == 0
+    assert spent["selfplay_cpu_s"] > 0 and spent["curve_cpu_s"] > 0 and spent["total_cpu_h"] > 0
     # resumed: nothing is played again, the stored settings hold
     lines = (out / "data" / "gen_000.jsonl").read_text()
     assert expert.main(["--out", str(out), "--resume"]) == 0
