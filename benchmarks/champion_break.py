@@ -1,4 +1,6 @@
-"""Search the champion's breaks offline and write them to ``agents/data/champion_break.json``.
+"""Search the champion's breaks offline and write them to ``--out`` (default
+``runs/champion_break.json``; the champion plays ``agents/data/champion_break.json``,
+which only an explicit ``--out agents/data/champion_break.json`` replaces).
 
     uv run python benchmarks/champion_break.py --seed 2026
 
@@ -46,7 +48,7 @@ from pathlib import Path
 
 import numpy as np
 
-from agents.champion import BREAK_FILE, LOSSES, ChampionAgent
+from agents.champion import LOSSES, ChampionAgent
 from agents.lookahead import as_action
 from pool_marl import get_ruleset, simulate_and_judge
 from pool_marl.noise import NoiseModel
@@ -220,7 +222,9 @@ def main(argv=None) -> None:
     ap.add_argument("--rules", choices=("classroom", "standard"), default="classroom")
     ap.add_argument("--spread", type=float, default=0.3, help="standard rules: deg between the aims")
     ap.add_argument("--seed", type=int, default=2026)
-    ap.add_argument("--out", type=Path, default=BREAK_FILE)
+    ap.add_argument("--out", type=Path, default="runs/champion_break.json",
+                    help="the breaks' file (default runs/champion_break.json; the shipped one, which the champion "
+                         "plays: agents/data/champion_break.json)")
     ap.add_argument("--replay", nargs="+", metavar=("GROUP", "ACTION"),
                     help="compare breaks instead of searching: a group, then V0,phi,theta,a,b ...")
     ap.add_argument("--racks", type=int, default=200, help="racks a --replay plays")

@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
 # A two-node Ray cluster on this machine, a 16-game match on it and the same match on
-# the process backend; writes benchmarks/results/ray_cluster.md (each game's node, the
-# records compared). Run from the project folder with the ray extra:
-#     uv sync --extra ray && uv run bash benchmarks/ray_cluster.sh
+# the process backend; writes RESULT (default runs/ray_cluster.md; the recorded one is
+# benchmarks/results/ray_cluster.md): each game's node, the records compared. Run from
+# the project folder with the ray extra:
+#     uv sync --extra ray && uv run bash benchmarks/ray_cluster.sh [RESULT]
 # Each node runs under one `ray start --block` process, so the cluster ends with the
 # two pids this script started (not `ray stop`, which would end every Ray of the user).
 set -euo pipefail
+RESULT=${1:-runs/ray_cluster.md}
+mkdir -p "$(dirname "$RESULT")"
 PORT=${PORT:-6390}
 OUT=$(mktemp -d /tmp/ray-cluster.XXXXXX)
 ENGINE="exec:python $PWD/examples/straight_engine.py"
@@ -30,7 +33,7 @@ kill $NODE $HEAD; wait; trap - EXIT
 t0=$SECONDS
 pool-arena match random "$ENGINE" --games 16 --seed 5 --workers 2 --out "$OUT/process" --no-progress > "$OUT/process.txt"
 PROCESS_S=$((SECONDS - t0))
-python - "$OUT" "$HEAD_ID" "$RAY_S" "$PROCESS_S" > benchmarks/results/ray_cluster.md <<'PY'
+python - "$OUT" "$HEAD_ID" "$RAY_S" "$PROCESS_S" > "$RESULT" <<'PY'
 import json, os, sys
 out, head, ray_s, process_s = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
 load = lambda p: {r["meta"]["game"]: r for r in map(json.loads, open(p))}

@@ -7,11 +7,11 @@
     pool-arena league new basic basic_pro random --games 40 --out runs/four
     pool-arena report runs/new-basic      # the tables again, from the records
     pool-arena report runs/new-basic --html   # an HTML report (the rendering part)
-    pool-arena replay runs/new-basic --game 3 --out game3.html
+    pool-arena replay runs/new-basic --game 3     # runs/game3.html
     pool-arena migrate runs/new-basic     # a folder of an older pool_marl, in the current format
     pool-arena verify runs/new-basic      # replay every recorded game and check its record
-    pool-arena render --seed 7 --out table.png    # the table after a seeded break, as a PNG
-    pool-arena screenshot game3.html game3.png --shot 2   # a replay page in headless chromium
+    pool-arena render --seed 7            # runs/table.png: the table after a seeded break
+    pool-arena screenshot runs/game3.html runs/game3.png --shot 2   # a replay page in headless chromium
 
 Re-running a ``match`` or ``league`` command on the same ``--out`` resumes it. Every
 setting is checked before anything is written; a wrong one (or a folder that cannot
@@ -123,7 +123,7 @@ def _parser() -> argparse.ArgumentParser:
     rp = sub.add_parser("replay", help="write one recorded game as an HTML replay")
     rp.add_argument("records", help="a games.jsonl file or a match directory")
     rp.add_argument("--game", type=int, required=True, help="game index (meta.game)")
-    rp.add_argument("--out", default=None, help="output HTML (default game<K>.html)")
+    rp.add_argument("--out", default=None, help="output HTML (default runs/game<K>.html)")
     mg = sub.add_parser("migrate", help="rewrite a results folder of an older pool_marl in the current format "
                                         "(each rewritten file kept as NAME.bak)")
     mg.add_argument("results", help="a match or league output directory")
@@ -138,7 +138,7 @@ def _parser() -> argparse.ArgumentParser:
     rd.add_argument("--group", choices=["solid", "stripe"], default="stripe",
                     help="player_0's group (default stripe: the rack's apex ball is a stripe)")
     rd.add_argument("--shots", type=int, default=1, help="shots to play, the break included (default 1)")
-    rd.add_argument("--out", default="table.png", help="the PNG to write (default table.png)")
+    rd.add_argument("--out", default="runs/table.png", help="the PNG to write (default runs/table.png)")
     sc = sub.add_parser("screenshot", help="photograph a replay page (pool-arena replay) in headless chromium")
     sc.add_argument("html", help="a replay page (pool-arena replay ... --out game.html)")
     sc.add_argument("png", help="the PNG to write")
@@ -203,6 +203,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 PLAY_DEFAULT = ("new", "basic_pro")
+REPLAY_DEFAULT = "runs/game{game}.html"
+"""Where ``replay`` writes without ``--out`` (under the ignored ``runs/``)."""
 
 
 def _local(spec: PlayerSpec, seat: int, settings: GameSettings) -> Any:
@@ -290,7 +292,7 @@ def _run(args: argparse.Namespace) -> int:
         if args.game not in games:
             raise ValueError(f"{args.records}: no game {args.game} (recorded: {sorted(games)[:10]}...)")
         write = _lazy("pool_marl.replay", "write_replay_html", "replay")
-        path = args.out or f"game{args.game}.html"
+        path = args.out or REPLAY_DEFAULT.format(game=args.game)
         write(games[args.game], path)
         print(f"replay: {path}")
         return 0

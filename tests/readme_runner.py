@@ -6,9 +6,12 @@
     uv run python tests/readme_runner.py DEVELOPERS.md   # another page (opt-in blocks)
 
 The page is copied (the files git tracks, plus new untracked ones) into a fresh
-temporary folder, and its blocks run there one after the other, so a block sees the
-files the blocks before it wrote. The first block that fails stops the run with its
-command and output. A `bash` block runs as one script under ``set -euo pipefail``; a
+temporary folder, committed there as one snapshot, and its blocks run there one after
+the other, so a block sees the files the blocks before it wrote. The first block that
+fails stops the run with its command and output; so does a block after which
+``git status`` is not clean (a command that writes into a tracked folder, or a file
+git does not ignore: what a command makes belongs under the ignored ``runs/`` or a
+folder its ``--out`` names, e.g. ``results/``). A `bash` block runs as one script under ``set -euo pipefail``; a
 `python` block runs as a script with ``uv run python``, then once more pasted into the
 interactive interpreter (``uv run python -i`` fed the block on stdin: a traceback or a
 ``SyntaxError`` there fails it too, e.g. a ``for`` block without the blank line after it),
@@ -114,8 +117,27 @@ def fresh_copy(root: Path, dest: Path) -> Path:
         if src.is_file():
             (dest / name).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(src, dest / name)
+    git = ["git", "-c", "user.name=readme", "-c", "user.email=readme@localhost", "-c", "commit.gpgsign=false"]
     subprocess.run(["git", "init", "-q"], cwd=dest, check=True)
+    subprocess.run(["git", "add", "-A"], cwd=dest, check=True)
+    subprocess.run([*git, "commit", "-q", "--no-verify", "-m", "snapshot"], cwd=dest, check=True)
     return dest
+
+
+def unclean(cwd: Path) -> list[str]:
+    """``git status --porcelain`` of the copy: what changed since its snapshot and is
+    not ignored (empty when clean)."""
+    done = subprocess.run(["git", "status", "--porcelain", "--untracked-files=all"], cwd=cwd,
+                          capture_output=True, text=True, check=True)
+    return done.stdout.splitlines()
+
+
+def check_clean(block: Block, cwd: Path) -> None:
+    """Raise :class:`BlockFailed` when ``block`` left ``git status`` unclean in ``cwd``."""
+    left = unclean(cwd)
+    if left:
+        raise BlockFailed(f"{block.describe()}: git status is not clean after it (commands write under runs/ "
+                          f"or their --out, never into tracked files):\n" + "\n".join(left[:20]))
 
 
 class BlockFailed(Exception):
@@ -141,8 +163,8 @@ def block_env(here: bool) -> dict[str, str]:
 def run_block(block: Block, cwd: Path, timeout: float, *, here: bool = False) -> str:
     """Run one block in ``cwd``; its combined output. Raises :class:`BlockFailed`."""
     code, env = block_code(block), block_env(here)
+    script = cwd / f"_readme_line{block.line}.py"
     if block.lang == "python":
-        script = cwd / f"_readme_line{block.line}.py"
         script.write_text(code)
         cmd = ["uv", "run", "python", script.name]
     else:
@@ -155,6 +177,8 @@ def run_block(block: Block, cwd: Path, timeout: float, *, here: bool = False) ->
                               stdin=subprocess.DEVNULL)
     except subprocess.TimeoutExpired as e:
         raise BlockFailed(f"{block.describe()}: no end after {timeout:g} s\n{e.stdout or ''}") from None
+    finally:
+        script.unlink(missing_ok=True)  # the runner's own file, not the block's
     output = done.stdout + done.stderr
     if done.returncode != 0:
         raise BlockFailed(f"{block.describe()}: exit {done.returncode}\n{output[-4000:]}")
@@ -212,6 +236,7 @@ def run_page(page: Path, *, fast: bool = False, timeout: float = 1800, workdir: 
                 continue
             t0 = time.perf_counter()
             run_block(b, cwd, timeout, here=fast)
+            check_clean(b, cwd)
             log(f"ok {time.perf_counter() - t0:6.1f} s  {page.name} {b.describe()}")
         return sum(b.runnable for b in blocks)
     finally:

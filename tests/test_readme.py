@@ -43,6 +43,33 @@ def test_python_blocks_also_run_pasted_into_the_interactive_interpreter(tmp_path
             rr.run_block(block, tmp_path, 60, here=True)
 
 
+@pytest.mark.parametrize(("command", "clean"), [
+    ("mkdir -p runs/x && echo 1 > runs/x/out.txt", True),   # under the ignored runs/
+    ("echo 1 > out.txt", False),                            # a file git does not ignore
+    ("echo changed > tracked.md", False),                   # a tracked file written over
+])
+def test_a_block_must_leave_git_status_clean(tmp_path, command, clean):
+    src, dest = tmp_path / "src", tmp_path / "copy"
+    src.mkdir(), dest.mkdir()
+    (src / ".gitignore").write_text("/runs/\n")
+    (src / "tracked.md").write_text("shipped\n")
+    rr.subprocess.run(["git", "init", "-q"], cwd=src, check=True)
+    cwd = rr.fresh_copy(src, dest)
+    assert rr.unclean(cwd) == []
+    block = rr.Block("bash", command + "\n", 1)
+    rr.run_block(block, cwd, 60, here=True)
+    if clean:
+        rr.check_clean(block, cwd)
+    else:
+        with pytest.raises(rr.BlockFailed, match="git status is not clean"):
+            rr.check_clean(block, cwd)
+
+
+def test_python_block_leaves_no_file_of_the_runner(tmp_path):
+    rr.run_block(rr.Block("python", "print(1)\n", 3), tmp_path, 60, here=True)
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_unclosed_block_is_an_error():
     with pytest.raises(ValueError, match="never closed"):
         rr.parse_blocks("```bash\nls\n")
