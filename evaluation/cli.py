@@ -61,7 +61,7 @@ def _seed(text: str) -> int:
 
 def _common(p: argparse.ArgumentParser, games: int, out: str) -> None:
     p.add_argument("--games", type=int, default=games, help=f"games (per pair), a multiple of 4 (default {games})")
-    p.add_argument("--workers", type=int, default=None, help="parallel games (default: number of cores)")
+    p.add_argument("--workers", type=int, default=None, help="parallel games (default: the cores this process may use)")
     p.add_argument("--seed", type=_seed, default=None,
                    help="match seed (default: the stored one when resuming, else a fresh one)")
     p.add_argument("--out", default=out, help=f"output directory (default {out})")

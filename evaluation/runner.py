@@ -56,6 +56,7 @@ from evaluation.deadline import Board, decision, guard_worker
 from evaluation.game import SEATS, failure_of, forfeit, play_game, start_game
 from evaluation.remote import RemotePlayer, write_log
 from evaluation.sandbox import Isolation
+from pool_marl.cores import parallelism
 from pool_marl.records import GameRecord
 
 BACKENDS = ("serial", "process", "ray")
@@ -64,11 +65,7 @@ OnRecord = Callable[[GameTask, GameRecord], None]
 
 
 def _workers(value: int | None) -> int:
-    if value is None:
-        return max(1, os.cpu_count() or 1)
-    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-        raise ValueError(f"workers: expected a whole number >= 1, got {value!r}")
-    return value
+    return parallelism(value, "workers")
 
 
 def _isolation(value: str | Isolation) -> Isolation:
@@ -86,7 +83,7 @@ class Runner:
     """Where and how wide games are played (see the module docstring).
 
     Attributes:
-        workers: parallel games (default: the number of cores).
+        workers: parallel games (default: the cores this process may run on, its CPU affinity).
         backend: ``process`` (default), ``ray`` or ``serial``.
         ray_address: a Ray cluster (default: ``$RAY_ADDRESS``, else a local instance).
         isolation: where players run (see the module docstring): a mode of

@@ -12,7 +12,6 @@ equal to one call each: a shot's result depends on its own input only.
 from __future__ import annotations
 
 import itertools
-import os
 import threading
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
@@ -21,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from pool_marl import jit_cache
+from pool_marl.cores import parallelism, usable_cores
 from pool_marl.engine import shot as compiled
 from pool_marl.noise import NoiseModel
 from pool_marl.physics import MAX_EVENTS, compiled_events, engine_name, noisy, shot_events
@@ -32,20 +32,13 @@ Noise = NoiseModel | bool | float | dict | None
 
 
 def default_threads() -> int:
-    """The cores this process may run on (its CPU affinity, else ``os.cpu_count()``)."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except (AttributeError, OSError):
-        return max(1, os.cpu_count() or 1)
+    """The cores this process may run on (:func:`pool_marl.cores.usable_cores`)."""
+    return usable_cores()
 
 
 def thread_count(threads: int | None) -> int:
     """``threads`` checked (None: :func:`default_threads`)."""
-    if threads is None:
-        return default_threads()
-    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
-        raise ValueError(f"threads must be a positive int or None, not {threads!r}")
-    return int(threads)
+    return parallelism(threads, "threads")
 
 
 def _per_shot(value: Any, n: int, name: str) -> list:

@@ -55,7 +55,7 @@ def test_a_refused_input_raises_before_any_shot():
     rng = np.random.default_rng(0)
     with pytest.raises(ValueError, match="noise is on but no rng"):
         simulate_batch(state, [[2.0, 0.0, 0, 0, 0]] * 3, noise=True, threads=2)
-    with pytest.raises(ValueError, match="threads must be a positive int"):
+    with pytest.raises(ValueError, match="threads: expected a whole number >= 1"):
         simulate_batch(state, [[2.0, 0.0, 0, 0, 0]] * 3, rng=rng, threads=0)
     assert batch.default_threads() >= 1
 
