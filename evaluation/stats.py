@@ -199,22 +199,23 @@ class StandardStats:
 
 
 def standard_stats(records: Iterable[GameRecord], label: str) -> StandardStats:
-    """:class:`StandardStats` of ``label`` over records of standard games (shots with a
-    ``break`` key); games without shots count as ``open``."""
+    """:class:`StandardStats` of ``label`` over records of standard games (shots whose
+    ruleset says whether they broke: :attr:`ShotRecord.was_break`); games without shots
+    count as ``open``."""
     n = Counter()
     groups: Counter[str] = Counter()
     for r in records:
         seat = r.seat_of(label)
         groups[r.final_group(seat) or "open"] += 1
         for s in r.shots:
-            if s.agent != seat or "break" not in s.extra:
+            if s.agent != seat or s.was_break is None:
                 continue
-            if s.extra["break"]:
+            if s.was_break:
                 n["breaks"] += 1
                 n["legal_breaks"] += "illegal_break" not in s.fouls
                 n["break_pocketed"] += sum(b != "cue" for b, _ in s.pocketed)
                 n["break_scratches"] += any(b == "cue" for b, _ in s.pocketed)
-            elif s.extra.get("placed") is not None:
+            elif s.placed is not None:
                 n["in_hand_turns"] += 1
                 n["in_hand_converted"] += bool(s.keeps_turn or s.winner == s.shooter)
     return StandardStats(label, groups=dict(sorted(groups.items())), **n)

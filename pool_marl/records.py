@@ -161,9 +161,18 @@ def _groups(v: Any) -> list[str | None]:
     return [_one_of((None, *GROUPS))(g) for g in v]
 
 
+def _point(v: Any) -> tuple[float, float]:
+    if not isinstance(v, (list, tuple)) or len(v) != 2:
+        raise ValueError(f"expected [x, y], got {_short(v)}")
+    return (_float(v[0]), _float(v[1]))
+
+
 def _extra(d: dict[str, Any], where: str) -> dict[str, Any]:
-    """A ruleset's extra keys, kept as they are; the ones the statistics read are checked."""
+    """A ruleset's extra keys, kept as they are; the ones :class:`ShotRecord`'s typed
+    properties read are checked."""
     _field(d, "groups", where, _groups, None)
+    _field(d, "placed", where, _point, None)
+    _field(d, "called", where, _str, None)
     for key in ("break", "placement_moved", "truncated"):
         _field(d, key, where, _bool, None)
     return d
@@ -260,6 +269,30 @@ class ShotRecord:
                  after=_layout_json(outcome.next_state.to_layout()),
                  rest=_layout_json(outcome.shot.final.to_layout()))
         return cls.from_dict(d)
+
+    @property
+    def was_break(self) -> bool | None:
+        """The shot was the opening break; None when its ruleset does not say (the
+        classroom rules: the break is no shot of its own kind there)."""
+        return self.extra.get("break")
+
+    @property
+    def placed(self) -> tuple[float, float] | None:
+        """Where the cue ball was placed under ball in hand, or None."""
+        v = self.extra.get("placed")
+        return None if v is None else _point(v)
+
+    @property
+    def called(self) -> str | None:
+        """The pocket called for the shot, or None."""
+        return self.extra.get("called")
+
+    @property
+    def groups_after(self) -> tuple[str | None, str | None] | None:
+        """Each seat's group after the shot (None while the table is open) when its
+        ruleset decides groups at the table; None when they are fixed at the start."""
+        v = self.extra.get("groups")
+        return None if v is None else (v[0], v[1])
 
     @property
     def before_noise(self) -> Action:
@@ -448,8 +481,8 @@ class GameRecord:
         say (standard rules), the one it had after the last shot (None: the table
         stayed open)."""
         for shot in reversed(self.shots):
-            if "groups" in shot.extra:
-                return shot.extra["groups"][SEATS.index(seat)]
+            if shot.groups_after is not None:
+                return shot.groups_after[SEATS.index(seat)]
         if self.rules == "standard":
             return None
         return self.groups[seat]

@@ -46,9 +46,9 @@ def _left(layout: Mapping[str, Any]) -> dict[str, int]:
 
 def _shot_entry(k: int, shot: ShotRecord, before: Layout, players: Mapping[str, str], dt: float,
                 max_events: int) -> dict[str, Any]:
-    placed = shot.extra.get("placed")
+    placed = None if shot.placed is None else list(shot.placed)
     if placed is not None:  # ball in hand (standard rules): the cue ball where it was placed
-        before = {**before, "cue": placed}
+        before = {**before, "cue": shot.placed}
     state = TableState.from_layout(before, validate=False)
     events, tr = simulate_trajectory(state, shot.action, dt=dt, max_events=max_events)
     final = {b: list(p) for b, p in events.final.to_layout().items()}
@@ -70,7 +70,7 @@ def _shot_entry(k: int, shot: ShotRecord, before: Layout, players: Mapping[str, 
         "action": d["action"],
         "requested": d["requested"],
         "placed": placed,
-        "called": shot.extra.get("called"),
+        "called": shot.called,
         "first_contact": shot.first_contact,
         "pocketed": d["pocketed"],
         "fouls": d["fouls"],
@@ -119,7 +119,7 @@ def replay_data(record: GameRecord | Mapping[str, Any], *, dt: float = DT,
     for n in notes:
         warnings.warn("replay: " + n, stacklevel=2)
     game = {k: d[k] for k in ("seed", "players", "groups", "rules", "noise", "winner", "end", "forfeit", "meta")}
-    decided = [s.extra["groups"] for s in record.shots if "groups" in s.extra]
+    decided = [s.groups_after for s in record.shots if s.groups_after is not None]
     if decided or record.rules == "standard":  # groups decided at the table: the ones played to the end
         game["groups"] = {seat: g for seat, g in zip(SEATS, decided[-1] if decided else (None, None))}
     return {

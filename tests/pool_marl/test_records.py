@@ -125,6 +125,9 @@ HOSTILE = {
     "keeps_turn a string": (_set("shots[0].keeps_turn", "no"), r"record.shots\[0\].keeps_turn"),
     "a position nan": (_set("initial.cue", [float("nan"), 0.5]), "record.initial: ball 'cue': expected a finite"),
     "groups after a shot garbled": (_set("shots[0].groups", "solid"), r"record.shots\[0\].groups"),
+    "placed not a point": (_set("shots[0].placed", [0.5]), r"record.shots\[0\].placed: expected \[x, y\]"),
+    "placed off the numbers": (_set("shots[0].placed", ["a", 0.2]), r"record.shots\[0\].placed: expected a finite"),
+    "called a number": (_set("shots[0].called", 3), r"record.shots\[0\].called: expected a string"),
     "meta a list": (_set("meta", [1]), "record.meta: expected an object"),
     "a newer schema": (_set("schema_version", 2), "record: schema_version 2"),
 }
@@ -166,3 +169,24 @@ def test_standard_rules_shots_round_trip_with_placement_and_extra_keys():
     assert shot.action.cue == shot.requested.cue == (0.5, 0.3) and "break" in shot.extra
     d = json.loads(json.dumps(record.to_dict()))
     assert GameRecord.from_dict(d) == record
+
+
+def test_a_ruleset_s_shot_keys_read_as_typed_properties():
+    d = copy.deepcopy(_old()[0])
+    classroom = GameRecord.from_dict(d).shots[0]
+    assert (classroom.was_break, classroom.placed, classroom.called, classroom.groups_after) == (None,) * 4
+    d["shots"][0].update({"break": False, "placed": [0.5, 0.3], "called": "rc", "groups": ["solid", None]})
+    shot = GameRecord.from_dict(d).shots[0]
+    assert (shot.was_break, shot.placed, shot.called, shot.groups_after) == (False, (0.5, 0.3), "rc", ("solid", None))
+
+
+def test_only_the_records_module_reads_a_shots_extra_keys():
+    """Statistics, reports and replays read the typed properties; the key names of a
+    ruleset's shot info live in pool_marl/records.py alone."""
+    import re
+
+    root = Path(__file__).resolve().parents[2]
+    readers = [f"{p.relative_to(root)}:{n}" for pkg in ("pool_marl", "agents", "evaluation", "training")
+               for p in sorted((root / pkg).rglob("*.py")) if p.name != "records.py" or p.parent.name != "pool_marl"
+               for n, line in enumerate(p.read_text().splitlines(), 1) if re.search(r"\.extra\b(?!_)", line)]
+    assert not readers, readers
