@@ -62,6 +62,12 @@ class NoiseModel:
             return scale
         return dict(zip(FIELDS, self.sigma))
 
+    def scaled(self, k: float) -> NoiseModel | None:
+        """This model with every sigma times ``k`` (None at ``k == 0``: noise off); at
+        Table I, ``scaled(k)`` is ``from_spec(k)`` bit for bit."""
+        k = _sigma(k, "noise scale")
+        return None if k == 0 else NoiseModel(tuple(k * s for s in self.sigma))
+
     _scale: NDArray[np.float64] = attrs.field(init=False, eq=False, repr=False)
 
     def __attrs_post_init__(self) -> None:

@@ -22,6 +22,8 @@ from typing import Any
 
 import attrs
 
+from pool_marl.config import GameConfig
+
 PPO = "ppo"
 SELFPLAY = "selfplay"
 COMMANDS = (PPO, SELFPLAY)
@@ -110,7 +112,7 @@ class TrainConfig:
                         converter=int)
     stage: int = option(2500, "steps a stage: training.ppo saves its checkpoint and curve, training.selfplay "
                               "ends a generation", validator=_positive, converter=int)
-    noise: float = option(1.0, "execution noise, a scale of Table I (0 none)", validator=_non_negative,
+    noise: float = option(1.0, "execution noise, a scale of Table I (0 none; checked as the game's noise)",
                           converter=float)
     noise_ramp: float = option(0.0, "fraction of the run over which noise rises from 0 (0: full noise throughout)",
                                commands=(PPO,), validator=_unit, converter=float)
@@ -126,6 +128,21 @@ class TrainConfig:
                                               "(none: a rack)", commands=(SELFPLAY,), validator=_layout)
     init: str | None = option(None, "a training.ppo checkpoint the learner starts from (unpickles its "
                                     "skrl_agent.pkl, which runs code stored in it)", commands=(SELFPLAY,))
+
+    def __attrs_post_init__(self) -> None:
+        self.league_game  # the game's own checks (noise, rules, the league's layout), one line naming the field
+
+    @property
+    def game(self) -> GameConfig:
+        """The game the learner trains in, the base layer's one configuration: ``noise``
+        (a scale of Table I) and ``rules`` (each task adds its own tables and reward)."""
+        return GameConfig(noise=self.noise, rules=self.rules)
+
+    @property
+    def league_game(self) -> GameConfig:
+        """The game training.selfplay's league plays: :attr:`game` from ``league_layout``
+        (None: a rack)."""
+        return attrs.evolve(self.game, layout=self.league_layout)
 
     @property
     def generations(self) -> int:

@@ -29,6 +29,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+import attrs
 import gymnasium as gym
 import numpy as np
 
@@ -257,8 +258,8 @@ class PPOLearner:
         from pool_marl.curriculum import RandomLayout
         from pool_marl.wrappers import SingleAgentEnv
 
-        env = SingleAgentEnv(pool, observation=config.observation, actions="discrete", reward="shaped",
-                             noise=config.noise, rules=config.rules,
+        env = SingleAgentEnv(pool, observation=config.observation, actions="discrete",
+                             config=attrs.evolve(config.game, reward="shaped"),
                              layouts=RandomLayout(n=config.balls) if config.balls else None)
         env = EpisodeLog(env, on_end=lambda info: pool.record(info["result"]))
         if config.init is not None:
@@ -411,15 +412,14 @@ def train(config: TrainConfig, out: Path, *, resume: bool, trust: bool, progress
     if resume:
         check_pickle(out / AGENT_FILE, trust=trust)
 
-    task = {"n": (1, 7), "opponent_n": (0, 7), "observation": config.observation, "actions": "discrete",
-            "rules": config.rules}
+    task = {"n": (1, 7), "opponent_n": (0, 7), "observation": config.observation, "actions": "discrete"}
     n = config.num_envs
-    ramp = LinearSchedule(int(config.noise_ramp * config.steps / n), end=config.noise)  # episodes of each env
-    env = vector_envs(functools.partial(PotTaskEnv, **task, noise=ramp), n)
+    ramp = LinearSchedule(int(config.noise_ramp * config.steps / n))  # episodes of each env, 0 -> the game's noise
+    env = vector_envs(functools.partial(PotTaskEnv, **task, noise=ramp, config=config.game), n)
     try:
         return _train(config, env, out, resume=resume, trust=trust, progress=progress,
                       settings={"task": f"PotTaskEnv({', '.join(f'{k}={v!r}' for k, v in task.items())})",
-                                "command": command})
+                                "game": config.game.to_dict(), "command": command})
     finally:
         env.close()
 

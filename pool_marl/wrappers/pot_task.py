@@ -10,19 +10,24 @@ same judge as the game (`pool_marl.simulate_and_judge`).
 ```python
 import gymnasium, pool_marl
 from pool_marl.curriculum import LinearSchedule
-env = gymnasium.make("pool_marl/PotTask-v0", n=3, noise=LinearSchedule(5000))  # 0 -> Table I
+env = gymnasium.make("pool_marl/PotTask-v0", n=3, noise=LinearSchedule(5000))  # 0 -> the game's noise
 ```
 
 ## Arguments
 `n` (own balls, a count or `(lo, hi)`), `opponent_n` (default: 0, none of the other
-group), `eight=True`, `noise` (a scale of Table I, or a callable `episode -> scale`
-such as `LinearSchedule`), `position=0.0`, `observation="canonical"`, `actions="unit"`,
-`candidates`, `masked_penalty=1.0`, `rules="classroom"` (or `"standard"`: the same drill, the
-table's groups set, no ball in hand; the observation and action modes of that ruleset),
-`max_events=5000`.
+group), `eight=True`, `noise` (the share of the game's noise played, 0 none to 1 all of
+it, or a callable `episode -> share` such as `LinearSchedule`), `position=0.0`,
+`observation="canonical"`, `actions="unit"`, `candidates`, `masked_penalty=1.0`,
+`config=GameConfig()` (the game, as everywhere: its noise model (Table I by default),
+its rules (`"standard"`: the same drill, the table's groups set, no ball in hand; the
+observation and action modes of that ruleset) and its event cap; the task draws its
+own tables and rewards, so a config with a `layout` or a shaped reward is refused).
+As in `eight_ball_v0.env`, the config's other fields may be given as keywords too
+(`rules="standard"`, `max_events=300`), replacing the config's; `noise` is the task's
+share of the game's noise.
 
 ## Infos
-`potted` (bool), `foul` (str or ""), `own_pocketed` (int), `noise_scale` (float),
+`potted` (bool), `foul` (str or ""), `own_pocketed` (int), `noise_scale` (float: the share of the game's noise),
 `episode` (int, counted from the last seeded reset; it drives the schedule);
 `action_mask` (int8, (K,)) and `masked` (bool) in the discrete mode.
 
@@ -41,10 +46,10 @@ import attrs
 import gymnasium as gym
 import numpy as np
 
+from pool_marl.config import GameConfig
 from pool_marl.curriculum import Count, RandomLayout
 from pool_marl.geometry import is_clear
 from pool_marl.noise import NoiseModel
-from pool_marl.physics import MAX_EVENTS
 from pool_marl.shot import simulate_and_judge
 from pool_marl.rules import Ruleset, ShotOutcome
 from pool_marl.table_state import BALL_INDEX, CUE, R, Group, TableState
@@ -89,17 +94,23 @@ class PotTaskEnv(gym.Env):
         actions: str = "unit",
         candidates: CandidateShots | None = None,
         masked_penalty: float = 1.0,
-        rules: str | Ruleset = "classroom",
-        max_events: int = MAX_EVENTS,
+        config: GameConfig | None = None,
+        **game: Any,
     ):
+        if config is not None and not isinstance(config, GameConfig):
+            raise ValueError(f"config: expected a GameConfig, got {type(config).__name__}")
+        self.config = attrs.evolve(config or GameConfig(), **game)
+        if self.config.layout is not None or self.config.reward != "terminal":
+            raise ValueError("config: the pot task draws its own tables and rewards a legal pot; "
+                             "give a config without a layout or a shaped reward")
         self.layouts = RandomLayout(n=n, opponent_n=opponent_n, eight=eight)
         if not callable(noise):
-            NoiseModel.from_spec(float(noise))  # validates
+            NoiseModel().scaled(float(noise))  # validates
         self.noise = noise
         self.position = float(position)
-        self.max_events = int(max_events)
+        self.max_events = self.config.max_events
         self.masked_penalty = float(masked_penalty)
-        self.view = LearnerView(observation, actions, candidates or CandidateShots(), rules)
+        self.view = LearnerView(observation, actions, candidates or CandidateShots(), self.config.rules)
         self.observation_space = self.view.observation_space()
         self.action_space = self.view.action_space()
         self.episode = 0
@@ -107,8 +118,12 @@ class PotTaskEnv(gym.Env):
 
     @property
     def noise_scale(self) -> float:
-        """The noise scale of the current episode (0 none, 1 Table I)."""
+        """The share of the game's noise the current episode plays (0 none, 1 all)."""
         return float(self.noise(self.episode) if callable(self.noise) else self.noise)
+
+    def _noise(self) -> NoiseModel | None:
+        """The current episode's noise: the game's model scaled by :attr:`noise_scale`."""
+        return None if self.config.noise is None else self.config.noise.scaled(self.noise_scale)
 
     def _extra(self, state: TableState, masked: bool = False) -> dict[str, Any]:
         if self.view.actions != "discrete":
@@ -147,9 +162,8 @@ class PotTaskEnv(gym.Env):
             info = {"potted": False, "foul": "", "own_pocketed": 0, "noise_scale": self.noise_scale,
                     "episode": self.episode, **self._extra(self.state, masked=True)}
             return self.view.observe(self.state, 0), -self.masked_penalty, False, False, info
-        scale = self.noise_scale
         return {"state": self.state, "action": self.view.to_action(action, self.state), "rules": self.view.rules,
-                "rng": self.np_random, "noise": scale if scale > 0 else None, "max_events": self.max_events}
+                "rng": self.np_random, "noise": self._noise(), "max_events": self.max_events}
 
     def after_shot(self, outcome: ShotOutcome):
         """The rest of ``step`` once its shot is judged: ``(obs, reward, terminated, truncated, info)``."""

@@ -13,6 +13,7 @@ import agents  # noqa: F401  (registers the Gymnasium ids with opponents)
 import pool_marl
 from pool_marl import TableState, eight_ball_v0
 from pool_marl.action import HIGH, LOW
+from pool_marl.config import GameConfig
 from pool_marl.curriculum import RandomLayout
 from pool_marl.geometry import aim_phi
 from pool_marl.table_state import Group
@@ -236,6 +237,40 @@ def test_pot_task_noise_schedule_goes_from_zero_to_table_one():
     assert scales == [0.0, 0.5, 1.0, 1.0]
 
 
+def test_pot_task_plays_the_game_config_s_noise_rules_and_event_cap():
+    from pool_marl.noise import NoiseModel
+
+    env = PotTaskEnv(n=2, noise=0.5, config=GameConfig(noise={"V0": 0.2}, rules="standard", max_events=300))
+    env.reset(seed=1)
+    shot = env.shot(env.action_space.sample())
+    assert shot["noise"] == NoiseModel((0.1, 0.05, 0.05, 0.0015, 0.0015))  # half of the game's noise
+    assert (shot["max_events"], shot["rules"].name, env.view.rules.name) == (300, "standard", "standard")
+    env = PotTaskEnv(n=2, noise=1.0, config=GameConfig(noise=False))
+    env.reset(seed=1)
+    assert env.shot(env.action_space.sample())["noise"] is None  # the game has none to scale
+    # the default game is Table I: a share of it is that scale of Table I, bit for bit
+    env = PotTaskEnv(n=2, noise=0.37)
+    env.reset(seed=1)
+    assert env.shot(env.action_space.sample())["noise"] == NoiseModel.from_spec(0.37)
+
+
+@pytest.mark.parametrize("config, message", [
+    (GameConfig(layout={"cue": (0.5, 0.5), "8": (0.5, 1.5)}), "draws its own tables"),
+    (GameConfig(reward="shaped"), "rewards a legal pot"),
+    ("standard", "expected a GameConfig"),
+])
+def test_pot_task_refuses_a_config_it_cannot_play(config, message):
+    with pytest.raises(ValueError, match=message):
+        PotTaskEnv(n=1, config=config)
+
+
+def test_pot_task_s_game_keywords_are_the_config_s_fields():
+    env = PotTaskEnv(n=1, config=GameConfig(noise=0.5), rules="standard", max_events=300)
+    assert env.config == GameConfig(noise=0.5, rules="standard", max_events=300)
+    with pytest.raises(TypeError):
+        PotTaskEnv(n=1, max_shots=3)  # not a field of the game
+
+
 def test_turn_based_parallel_plays_repeated_turns():
     from pettingzoo.utils.conversions import turn_based_aec_to_parallel
 
@@ -349,7 +384,7 @@ def test_a_masked_slot_is_a_no_op_with_a_penalty_never_a_shot(rules):
                                                                                      obs["action_mask"])
     _, _, _, _, info = env.step(int(np.flatnonzero(obs["action_mask"])[0]))
     assert info["masked"] is False and env.game.table_state.shot_count >= 1  # a legal slot plays
-    task = PotTaskEnv(n=2, actions="discrete", rules=rules)
+    task = PotTaskEnv(n=2, actions="discrete", config=GameConfig(rules=rules))
     obs, _ = task.reset(seed=0)
     banned = int(np.flatnonzero(obs["action_mask"] == 0)[0])
     _, reward, term, _, info = task.step(banned)

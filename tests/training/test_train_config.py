@@ -57,6 +57,24 @@ def test_a_bad_value_is_one_line_naming_the_field(bad, field):
         TrainConfig.from_dict({"rollout": 3})
 
 
+def test_the_run_s_game_is_the_base_layers_game_config():
+    from pool_marl.config import GameConfig
+
+    config = TrainConfig(noise=0.5, rules="standard", league_layout={"cue": [0.5, 0.5], "8": [0.5, 1.5]})
+    assert config.game == GameConfig(noise=0.5, rules="standard")
+    assert config.league_game == GameConfig(noise=0.5, rules="standard", layout={"cue": (0.5, 0.5), "8": (0.5, 1.5)})
+
+
+@pytest.mark.parametrize("bad, message", [
+    ({"noise": -1.0}, "^noise: -1.0 is not a scale"),  # the game's own reader of noise
+    ({"noise": float("nan")}, "^noise: nan"),
+    ({"league_layout": {"cue": [9.0, 9.0]}}, "^layout"),  # off the table: the game's layout check
+])
+def test_the_game_s_own_checks_refuse_a_bad_configuration(bad, message):
+    with pytest.raises(ValueError, match=message):
+        TrainConfig(**bad)
+
+
 @pytest.mark.parametrize("module", [ppo, selfplay])
 @pytest.mark.parametrize("argv, message", [(["--games", "6"], "games: league games per pair"),
                                            (["--seeds", "0,x"], "--seeds: expected comma-separated"),
