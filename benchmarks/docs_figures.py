@@ -3,7 +3,8 @@ machine and printed beside the text's.
 
     uv run python benchmarks/docs_figures.py                 # the quick set (a few minutes)
     uv run python benchmarks/docs_figures.py --long          # also the long timings (about 40 min)
-    uv run python benchmarks/docs_figures.py --out benchmarks/results/docs_figures.md
+    uv run python benchmarks/docs_figures.py --list          # what it measures, and the times it does not
+    uv run python benchmarks/docs_figures.py --out runs/docs_figures.md   # the recorded one: benchmarks/results/
 
 A figure is *portable* when no float feeds it (a count of tests, a record read back); it is *machine-dependent* when a seeded game feeds it: the
 players' float paths go through numpy's CPU-dispatched vector math and BLAS, and the
@@ -116,11 +117,6 @@ def demo_replay() -> Run:
 
 
 @functools.cache
-def test_run() -> Run:
-    return run([str(BIN / "pytest"), "-q", "-p", "no:cacheprovider"])
-
-
-@functools.cache
 def readme_evaluation() -> Run:
     """The README's five evaluation commands at ``--games 4`` (its "How long" sentence)."""
     text = (ROOT / "README.md").read_text()
@@ -165,6 +161,8 @@ def minutes(s: float) -> str:
 FIGURES = [
     Figure("first simulation in a fresh environment, CPU s", "README.md", r"numba: (\d+) s of CPU",
            lambda: f"{cold_jit().cpu_s:.0f}", TIME),
+    Figure("first simulation in a fresh environment, CPU s", "DEVELOPERS.md", r"environment \(about (\d+) s of CPU",
+           lambda: f"{cold_jit().cpu_s:.0f}", TIME),
     Figure("`pool-arena play --seed 7`: shots", "README.md", r"The game\s+above then played (\d+) shots",
            lambda: find(r"after (\d+) shots", play_seed_7().out), MACHINE,
            "NewAgent and BasicAgentPro decide through numpy's vector math; the shot's kernels use OpenBLAS's dot"),
@@ -182,12 +180,66 @@ FIGURES = [
            "the learned player's network runs on numpy's vector math (tanh) and BLAS"),
     Figure("replay demo, game 0: shots", "docs/rendering.md", r"Game 0 of that demo \((\d+) shots\)",
            lambda: demo_replay().out, MACHINE, "a seeded game: pooltool's collision kernels' np.dot (OpenBLAS, by CPU)"),
-    Figure("the default test run, min", "README.md", r"the test run is \d+ tests, (\d+) min",
-           lambda: minutes(test_run().wall_s), TIME, long=True),
     Figure("the README's evaluation commands at --games 4, min", "README.md",
            r"these commands with `--games 4` each \([^)]*\) took (\d+) min",
            lambda: minutes(readme_evaluation().wall_s), TIME, long=True),
 ]
+
+
+@dataclass(frozen=True)
+class Unmeasured:
+    """A time the docs quote that this script does not measure again, and why (where
+    the text says it, as for :class:`Figure`)."""
+
+    what: str
+    doc: str
+    pattern: str
+    why: str
+
+
+HOURS = "hours of matches on the shared machine (the recorded result folder holds the run)"
+UNMEASURED = [
+    Unmeasured("compiled shot's speed-up over stock pooltool", "README.md", r"(\d+x) faster on full-rack breaks",
+               "benchmarks/pooltool_speedup.py interleaves stock and compiled runs for minutes; its result file "
+               "records the run"),
+    Unmeasured("NewAgent vs BasicAgentPro, games an hour", "README.md", r"played (\d+) games an hour", HOURS),
+    Unmeasured("the champion's median decision time a game", "README.md", r"median (\d+-\d+) s of decisions", HOURS),
+    Unmeasured("zygote fork, s a player and game", "README.md", r"about (\S+) s a player and game",
+               "benchmarks/referee_overhead.py plays matches twice (forked and fresh players)"),
+    Unmeasured("two-node Ray cluster, s", "README.md", r"The cluster took (\d+) s",
+               "needs the ray extra and starts a cluster (benchmarks/ray_cluster.sh)"),
+    Unmeasured("PPO training of the shipped player, min", "README.md", r"40,000 shots \((\d+) minutes",
+               "needs the rl extra and trains for half an hour"),
+    Unmeasured("uv sync --extra rllib from an empty cache, s", "README.md", r"\((\d+) s here from an empty cache",
+               "downloads 5.7 GB"),
+    Unmeasured("the champion's break search, min", "docs/agents.md", r"--seed 2026` \((\d+) min on the",
+               "minutes of search (benchmarks/champion_break.py writes runs/champion_break.json)"),
+    Unmeasured("the slowest break decision, s", "docs/evaluation.md", r"up to ([\d.]+) s at load",
+               "benchmarks/break_decision.py: seconds a decision under a load it does not control"),
+    Unmeasured("training.measure on the recorded games, s", "docs/training.md", r"reads the games back \((\d+) s here",
+               "400 seeded shots for three players and 80 recorded games read back"),
+    Unmeasured("RLlib tests, s", "docs/training.md", r"Both: (\d+) s \(", "needs the rllib extra"),
+    Unmeasured("Tianshou test, s", "docs/training.md", r"the weights: (\d+) s on the", "needs the tianshou extra"),
+]
+
+
+def listing() -> list[str]:
+    """Every figure (by default or with ``--long``) and every time left unmeasured,
+    with what the text says, without measuring anything."""
+    rows = ["| figure | where | measured | the text says |", "|---|---|---|---|"]
+    for f in FIGURES:
+        rows.append(f"| {f.what} | {f.doc} | {'with --long' if f.long else 'by default'} | {quoted(f.doc, f.pattern)} |")
+    rows += ["", "Times the docs quote that this script does not measure again:", "",
+             "| time | where | the text says | why not |", "|---|---|---|---|"]
+    rows += [f"| {u.what} | {u.doc} | {quoted(u.doc, u.pattern)} | {u.why} |" for u in UNMEASURED]
+    return rows
+
+
+def quoted(doc: str, pattern: str) -> str:
+    try:
+        return find(pattern, (ROOT / doc).read_text())
+    except LookupError:
+        return "(not in the text)"
 
 
 def compare(kind: str, text: str, measured: str) -> str:
@@ -209,7 +261,12 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--long", action="store_true", help="also the long timings (the test run, the README's matches)")
     ap.add_argument("--out", type=Path, help="also write the table to this markdown file")
+    ap.add_argument("--list", action="store_true",
+                    help="print every figure and the times left unmeasured (and why), measuring nothing")
     args = ap.parse_args(argv)
+    if args.list:
+        print("\n".join(listing()))
+        return 0
     head = [f"Command: `uv run python benchmarks/docs_figures.py{' --long' if args.long else ''}`",
             f"Machine: {machine()}", "",
             "| figure | where | kind | the text says | measured | |", "|---|---|---|---|---|---|"]
@@ -232,6 +289,8 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         shutil.rmtree(scratch(), ignore_errors=True)
     rows.append(f"\nLoad average {os.getloadavg()[0]:.2f} at the end.")
+    rows += ["", "Not measured again (`--list`): " + "; ".join(f"{u.what} ({u.doc})" for u in UNMEASURED)
+             + (". The README's match times and the test run need `--long`." if not args.long else ".")]
     print(rows[-1])
     if args.out:
         args.out.write_text("# The docs' figures, measured again\n\n" + "\n".join(head + rows) + "\n")
