@@ -151,7 +151,11 @@ class GameConfig:
 def _layout_arg(text: str) -> Any:
     """A ``{ball: [x, y]}`` layout as JSON text or a JSON file."""
     try:
-        raw = Path(text).read_text() if Path(text).is_file() else text
+        is_file = Path(text).is_file()
+    except OSError:  # no file can have that name (too long): the text is the JSON
+        is_file = False
+    try:
+        raw = Path(text).read_text() if is_file else text
         return json.loads(raw)
     except (OSError, json.JSONDecodeError) as e:
         raise ValueError(f"layout: not a JSON layout or file ({e})") from None

@@ -22,7 +22,7 @@ from typing import Any
 
 import attrs
 
-from pool_marl.config import GameConfig
+from pool_marl.config import OPTIONS, GameConfig
 
 PPO = "ppo"
 SELFPLAY = "selfplay"
@@ -163,12 +163,14 @@ class TrainConfig:
 
 
 def _parse_layout(text: str) -> dict | None:
+    """``--league-layout``: none, or what the game's ``--layout`` reads (JSON text or a
+    JSON file: :data:`pool_marl.config.OPTIONS`)."""
     if text.strip().lower() in ("", "none", "null"):
         return None
     try:
-        layout = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise argparse.ArgumentTypeError(f"not JSON: {e}") from None
+        layout = OPTIONS["layout"].from_text(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
     if not isinstance(layout, dict):
         raise argparse.ArgumentTypeError("expected a JSON object {ball: [x, y], ...}")
     return layout

@@ -88,3 +88,13 @@ def test_a_stored_config_reads_back_and_old_forms_still_read():
     assert GameConfig.from_dict({"noise": 0, "rules": "classroom", "layout": None}).noise == NoiseModel.from_spec(0.0)
     with pytest.raises(ValueError, match="unknown fields \\['speed'\\]"):
         GameConfig.from_dict({"speed": 1})
+
+
+def test_layout_text_too_long_for_a_file_name_is_read_as_json():
+    import json
+
+    layout = {"cue": [0.5, 0.5], "8": [0.5, 1.5]}
+    text = json.dumps(layout) + " " * 5000  # longer than any file name
+    assert OPTIONS["layout"].from_text(text) == layout
+    with pytest.raises(ValueError, match="nested too deep"):
+        OPTIONS["layout"].from_text("[" * 100_000)

@@ -75,6 +75,16 @@ def test_the_game_s_own_checks_refuse_a_bad_configuration(bad, message):
         TrainConfig(**bad)
 
 
+@pytest.mark.parametrize("text, message", [("[" * 100_000, "nested too deep"), ("{", "not a JSON layout"),
+                                           ("[1, 2]", "expected a JSON object")])
+def test_a_bad_league_layout_is_a_usage_error_not_a_traceback(text, message, tmp_path, capsys):
+    with pytest.raises(SystemExit) as e:
+        selfplay.main(["--league-layout", text, "--out", str(tmp_path / "run")])
+    err = capsys.readouterr().err
+    assert e.value.code == 2 and message in err and "Traceback" not in err
+    assert not (tmp_path / "run").exists()
+
+
 @pytest.mark.parametrize("module", [ppo, selfplay])
 @pytest.mark.parametrize("argv, message", [(["--games", "6"], "games: league games per pair"),
                                            (["--seeds", "0,x"], "--seeds: expected comma-separated"),
