@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -23,6 +24,7 @@ import numpy as np
 import agents
 from agents.core import reset_player
 import evaluation
+from evaluation.config import prepare
 from pool_marl.seeding import derive_seed
 from evaluation.stats import wilson
 from pool_marl import Action, decode_observation
@@ -68,10 +70,32 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--seed", type=int, default=9)
     p.add_argument("--out", default="runs/measure", help="output folder (default runs/measure)")
     a = p.parse_args(argv)
+    try:
+        return measure(a)
+    except (ValueError, OSError) as e:  # a player, --games or a folder of the user's: one line
+        print(f"training.measure: {e}", file=sys.stderr)
+        return 2
+
+
+def _check(a: argparse.Namespace, out: Path) -> Any:
+    """Every check of the run before anything is measured or written: the player (built
+    once, a broken checkpoint refused), ``--shots``, and each match as
+    :func:`evaluation.config.prepare` checks it (players, games, a folder to resume)."""
+    if a.shots < 1:
+        raise ValueError(f"--shots: at least 1, got {a.shots}")
+    player = agents.make(a.player, seed=0)
+    for opp in a.opponents:
+        prepare("match", [a.player, opp], a.games, derive_seed(a.seed, len(opp)), evaluation.GameSettings(),
+                out / f"vs-{opp}")
+    return player
+
+
+def measure(a: argparse.Namespace) -> int:
     out = Path(a.out)
+    learned = _check(a, out)
     out.mkdir(parents=True, exist_ok=True)
     report: dict[str, Any] = {"player": a.player, "seed": a.seed, "potting": {}, "games": {}}
-    for name, player in ((a.player, agents.make(a.player, seed=0)), ("random", agents.make("random", seed=0)),
+    for name, player in ((a.player, learned), ("random", agents.make("random", seed=0)),
                          ("random-candidate", RandomCandidate(seed=0))):
         report["potting"][name] = r = potting_rate(player, a.shots, a.seed)
         print(f"potting, {a.shots} shots at Table I noise: {name}: {pct(r)}", flush=True)

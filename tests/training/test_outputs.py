@@ -14,7 +14,7 @@ def test_a_fresh_ppo_run_never_writes_over_a_checkpoint(tmp_path, capsys):
     before = {p.name: p.read_bytes() for p in shipped.iterdir() if p.is_file()}
     assert ppo.main(["--steps", "1", "--out", str(shipped)]) == 2
     err = capsys.readouterr().err
-    assert "already holds a checkpoint" in err and "--resume" in err
+    assert "already holds a run" in err and "--resume" in err  # it ships its config.json
     assert {p.name: p.read_bytes() for p in shipped.iterdir() if p.is_file()} == before
 
 
@@ -46,3 +46,21 @@ def test_the_rllib_command_reads_the_games_options_and_refuses_a_bad_one_first(c
     assert rllib_ppo.main(["--noise", "nan", "--rules", "standard"]) == 2  # before Ray is needed
     err = capsys.readouterr().err.strip()
     assert err.splitlines() == [err] and "noise: nan" in err
+
+
+def test_measure_refuses_a_bad_player_or_games_in_one_line_before_writing(tmp_path, capsys):
+
+    cases = [(["no_such_module:Player"], "cannot load player"),
+             (["random", "--games", "6"], "games: a match is a positive multiple of 4"),
+             (["random", "--shots", "0"], "--shots: at least 1")]
+    for argv, message in cases:
+        out = tmp_path / "m"
+        assert measure.main([*argv, "--out", str(out)]) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.splitlines() == [err] and message in err, err
+        assert not out.exists()
+    broken = tmp_path / "broken"
+    broken.mkdir()
+    (broken / "player.json").write_text('{"player": "learned"}')  # a checkpoint without its weights
+    assert measure.main([str(broken), "--out", str(tmp_path / "m")]) == 2
+    assert "broken checkpoint" in capsys.readouterr().err and not (tmp_path / "m").exists()
