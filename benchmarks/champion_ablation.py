@@ -1,14 +1,16 @@
 """The champion's ablation: each ingredient off in turn, a match against BasicAgentPro.
 
     uv run python benchmarks/champion_ablation.py            # print the commands
-    uv run python benchmarks/champion_ablation.py --run      # play them, one after the other
+    uv run python benchmarks/champion_ablation.py --run      # play them into runs/ablation/, one after the other
     uv run python benchmarks/champion_ablation.py --table    # the table of what is recorded
 
 Each variant is a registered name (``agents.registry.VARIANTS``: ``champion-no-book``,
 ``champion-no-position``, ...), so a match is an ordinary ``pool-arena match`` with the
 protocol of the champion's own matches (seed 2026, one worker, decision limit 300 s)
-and its own folder under ``benchmarks/results/strength/``. A match is resumable: the
-same command continues an interrupted folder, and a larger ``--games`` extends it. The
+and its own folder under ``--into`` (default ``runs/ablation/``; the recorded matches are
+in ``benchmarks/results/strength/``, which only ``--into benchmarks/results/strength``
+writes to, resuming them). A match is resumable: the same command continues an
+interrupted folder, and a larger ``--games`` extends it. The
 champion's own row is the ``champion_vs_basic_pro`` match with the same seed.
 
 ``--table`` compares each variant with the champion on the same games: the same match
@@ -37,6 +39,9 @@ from evaluation.stats import wilson
 from timing import report
 
 OUT = "benchmarks/results/strength"
+"""Where the recorded matches are (what ``--table`` reads and the games each had)."""
+INTO = "runs/ablation"
+"""Where the commands play by default (ignored by git)."""
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -52,15 +57,16 @@ def recorded_games(folder: Path) -> int | None:
         return None
 
 
-def commands(games: int | None, seed: int, opponent: str) -> list[list[str]]:
-    """One ``pool-arena match`` command a variant; ``games=None``: the games its folder
-    was run with (so the command reproduces or resumes it), else :data:`GAMES`."""
+def commands(games: int | None, seed: int, opponent: str, into: str = INTO) -> list[list[str]]:
+    """One ``pool-arena match`` command a variant, into a folder under ``into``;
+    ``games=None``: the games its recorded match has (so the command reproduces it, or
+    resumes it with ``into`` :data:`OUT`), else :data:`GAMES`."""
     out = []
     for name in sorted(VARIANTS):
         if VARIANTS[name][0] != "champion":
             continue
-        folder = f"{OUT}/{name}_vs_{opponent}"
-        n = games or recorded_games(ROOT / folder) or GAMES
+        folder = f"{into}/{name}_vs_{opponent}"
+        n = games or recorded_games(ROOT / OUT / f"{name}_vs_{opponent}") or GAMES
         out.append(["uv", "run", "pool-arena", "match", name, opponent, "--games", str(n), "--seed", str(seed),
                     "--workers", "1", "--decision-timeout", "300", "--out", folder])
     return out
@@ -123,12 +129,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=2026)
     ap.add_argument("--opponent", default="basic_pro")
     ap.add_argument("--run", action="store_true", help="play the matches (else print the commands)")
+    ap.add_argument("--into", default=INTO,
+                    help=f"the folder the matches go under (default {INTO}; {OUT}: the recorded ones, resumed)")
     ap.add_argument("--table", action="store_true", help="print the table of the recorded matches")
     ap.add_argument("--out", help="with --table: also write it here (Markdown)")
     args = ap.parse_args(argv)
     if args.table:
         return table(args.seed, args.opponent, args.out)
-    for cmd in commands(args.games, args.seed, args.opponent):
+    for cmd in commands(args.games, args.seed, args.opponent, args.into):
         print(shlex.join(cmd), flush=True)
         if args.run and subprocess.run(cmd).returncode != 0:
             return 1

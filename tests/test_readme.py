@@ -102,5 +102,17 @@ def test_readme_runs_whole_from_its_own_set_up(tmp_path):
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("page", ["docs/environment.md", "docs/rendering.md"])
+def test_the_docs_runnable_blocks_run_and_leave_git_status_clean(tmp_path, page):
+    assert rr.run_page(rr.ROOT / page, fast=True, workdir=tmp_path, timeout=600, log=print) >= 1
+
+
+def test_the_docs_blocks_marked_to_run_are_the_ones_the_slow_test_runs():
+    marked = {p.relative_to(rr.ROOT).as_posix() for p in sorted((rr.ROOT / "docs").glob("*.md"))
+              if any("run" in b.options for b in rr.parse_blocks(p.read_text()))}
+    assert marked == {"docs/environment.md", "docs/rendering.md"}
+
+
+@pytest.mark.slow
 def test_developers_pip_route_runs(tmp_path):
     assert rr.run_page(rr.ROOT / "DEVELOPERS.md", workdir=tmp_path, log=print) >= 1

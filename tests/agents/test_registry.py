@@ -111,9 +111,14 @@ def test_the_ablation_commands_give_each_folder_its_recorded_games():
     checked = 0
     for line in filter(None, lines):
         words = shlex.split(line)
-        folder = root / words[words.index("--out") + 1]
+        out = words[words.index("--out") + 1]
+        assert out.startswith("runs/ablation/"), line  # by default into the ignored runs/
+        folder = root / "benchmarks/results/strength" / Path(out).name
         if (folder / "match.json").is_file():
             games = json.loads((folder / "match.json").read_text())["games"]
             assert int(words[words.index("--games") + 1]) == games, line
             checked += 1
     assert checked >= 2
+    resume = subprocess.run([sys.executable, str(root / "benchmarks" / "champion_ablation.py"), "--into",
+                             "benchmarks/results/strength"], capture_output=True, text=True, check=True).stdout
+    assert all(shlex.split(line)[-1].startswith("benchmarks/results/strength/") for line in resume.splitlines())
