@@ -18,7 +18,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 PAGES = ("README.md", *sorted(f"docs/{p.name}" for p in (ROOT / "docs").glob("*.md")))
-OUT_OPTIONS = ("--out", "--write")
+OUT_OPTIONS = ("--out", "--write", "--into")
 _FENCE = re.compile(r"^\s*```(\w*)\s*$")
 _SPAN = re.compile(r"`([^`]+)`")
 _STARTS = ("uv run ", "pool-arena ")
@@ -102,15 +102,22 @@ def _option(words: tuple[str, ...], name: str) -> str | None:
 
 
 def source_defaults(path: Path) -> dict[str, str | None]:
-    """The ``default=`` of each ``--out`` / ``--write`` option ``add_argument`` declares in
-    a Python file (None when it has none); ``ValueError`` for a default that is not a
-    literal (its path cannot be checked without running the script)."""
+    """The ``default=`` of each ``--out`` / ``--write`` / ``--into`` option ``add_argument``
+    declares in a Python file (None when it has none; a module-level ``NAME = "literal"``
+    is read through); ``ValueError`` for any other default (its path cannot be checked
+    without running the script)."""
+    tree = ast.parse(path.read_text())
+    constants = {t.id: n.value.value for n in tree.body if isinstance(n, ast.Assign) and isinstance(n.value, ast.Constant)
+                 for t in n.targets if isinstance(t, ast.Name)}  # NAME = "literal" at module level
     found: dict[str, str | None] = {}
-    for node in ast.walk(ast.parse(path.read_text())):
+    for node in ast.walk(tree):
         if not (isinstance(node, ast.Call) and getattr(node.func, "attr", None) == "add_argument" and node.args
                 and isinstance(node.args[0], ast.Constant) and node.args[0].value in OUT_OPTIONS):
             continue
         default = next((k.value for k in node.keywords if k.arg == "default"), None)
+        if isinstance(default, ast.Name) and default.id in constants:
+            found[node.args[0].value] = constants[default.id]
+            continue
         if default is not None and not isinstance(default, ast.Constant):
             raise ValueError(f"{path}: {node.args[0].value}'s default is not a literal ({ast.unparse(default)})")
         found[node.args[0].value] = None if default is None else default.value

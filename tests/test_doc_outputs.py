@@ -80,9 +80,11 @@ def test_a_scripts_default_output_is_ignored_by_git(script):
 
 def test_a_default_output_that_is_not_a_literal_is_refused(tmp_path):
     script = tmp_path / "s.py"
-    script.write_text("import argparse\nOUT = 'x'\nargparse.ArgumentParser().add_argument('--out', default=OUT)\n")
+    script.write_text("import argparse\nfrom x import OUT\nargparse.ArgumentParser().add_argument('--out', default=OUT)\n")
     with pytest.raises(ValueError, match="not a literal"):
         dc.source_defaults(script)
+    script.write_text("import argparse\nOUT = 'runs/x'\nargparse.ArgumentParser().add_argument('--into', default=OUT)\n")
+    assert dc.source_defaults(script) == {"--into": "runs/x"}
 
 
 @pytest.mark.parametrize(("args", "default"), [
