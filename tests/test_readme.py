@@ -104,7 +104,7 @@ def test_readme_runs_whole_from_its_own_set_up(tmp_path):
 @pytest.mark.slow
 @pytest.mark.parametrize("page", ["docs/environment.md", "docs/rendering.md"])
 def test_the_docs_runnable_blocks_run_and_leave_git_status_clean(tmp_path, page):
-    assert rr.run_page(rr.ROOT / page, fast=True, workdir=tmp_path, timeout=600, log=print) >= 1
+    assert rr.run_page(rr.ROOT / page, fast=True, workdir=tmp_path, log=print) >= 1  # the runner's 30 min a block
 
 
 def test_the_docs_blocks_marked_to_run_are_the_ones_the_slow_test_runs():
