@@ -22,9 +22,8 @@ it, or a callable `episode -> share` such as `LinearSchedule`), `position=0.0`,
 its rules (`"standard"`: the same drill, the table's groups set, no ball in hand; the
 observation and action modes of that ruleset) and its event cap; the task draws its
 own tables and rewards, so a config with a `layout` or a shaped reward is refused).
-As in `eight_ball_v0.env`, the config's other fields may be given as keywords too
-(`rules="standard"`, `max_events=300`), replacing the config's; `noise` is the task's
-share of the game's noise.
+As in `eight_ball_v0.env`, the config's fields but `noise` may be given as keywords too
+(`rules="standard"`, `max_events=300`), replacing the config's.
 
 ## Infos
 `potted` (bool), `foul` (str or ""), `own_pocketed` (int), `noise_scale` (float: the share of the game's noise),
