@@ -43,6 +43,33 @@ def test_python_blocks_also_run_pasted_into_the_interactive_interpreter(tmp_path
             rr.run_block(block, tmp_path, 60, here=True)
 
 
+@pytest.mark.parametrize(("command", "clean"), [
+    ("mkdir -p runs/x && echo 1 > runs/x/out.txt", True),   # under the ignored runs/
+    ("echo 1 > out.txt", False),                            # a file git does not ignore
+    ("echo changed > tracked.md", False),                   # a tracked file written over
+])
+def test_a_block_must_leave_git_status_clean(tmp_path, command, clean):
+    src, dest = tmp_path / "src", tmp_path / "copy"
+    src.mkdir(), dest.mkdir()
+    (src / ".gitignore").write_text("/runs/\n")
+    (src / "tracked.md").write_text("shipped\n")
+    rr.subprocess.run(["git", "init", "-q"], cwd=src, check=True)
+    cwd = rr.fresh_copy(src, dest)
+    assert rr.unclean(cwd) == []
+    block = rr.Block("bash", command + "\n", 1)
+    rr.run_block(block, cwd, 60, here=True)
+    if clean:
+        rr.check_clean(block, cwd)
+    else:
+        with pytest.raises(rr.BlockFailed, match="git status is not clean"):
+            rr.check_clean(block, cwd)
+
+
+def test_python_block_leaves_no_file_of_the_runner(tmp_path):
+    rr.run_block(rr.Block("python", "print(1)\n", 3), tmp_path, 60, here=True)
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_unclosed_block_is_an_error():
     with pytest.raises(ValueError, match="never closed"):
         rr.parse_blocks("```bash\nls\n")
@@ -72,6 +99,18 @@ def test_readme_fast_blocks_run_in_order(tmp_path):
 @pytest.mark.slow
 def test_readme_runs_whole_from_its_own_set_up(tmp_path):
     assert rr.run_page(README, workdir=tmp_path, log=print) >= 8
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("page", ["docs/environment.md", "docs/rendering.md"])
+def test_the_docs_runnable_blocks_run_and_leave_git_status_clean(tmp_path, page):
+    assert rr.run_page(rr.ROOT / page, fast=True, workdir=tmp_path, log=print) >= 1  # the runner's 30 min a block
+
+
+def test_the_docs_blocks_marked_to_run_are_the_ones_the_slow_test_runs():
+    marked = {p.relative_to(rr.ROOT).as_posix() for p in sorted((rr.ROOT / "docs").glob("*.md"))
+              if any("run" in b.options for b in rr.parse_blocks(p.read_text()))}
+    assert marked == {"docs/environment.md", "docs/rendering.md"}
 
 
 @pytest.mark.slow
