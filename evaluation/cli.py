@@ -29,7 +29,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from evaluation.config import PlayerSpec, unique_labels
+from evaluation.config import PlayerSpec, folder_kind, load_config, unique_labels
 from evaluation.game import SEATS, PlayerFailure, play_game
 from evaluation.interrupt import Interrupted, first_only
 from evaluation.league import run_league
@@ -59,8 +59,23 @@ def _seed(text: str) -> int:
     return v
 
 
+def _player(text: str) -> PlayerSpec:
+    try:
+        return PlayerSpec.from_text(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
+
+
+PLAYERS_HELP = ("registry names (random, basic, basic_pro, new, champion, champion-no-safety ...), module:Class, "
+                "a player directory or exec:COMMAND; LABEL=PLAYER names one in records and tables "
+                "(e.g. gen_002=runs/selfplay/gen_002)")
+GAMES = {"match": 120, "league": 40}
+"""``--games`` of a new run (a resumed one keeps its stored number)."""
+
+
 def _common(p: argparse.ArgumentParser, games: int, out: str) -> None:
-    p.add_argument("--games", type=int, default=games, help=f"games (per pair), a multiple of 4 (default {games})")
+    p.add_argument("--games", type=int, default=None,
+                   help=f"games (per pair), a multiple of 4 (default {games}, or the stored run's when resuming)")
     p.add_argument("--workers", type=int, default=None, help="parallel games (default: number of cores)")
     p.add_argument("--seed", type=_seed, default=None,
                    help="match seed (default: the stored one when resuming, else a fresh one)")
@@ -69,7 +84,7 @@ def _common(p: argparse.ArgumentParser, games: int, out: str) -> None:
                    help="process (default: games in guarded worker processes, --workers 1 included), "
                         "ray (needs the ray extra) or serial (in this process, unguarded: for debugging)")
     p.add_argument("--ray-address", default=None, help="Ray cluster address (default: $RAY_ADDRESS or local)")
-    add_settings_options(p)
+    add_settings_options(p, unset_left_out=True)  # a resumed run's stored settings are its defaults
     p.add_argument("--isolation", choices=MODES, default=os.environ.get("POOL_ARENA_ISOLATION") or "auto",
                    help="where players run ($POOL_ARENA_ISOLATION sets the default): "
                         "auto (default: each in a process of its own behind the engine protocol, "
@@ -94,17 +109,15 @@ def _parser() -> argparse.ArgumentParser:
     ap = _Parser(prog="pool-arena", description="Matches and leagues between pool_marl players.")
     sub = ap.add_subparsers(dest="command", required=True)
     pl = sub.add_parser("play", help="play one game in this process and print it shot by shot")
-    pl.add_argument("players", nargs="*", default=list(PLAY_DEFAULT),
+    pl.add_argument("players", nargs="*", type=_player, default=list(PLAY_DEFAULT),
                     help=f"two players (default: {' '.join(PLAY_DEFAULT)}, NewAgent vs BasicAgentPro)")
     pl.add_argument("--random", action="store_true", help="two random players instead (a game in seconds)")
     pl.add_argument("--seed", type=_seed, default=7, help="game seed: rack, noise, players (default 7)")
     pl.add_argument("--group", choices=["solid", "stripe"], default="solid", help="the breaker's group")
     add_game_options(pl)
     m = sub.add_parser("match", help="play (or resume) a match between two players")
-    m.add_argument("players", nargs=2,
-                   help="registry names (random, basic, basic_pro, new, champion, champion-no-safety ...), "
-                        "module:Class or a player directory")
-    _common(m, 120, "runs/match")
+    m.add_argument("players", nargs=2, type=_player, help=PLAYERS_HELP)
+    _common(m, GAMES["match"], "runs/match")
     m.add_argument("--sprt", default=None, metavar="ELO0,ELO1",
                    help="sequential test of the first player being ELO0 (H0) or ELO1 (H1) Elo stronger: the match "
                         "stops starting games once it is decided (--games is then the most it plays); a negative "
@@ -112,8 +125,11 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--alpha", type=float, default=0.05, help="with --sprt: the rate of accepting H1 under H0 (0.05)")
     m.add_argument("--beta", type=float, default=0.05, help="with --sprt: the rate of accepting H0 under H1 (0.05)")
     lg = sub.add_parser("league", help="play (or resume) a round robin of several players")
-    lg.add_argument("players", nargs="+", help="two or more players")
-    _common(lg, 40, "runs/league")
+    lg.add_argument("players", nargs="+", type=_player,
+                    help="two or more players, named as for match; with --out holding a league, the players "
+                         "it does not hold join it (it keeps its own, which may be left out): only their pairs "
+                         "are played")
+    _common(lg, GAMES["league"], "runs/league")
     r = sub.add_parser("report", help="print the tables of a match or league directory")
     r.add_argument("results", help="a match or league output directory")
     r.add_argument("--html", nargs="?", const="", default=None, metavar="PATH",
@@ -171,13 +187,17 @@ def _lazy(module: str, attr: str, what: str) -> Any:
 
 def _run_options(args: argparse.Namespace) -> dict[str, Any]:
     """What ``play_match`` / ``run_league`` take besides the players; every check here
-    or in their own :func:`evaluation.config.prepare` runs before anything is written."""
-    settings = GameSettings.from_args(args)
+    or in their own :func:`evaluation.config.prepare` runs before anything is written.
+    Options left out take the stored run's values when ``--out`` holds one (as ``--seed``
+    does), else their defaults."""
+    stored = load_config(args.out, args.command) if folder_kind(args.out) == args.command else None
+    settings = GameSettings.from_args(args, None if stored is None else stored.settings)
+    games = args.games if args.games is not None else GAMES[args.command] if stored is None else stored.games
     isolation = Isolation(args.isolation, memory_mb=args.player_memory)
     isolation.check()
     runner = Runner(workers=args.workers, backend=args.backend or "process", ray_address=args.ray_address,
                     isolation=isolation)
-    return dict(games=args.games, seed=args.seed, out=args.out, settings=settings, runner=runner,
+    return dict(games=games, seed=args.seed, out=args.out, settings=settings, runner=runner,
                 progress=not args.no_progress)
 
 

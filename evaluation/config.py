@@ -32,6 +32,9 @@ from evaluation.settings import GameSettings
 
 MATCH_CONFIG = "match.json"
 LEAGUE_CONFIG = "league.json"
+LABEL_CHARS = "A-Za-z0-9_.#+-"
+"""What a label given on the command line (``LABEL=PLAYER``) is made of."""
+_LABELLED = re.compile(rf"([{LABEL_CHARS}]+)=(.*)", re.S)
 
 
 class _CallablePlayer:
@@ -82,6 +85,32 @@ class PlayerSpec:
             return cls("object", label=name, obj=player)
         raise TypeError(f"players: expected a name, a 'module:Class' path, a PlayerSpec or an object with "
                         f"act(observation), got {type(player).__name__}")
+
+    @classmethod
+    def from_text(cls, text: str) -> PlayerSpec:
+        """A player named on the command line: ``PLAYER`` (labelled as itself) or
+        ``LABEL=PLAYER``, where ``LABEL`` is letters, digits and ``_.#+-`` (a path or a
+        command holds ``/``, ``:`` or a space before any ``=``, so it is never read as a
+        label: ``./a=b`` is the folder ``a=b``).
+
+        >>> PlayerSpec.from_text("gen_002=runs/selfplay/gen_002")
+        PlayerSpec(spec='runs/selfplay/gen_002', params={}, label='gen_002')
+        """
+        m = _LABELLED.fullmatch(text)
+        if m is None:
+            return cls(text)
+        if not m.group(2):
+            raise ValueError(f"players: {text!r} names no player after its label {m.group(1)!r}=")
+        return cls(m.group(2), label=m.group(1))
+
+    def text(self) -> str | None:
+        """How the command line names this player (:meth:`from_text` reads it back), or
+        None if it cannot (constructor parameters, an object, a label it cannot write)."""
+        if self.params or self.obj is not None:
+            return None
+        if self.label == self.spec and _LABELLED.fullmatch(self.spec) is None:
+            return self.spec
+        return f"{self.label}={self.spec}" if re.fullmatch(f"[{LABEL_CHARS}]+", self.label) else None
 
     @property
     def is_exec(self) -> bool:
@@ -234,12 +263,12 @@ class MatchConfig:
     def command(self) -> list[str] | None:
         """The ``pool-arena match`` arguments (``--out`` aside) that define this match
         again, or None when the command line cannot name its players (constructor
-        parameters, in-memory players, labels of their own)."""
-        specs = [PlayerSpec(p.spec) for p in self.players]
-        if any(p.params or p.obj is not None for p in self.players) or unique_labels(specs) != self.players:
+        parameters, in-memory players, labels it cannot write)."""
+        defaults = unique_labels([PlayerSpec(p.spec) for p in self.players])  # what the CLI labels them itself
+        names = [p.spec if p == d else p.text() for p, d in zip(self.players, defaults)]
+        if None in names or unique_labels([PlayerSpec.from_text(n) for n in names]) != self.players:
             return None
-        return ["match", *(p.spec for p in self.players), "--games", str(self.games), "--seed", str(self.seed),
-                *self.settings.to_args()]
+        return ["match", *names, "--games", str(self.games), "--seed", str(self.seed), *self.settings.to_args()]
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> MatchConfig:
@@ -341,9 +370,26 @@ def _recorded_past(folder: Path, match: MatchConfig) -> int:
     return sum(1 for i in rec_io.unique_by_game(records) if i >= match.games)
 
 
-def _extends(old: list, new: list) -> bool:
-    """``new`` is ``old`` with players appended (pair i, j keeps its seed and folder)."""
-    return len(new) > len(old) and new[: len(old)] == old
+def _grown(folder: Path, stored: Sequence[PlayerSpec], given: Sequence[PlayerSpec]) -> tuple[PlayerSpec, ...]:
+    """The players of the league stored in ``folder`` named again: the stored ones in
+    their order, then the given ones it does not hold. A given player is a stored one by
+    its label, or, given without a label of its own, by its spec."""
+    by_label = {p.label: p for p in stored}
+    added: list[PlayerSpec] = []
+    for p in given:
+        held = by_label.get(p.label)
+        if held is None and p.label == p.spec:
+            held = next((q for q in stored if (q.spec, q.params) == (p.spec, p.params)), None)
+        if held is None:
+            added.append(p)
+        elif (held.spec, held.params) != (p.spec, p.params):
+            raise ValueError(f"players: {p.label!r} is {held.spec!r} in the league in {folder}, not {p.spec!r}; "
+                             "give the new player another label")
+    players = (*stored, *unique_labels(added))
+    labels = [p.label for p in players]
+    if len(set(labels)) != len(labels):
+        raise ValueError(f"players: labels {labels} are not distinct; give the new players other labels")
+    return players
 
 
 def prepare(kind: str, players: Sequence[str | PlayerSpec], games: int, seed: int | None,
@@ -351,10 +397,13 @@ def prepare(kind: str, players: Sequence[str | PlayerSpec], games: int, seed: in
     """The config of a new run, or of the run stored in ``out`` when resuming; writes nothing.
 
     A resumed run must have the same players, seed and settings (``seed=None`` takes the
-    stored seed; a new run without a seed draws one); a league may also grow by players
-    appended to its list (only the new pairs are played). ``games`` may grow (to extend a
-    run) or shrink down to the games already recorded, never below: a smaller ``games``
-    than a folder holds is refused (its games would silently drop out of the summary).
+    stored seed; a new run without a seed draws one). A league grows: its players are
+    the stored ones (named again by label, or by spec when given without a label of
+    their own, in any order, or left out) followed by the given players it does not
+    hold, and only the pairs with a new player are played. ``games`` may grow (to
+    extend a run) or shrink down to the games already recorded, never below: a smaller
+    ``games`` than a folder holds is refused (its games would silently drop out of the
+    summary).
 
     Raises:
         ValueError: one line naming what is wrong (a player, ``games``, ``out``, a
@@ -363,17 +412,10 @@ def prepare(kind: str, players: Sequence[str | PlayerSpec], games: int, seed: in
     n = len(players)
     if kind == "match" and n != 2:
         raise ValueError(f"players: a match has two players, got {n}")
-    if kind == "league" and n < 2:
-        raise ValueError(f"players: a league needs at least two players, got {n}")
     check_games(games)
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
         raise ValueError(f"seed: a non-negative integer, got {seed!r}")
-    specs = unique_labels([PlayerSpec.of(p) for p in players])
-    for p in specs:
-        if p.is_exec:
-            p.command()  # a missing program fails here
-        elif p.obj is None:
-            agents.resolve(p.target())  # an unknown player fails here, before any game starts
+    given = [PlayerSpec.of(p) for p in players]
     _, cls = KINDS[kind]
     folder = None if out is None else Path(out)
     stored = None
@@ -381,14 +423,21 @@ def prepare(kind: str, players: Sequence[str | PlayerSpec], games: int, seed: in
         _check_folder(folder, kind)
         if folder_kind(folder) == kind:
             stored = load_config(folder, kind)
+    specs = _grown(folder, stored.players, given) if kind == "league" and stored is not None else unique_labels(given)
+    if kind == "league" and len(specs) < 2:
+        raise ValueError(f"players: a league needs at least two players, got {len(specs)}")
+    for p in specs:
+        if p.is_exec:
+            p.command()  # a missing program fails here
+        elif p.obj is None:
+            agents.resolve(p.target())  # an unknown player fails here, before any game starts
     if seed is None:
         seed = stored.seed if stored is not None else secrets.randbits(32)
     config = cls(players=specs, games=int(games), seed=int(seed), settings=settings)
     if stored is not None:
         a, b = stored.to_dict(), config.to_dict()
-        diff = [k for k in a if k != "games" and a[k] != b[k]]
-        if kind == "league" and "players" in diff and _extends(a["players"], b["players"]):
-            diff.remove("players")  # a league grows by players; the recorded pairs stay as they are
+        may_differ = {"games", "players"} if kind == "league" else {"games"}  # the league's players: _grown
+        diff = [k for k in a if k not in may_differ and a[k] != b[k]]
         if diff:
             raise ValueError(
                 f"out: {folder} holds a different run "

@@ -55,6 +55,19 @@ CLOCKS = ("decision_timeout", "time_per_game")
 FIELDS: tuple[str, ...] = (*attrs.fields_dict(GameConfig), *CLOCKS)
 """The names of the stored settings (one flat object)."""
 
+FIELDS_ON_THE_COMMAND_LINE = (*GAME_OPTIONS, *CLOCKS)
+"""The settings :func:`add_settings_options` declares (the ``argparse`` dests)."""
+
+
+class _LeftOut:
+    def __repr__(self) -> str:
+        return "LEFT_OUT"
+
+
+LEFT_OUT = _LeftOut()
+"""The parsed value of a settings option not given (``add_settings_options(...,
+unset_left_out=True)``)."""
+
 
 @attrs.frozen
 class GameSettings:
@@ -100,10 +113,14 @@ class GameSettings:
         return out
 
     @classmethod
-    def from_args(cls, args: argparse.Namespace) -> GameSettings:
-        """The settings of options parsed by a parser :func:`add_settings_options` set up."""
-        return cls(GameConfig.from_args(args), decision_timeout=args.decision_timeout,
-                   time_per_game=args.time_per_game)
+    def from_args(cls, args: argparse.Namespace, base: GameSettings | None = None) -> GameSettings:
+        """The settings of options parsed by a parser :func:`add_settings_options` set up:
+        ``base`` (default: the defaults) with the options ``args`` holds."""
+        base = cls() if base is None else base
+        given = {name: v for name in FIELDS_ON_THE_COMMAND_LINE if (v := getattr(args, name, LEFT_OUT)) is not LEFT_OUT}
+        game = {k: v for k, v in given.items() if k not in CLOCKS}
+        clocks = {k: v for k, v in given.items() if k in CLOCKS}
+        return attrs.evolve(base, game=attrs.evolve(base.game, **game), **clocks)
 
 
 def _seconds_arg(text: str) -> float | None | str:
@@ -114,11 +131,18 @@ def _seconds_arg(text: str) -> float | None | str:
     return None if v == 0 else v
 
 
-def add_settings_options(parser: argparse.ArgumentParser) -> None:
+def add_settings_options(parser: argparse.ArgumentParser, *, unset_left_out: bool = False) -> None:
     """Declare the game's options and the clocks on ``parser`` (``pool-arena match`` and
-    ``league``); :meth:`GameSettings.from_args` builds the settings from the result."""
+    ``league``); :meth:`GameSettings.from_args` builds the settings from the result.
+
+    With ``unset_left_out``, an option not given parses as :data:`LEFT_OUT`, so that
+    ``from_args(args, base)`` keeps ``base``'s value: a resumed run's stored settings
+    are its defaults."""
     add_game_options(parser, GAME_OPTIONS)
     parser.add_argument("--decision-timeout", type=_seconds_arg, default=DECISION_TIMEOUT,
                         help=f"seconds per decision before a player forfeits (default {DECISION_TIMEOUT:g}; 0: none)")
     parser.add_argument("--time-per-game", type=_seconds_arg, default=None,
                         help="seconds of decisions each player has for a whole game, as a chess clock (default: none)")
+    if unset_left_out:
+        parser.set_defaults(**dict.fromkeys(FIELDS_ON_THE_COMMAND_LINE, LEFT_OUT))
+

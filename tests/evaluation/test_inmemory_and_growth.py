@@ -49,5 +49,9 @@ def test_a_league_grows_by_a_player_without_replaying_old_pairs(tmp_path):
     assert grown.matches[(0, 1)].records == old  # read back, not played again
     assert sorted(len(m.records) for m in grown.matches.values()) == [4, 4, 4]
     assert [r.label for r in sorted(grown.ratings, key=lambda r: r.label)] == sorted([*two, "third"])
-    with pytest.raises(ValueError, match="different run"):
-        evaluation.run_league(two[::-1], games=4, seed=3, out=out, settings=SETTINGS, runner=SERIAL)
+    # Named again in any order, or left out, the stored players keep their places: nothing to play.
+    again = evaluation.run_league([third, two[1]], games=4, seed=3, out=out, settings=SETTINGS, runner=SERIAL)
+    assert again.config == grown.config and again.matches[(0, 2)].records == grown.matches[(0, 2)].records
+    with pytest.raises(ValueError, match="'third' is 'random' in the league .* not 'basic'"):
+        evaluation.run_league([evaluation.PlayerSpec("basic", label="third")], games=4, seed=3, out=out,
+                              settings=SETTINGS, runner=SERIAL)

@@ -73,9 +73,12 @@ def test_the_command_of_a_sprt_match_with_a_negative_bound_parses():
 
 def test_players_the_command_line_cannot_name_get_no_command():
     with_params = MatchConfig(players=(PlayerSpec("random", {"seed": 3}), PlayerSpec("basic")), games=4, seed=1)
-    relabelled = MatchConfig(players=(PlayerSpec("random", label="me"), PlayerSpec("basic")), games=4, seed=1)
-    for config in (with_params, relabelled):
+    spaced = MatchConfig(players=(PlayerSpec("random", label="my player"), PlayerSpec("basic")), games=4, seed=1)
+    for config in (with_params, spaced):
         assert config.command() is None
+    relabelled = MatchConfig(players=(PlayerSpec("random", label="me"), PlayerSpec("basic")), games=4, seed=1)
+    assert relabelled.command()[1:3] == ["me=random", "basic"]  # LABEL=PLAYER
+    assert parsed_config(relabelled.command()) == relabelled
     same_twice = MatchConfig(players=(PlayerSpec("random", label="random#1"), PlayerSpec("random", label="random#2")),
                              games=4, seed=1)
     assert same_twice.command() is not None  # the CLI labels them so itself
