@@ -22,13 +22,15 @@ from typing import Any
 
 import attrs
 
+from evaluation.sprt import Sprt
+
 PPO = "ppo"
 SELFPLAY = "selfplay"
 COMMANDS = (PPO, SELFPLAY)
 CONFIG_FILE = "config.json"
 OBSERVATIONS = ("shots", "canonical")
 RULESETS = ("classroom", "standard")
-SAMPLING = ("latest", "uniform", "pfsp")
+SAMPLING = ("latest", "uniform", "pfsp", "best")
 MAY_CHANGE = frozenset({"steps"})
 """What a resumed run may change: it can be made longer."""
 
@@ -66,6 +68,17 @@ def _games(_: Any, a: attrs.Attribute, v: int) -> None:
 def _layout(_: Any, a: attrs.Attribute, v: Any) -> None:
     if v is not None and not isinstance(v, dict):
         raise ValueError(f"{a.name}: expected {{ball: [x, y], ...}} or none, got {type(v).__name__}")
+
+
+def _gate(value: Any) -> tuple[float, float] | None:
+    """The gate's ``(elo0, elo1)``: from ``"0,100"``, a pair, or none (``None``, ``"none"``)."""
+    if value is None or (isinstance(value, str) and value.strip().lower() in ("", "none")):
+        return None
+    try:
+        elo0, elo1 = (float(v) for v in (value.split(",") if isinstance(value, str) else value))
+    except (TypeError, ValueError):
+        raise ValueError(f"gate: expected ELO0,ELO1 (e.g. 0,100) or none, got {value!r}") from None
+    return (elo0, elo1)
 
 
 def option(default: Any, help: str, *, commands: tuple[str, ...] = COMMANDS, choices: tuple[str, ...] = (),
@@ -116,16 +129,32 @@ class TrainConfig:
                                commands=(PPO,), validator=_unit, converter=float)
     balls: int = option(3, "own balls per group on the training tables (0: full racks)", commands=(SELFPLAY,),
                         validator=_non_negative, converter=int)
-    sampling: str = option("pfsp", "how the pool draws an opponent for each game", commands=(SELFPLAY,),
-                           choices=SAMPLING)
+    sampling: str = option("pfsp", "how the pool draws an opponent for each game (best: the best generation "
+                                   "so far, as --gate decides)", commands=(SELFPLAY,), choices=SAMPLING)
     games: int = option(8, "league games per new pair (a multiple of 4)", commands=(SELFPLAY,), validator=_games,
                         converter=int)
     anchors: tuple[str, ...] = option(("random",), "fixed players in the pool and the league from the start",
                                       commands=(SELFPLAY,), converter=_tuple_of(str))
+    gate: tuple[float, float] | None = option(
+        (0.0, 100.0), "the sequential test (SPRT, pentanomial) a new generation passes against the best so far to "
+                      "become the best: ELO0,ELO1, H1 that it is ELO1 Elo stronger (the first anchor is the first "
+                      "best); none: every generation is the best", commands=(SELFPLAY,), converter=_gate)
+    gate_alpha: float = option(0.05, "the gate's rate of accepting H1 under H0", commands=(SELFPLAY,),
+                               converter=float)
+    gate_beta: float = option(0.05, "the gate's rate of accepting H0 under H1", commands=(SELFPLAY,), converter=float)
+    gate_games: int = option(120, "the most games of a gate match (a multiple of 4; undecided then: not the best)",
+                             commands=(SELFPLAY,), validator=_games, converter=int)
     league_layout: dict | None = option(None, "the table every league game starts from, JSON {ball: [x, y]} "
                                               "(none: a rack)", commands=(SELFPLAY,), validator=_layout)
     init: str | None = option(None, "a training.ppo checkpoint the learner starts from (unpickles its "
                                     "skrl_agent.pkl, which runs code stored in it)", commands=(SELFPLAY,))
+
+    def __attrs_post_init__(self) -> None:
+        if self.gate is not None:
+            try:
+                Sprt(*self.gate, self.gate_alpha, self.gate_beta)
+            except ValueError as e:
+                raise ValueError(f"gate: {e}") from None
 
     @property
     def generations(self) -> int:
@@ -157,6 +186,13 @@ def _parse_layout(text: str) -> dict | None:
     return layout
 
 
+def _gate_arg(text: str) -> tuple[float, float] | str:
+    try:
+        return _gate(text) or "none"  # "none": given, and no gate (None is "not given")
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
+
+
 def add_arguments(parser: argparse.ArgumentParser, command: str) -> None:
     """An ``--option`` for every field ``command`` reads, its help text and default."""
     group = parser.add_argument_group("the run's configuration (training.config.TrainConfig)")
@@ -165,6 +201,8 @@ def add_arguments(parser: argparse.ArgumentParser, command: str) -> None:
             continue
         flag = "--" + f.name.replace("_", "-")
         shown = f.default if not isinstance(f.default, tuple) else " ".join(map(str, f.default))
+        if f.name == "gate":
+            shown = ",".join(f"{v:g}" for v in f.default)
         kw: dict[str, Any] = {"default": None, "help": f"{f.metadata['help']} (default {shown})"}
         if f.metadata["choices"]:
             kw["choices"] = f.metadata["choices"]
@@ -172,6 +210,9 @@ def add_arguments(parser: argparse.ArgumentParser, command: str) -> None:
             kw.update(type=int, nargs="+")
         elif f.name == "anchors":
             kw.update(nargs="*")
+        elif f.name == "gate":
+            kw.update(type=_gate_arg, metavar="ELO0,ELO1")
+            kw["help"] += "; a negative ELO0 needs the = form: --gate=-50,50"
         elif f.name == "league_layout":
             kw.update(type=_parse_layout, metavar="JSON")
         elif isinstance(f.default, (int, float)) and not isinstance(f.default, bool):

@@ -11,9 +11,16 @@ player directory: ``agents.make(OUT/gen_003)``, ``pool-arena match OUT/gen_003
 random``), which plays ``games`` games against every earlier generation and every
 anchor, and the ratings are refitted and printed. The league is an ``evaluation``
 league folder (``OUT/league``) grown by one player a generation: only the new pairs are
-played. ``OUT/config.json`` holds the configuration, ``OUT/ratings.json`` the rating
-history, ``OUT/ratings.png`` the plot, ``OUT/curve.csv`` the learner's training games
-(won or not) and ``OUT/tb`` the TensorBoard scalars (:mod:`training.eventlog`).
+played (``pool-arena league NAME=DIR --out OUT/league`` grows it by a player of your own
+with the same settings). Then the generation is gated: a match against the best player
+so far (at first the first anchor; ``OUT/gates/gen_003``) stopped by the sequential
+test of :mod:`evaluation.sprt` (``--gate ELO0,ELO1 --gate-alpha --gate-beta``, at most
+``--gate-games``); it becomes the best only if the test accepts H1 (``--sampling best``
+trains against the best alone). ``OUT/config.json`` holds the configuration,
+``OUT/ratings.json`` the rating history, ``OUT/gates.json`` what each gate said,
+``OUT/best.json`` the best player, ``OUT/ratings.png`` the plot, ``OUT/curve.csv`` the
+learner's training games (won or not) and ``OUT/tb`` the TensorBoard scalars
+(:mod:`training.eventlog`).
 ``--seeds 0,1,2`` runs one per seed and plots the learner's win rate with a band.
 
 ``python -m training.selfplay --steps 8000 --stage 2000 --out runs/selfplay`` (4
@@ -42,6 +49,7 @@ from pool_marl.seeding import derive_seed
 from evaluation.interrupt import first_only
 from evaluation.plot import integer_ticks
 from evaluation.settings import GameSettings
+from evaluation.sprt import Sprt
 from training.config import SAMPLING, SELFPLAY, TrainConfig, add_arguments, check_run, prepare_run
 from training.eventlog import EventLog
 from training.pickled import TRUST_HELP, check_pickle
@@ -85,12 +93,17 @@ class OpponentPool:
         self.losses: list[float] = []
         self.games: list[float] = []
         self.current = -1
+        self.best = 0  # what "best" sampling draws: the first player until a gate says otherwise
 
     def add(self, label: str, player: Any) -> None:
         self.labels.append(label)
         self.players.append(player)
         self.losses.append(1.0)  # a prior of one loss in two games: an untried snapshot is a 50 % threat
         self.games.append(2.0)
+
+    def set_best(self, label: str) -> None:
+        """Make the player ``label`` the one ``best`` sampling draws."""
+        self.best = self.labels.index(label)
 
     def loss_rates(self) -> np.ndarray:
         return np.array(self.losses) / np.array(self.games)
@@ -99,9 +112,9 @@ class OpponentPool:
         n = len(self.players)
         if n == 0:
             raise RuntimeError("the opponent pool is empty: add a player first")
-        if self.sampling == "latest":
+        if self.sampling in ("latest", "best"):
             p = np.zeros(n)
-            p[-1] = 1.0
+            p[-1 if self.sampling == "latest" else self.best] = 1.0
         elif self.sampling == "uniform":
             p = np.full(n, 1.0 / n)
         else:
@@ -153,6 +166,35 @@ class LeagueRow:
     games: int
 
 
+@attrs.frozen
+class GateRow:
+    """What the gate said about a generation.
+
+    Attributes:
+        generation: the generation tested. label: its player. against: the best before
+        it (None: there was none, or no gate). test: the sequential test as text, e.g.
+        ``SPRT [0, 100] accepted H1 after 24 games (LLR 2.96, bounds [-2.94, 2.94])``
+        (empty without a test). decision: ``"H1"`` (the new best), ``"H0"``, or None
+        (undecided, or no test). llr, games: the test's ratio and games. best: the
+        best player after it.
+    """
+
+    generation: int
+    label: str
+    against: str | None
+    test: str
+    decision: str | None
+    llr: float | None
+    games: int
+    best: str
+
+    def line(self) -> str:
+        if self.against is None:
+            return f"gate: {self.label} is the best ({'no gate' if not self.test else 'no best before it'})"
+        verdict = f"{self.label} is the best now" if self.decision == "H1" else f"{self.against} stays the best"
+        return f"gate: {self.label} vs {self.against} (the best): {self.test}: {verdict}"
+
+
 def ratings_table(rows: Sequence[LeagueRow]) -> str:
     lines = ["| player | rating | 95% interval | games |", "|---|---|---|---|"]
     lines += [f"| {r.label} | {r.rating:+.0f} | {r.lo:+.0f} .. {r.hi:+.0f} | {r.games} |" for r in rows]
@@ -186,6 +228,31 @@ DONE = "ratings.json"
 """A generation's folder holds this once its league games are played: it is finished."""
 POOL = "pool.json"
 """The opponent pool's loss counts after the last finished generation."""
+GATES = "gates.json"
+"""What the gate said about every finished generation (:class:`GateRow`)."""
+BEST = "best.json"
+"""The best player after the last finished generation: ``{"label", "spec", "generation"}``."""
+
+
+def gate(config: TrainConfig, new: PlayerSpec, best: PlayerSpec | None, generation: int, out: Path,
+         settings: GameSettings, runner: Runner) -> GateRow:
+    """Test generation ``new`` against the ``best`` so far (a match in
+    ``OUT/gates/<label>``, stopped by its SPRT, resumed like any match): it becomes the
+    best only if the test accepts H1."""
+    if config.gate is None or best is None:
+        return GateRow(generation, new.label, None, "" if config.gate is None else "no test", None, None, 0,
+                       new.label)
+    test = Sprt(*config.gate, config.gate_alpha, config.gate_beta)
+    result = evaluation.play_match(new, best, games=config.gate_games, seed=derive_seed(config.seed, 3000 + generation),
+                                   out=out / "gates" / new.label, settings=settings, runner=runner, sprt=test)
+    status = result.sprt
+    return GateRow(generation, new.label, best.label, str(status), status.decision, status.llr, status.games,
+                   new.label if status.decision == "H1" else best.label)
+
+
+def _generation(label: str) -> int | None:
+    """The generation a label names (``gen_003``: 3), None for an anchor."""
+    return int(label[4:]) if label.startswith("gen_") and label[4:].isdigit() else None
 
 
 def finished_generations(out: str | Path) -> int:
@@ -207,7 +274,8 @@ def run(config: TrainConfig, learner: Learner, pool: OpponentPool, out: str | Pa
         runner: Runner | None = None, echo: Callable[[str], None] = print, resume: bool = False) -> list[LeagueRow]:
     """Train ``config.generations`` generations of ``config.stage`` steps (the last one
     what is left of ``config.steps``), growing the pool and the league (``OUT/league``,
-    an ``evaluation`` league folder that ``pool-arena report`` reads); the rating history.
+    an ``evaluation`` league folder that ``pool-arena report`` reads) and gating each
+    generation against the best so far (:func:`gate`); the rating history.
 
     A folder that already holds a run is refused unless ``resume``; then the run goes on
     after its last finished generation (its configuration must be the stored one but for
@@ -226,6 +294,8 @@ def run(config: TrainConfig, learner: Learner, pool: OpponentPool, out: str | Pa
     for k, name in enumerate(config.anchors):
         pool.add(name, agents.make(name, seed=derive_seed(config.seed, 1000 + k), rules=config.rules))
     history: list[LeagueRow] = []
+    gates: list[GateRow] = []
+    best = players[0] if players else None
     trained = 0
     if done:
         for gen in range(1, done + 1):
@@ -235,10 +305,18 @@ def run(config: TrainConfig, learner: Learner, pool: OpponentPool, out: str | Pa
         history = [LeagueRow(**h) for h in json.loads((out / "ratings.json").read_text())] \
             if (out / "ratings.json").is_file() else []
         history = [h for h in history if h.generation <= done]
+        if (out / GATES).is_file():
+            gates = [GateRow(**g) for g in json.loads((out / GATES).read_text()) if g["generation"] <= done]
+        if gates:
+            best = next(p for p in players if p.label == gates[-1].best)
+        else:  # a run from before gates: every generation was the best
+            best = players[-1]
         if (out / POOL).is_file():
             pool.restore_counts(json.loads((out / POOL).read_text()))
         learner.restore(out / f"gen_{done:03d}")
         trained = min(done * config.stage, config.steps)
+    if best is not None:
+        pool.set_best(best.label)
     curve = _curve_rows(out, trained) if resume else []
     if resume:
         echo(f"resuming after generation {done} of {config.generations}")
@@ -262,8 +340,15 @@ def run(config: TrainConfig, learner: Learner, pool: OpponentPool, out: str | Pa
                                            settings=league_settings, runner=runner or Runner(workers=1))
             rows = [LeagueRow(gen, r.label, r.rating, r.lo, r.hi, r.tally.games) for r in result.ratings]
         history.extend(rows)
+        verdict = gate(config, players[-1], best, gen, out, league_settings, runner or Runner(workers=1))
+        gates.append(verdict)
+        best = next(p for p in players if p.label == verdict.best)
+        pool.set_best(best.label)
         dumped = [attrs.asdict(r) for r in history]
         (out / "ratings.json").write_text(json.dumps(dumped, indent=1))
+        (out / GATES).write_text(json.dumps([attrs.asdict(g) for g in gates], indent=1))
+        (out / BEST).write_text(json.dumps({"label": best.label, "spec": best.spec,
+                                            "generation": _generation(best.label)}, indent=1))
         (out / POOL).write_text(json.dumps(pool.counts(), indent=1))
         write_curve(curve, out / CURVE, "won")
         if rows:
@@ -274,11 +359,14 @@ def run(config: TrainConfig, learner: Learner, pool: OpponentPool, out: str | Pa
                             "train/episode_return": float(np.mean([r[1] for r in new])),
                             "train/episodes": float(len(new))})
         scalars.update(getattr(learner, "losses", dict)())
+        if verdict.against is not None:
+            scalars.update({"gate/accepted": float(verdict.decision == "H1"), "gate/llr": float(verdict.llr),
+                            "gate/games": float(verdict.games)})
         scalars.update({f"pool/loss_rate/{lab}": float(r) for lab, r in zip(pool.labels, pool.loss_rates())})
         log.scalars(trained, scalars)
         (path / DONE).write_text(json.dumps([h for h in dumped if h["label"] == path.name], indent=1))
         rates = ", ".join(f"{lab} {100 * r:.0f}%" for lab, r in zip(pool.labels, pool.loss_rates()))
-        echo(f"generation {gen}: learner loss rate vs pool: {rates}\n{ratings_table(rows)}\n")
+        echo(f"generation {gen}: learner loss rate vs pool: {rates}\n{ratings_table(rows)}\n{verdict.line()}\n")
     return history
 
 

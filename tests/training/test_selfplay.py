@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import agents
+from agents.random_agent import RandomAgent
 import evaluation
 from pool_marl.config import GameConfig
 from pool_marl.curriculum import RandomLayout
@@ -86,8 +87,14 @@ def test_sampling_latest_uniform_and_prioritised():
     latest.add("a", None)
     latest.add("b", None)
     assert list(latest.probabilities()) == [0.0, 1.0]
+    best = OpponentPool("best", seed=0)
+    for name in ("a", "b", "c"):
+        best.add(name, None)
+    assert list(best.probabilities()) == [1.0, 0.0, 0.0]  # the first until a gate says otherwise
+    best.set_best("b")
+    assert list(best.probabilities()) == [0.0, 1.0, 0.0]
     with pytest.raises(ValueError, match="sampling"):
-        OpponentPool("best")
+        OpponentPool("strongest")
 
 
 def test_checkpoint_loads_as_a_player_and_plays_legal_candidates(tmp_path):
@@ -118,7 +125,8 @@ def test_checkpoint_plays_a_match_by_its_path(tmp_path):
 
 
 def test_loop_grows_the_league_and_writes_ratings(tmp_path):
-    settings = TrainConfig(steps=20, stage=10, sampling="uniform", games=4, balls=1, seed=5, league_layout=SMALL)
+    settings = TrainConfig(steps=20, stage=10, sampling="uniform", games=4, balls=1, seed=5, league_layout=SMALL,
+                           gate=None)
     pool = OpponentPool(settings.sampling, seed=0)
     lines = []
     history = run(settings, NumpyLearner(0), pool, tmp_path, runner=evaluation.Runner(backend="serial"),
@@ -144,7 +152,8 @@ def test_loop_grows_the_league_and_writes_ratings(tmp_path):
 
 
 def test_a_rerun_never_overwrites_and_resume_goes_on_after_the_last_finished_generation(tmp_path):
-    settings = TrainConfig(steps=20, stage=10, sampling="pfsp", games=4, balls=1, seed=5, league_layout=SMALL)
+    settings = TrainConfig(steps=20, stage=10, sampling="pfsp", games=4, balls=1, seed=5, league_layout=SMALL,
+                           gate=None)
     serial = evaluation.Runner(backend="serial")
     with pytest.raises(KeyboardInterrupt):
         run(settings, StopAt(0, stop=2), OpponentPool("pfsp", seed=0), tmp_path, runner=serial, echo=lambda _: None)
@@ -176,15 +185,16 @@ def test_ctrl_c_in_the_command_is_one_line(tmp_path, monkeypatch, capsys):
     from training import ppo
 
     monkeypatch.setattr(ppo.PPOLearner, "for_selfplay", classmethod(lambda cls, pool, config, **kw: StopAt(0, stop=1)))
-    rc = selfplay.main(["--steps", "5", "--stage", "5", "--games", "4", "--out", str(tmp_path / "run")])
+    rc = selfplay.main(["--steps", "5", "--stage", "5", "--games", "4", "--gate", "none", "--out", str(tmp_path / "run")])
     err = capsys.readouterr().err.strip()
     assert rc == 130 and err.splitlines() == [err] and "0 finished generations kept" in err and "--resume" in err
-    rc = selfplay.main(["--steps", "5", "--stage", "5", "--games", "4", "--out", str(tmp_path / "run")])
+    rc = selfplay.main(["--steps", "5", "--stage", "5", "--games", "4", "--gate", "none", "--out", str(tmp_path / "run")])
     assert rc == 2 and "already holds a run" in capsys.readouterr().err
 
 
 def test_resume_after_a_stop_in_the_league_keeps_the_saved_checkpoint(tmp_path):
-    settings = TrainConfig(steps=10, stage=10, sampling="uniform", games=4, balls=1, seed=5, league_layout=SMALL)
+    settings = TrainConfig(steps=10, stage=10, sampling="uniform", games=4, balls=1, seed=5, league_layout=SMALL,
+                           gate=None)
     serial = evaluation.Runner(backend="serial")
     run(settings, NumpyLearner(0), OpponentPool("uniform", seed=0), tmp_path, runner=serial, echo=lambda _: None)
     (tmp_path / "gen_001" / "ratings.json").unlink()  # as if stopped during its league games
@@ -226,7 +236,8 @@ def test_seeds_run_one_league_each_and_plot_the_band(tmp_path, monkeypatch, caps
         return NumpyLearner(config.seed)
 
     monkeypatch.setattr(ppo.PPOLearner, "for_selfplay", classmethod(learner))
-    argv = ["--seeds", "3,4,5", "--steps", "10", "--stage", "10", "--games", "4", "--balls", "1", "--league-layout",
+    argv = ["--seeds", "3,4,5", "--steps", "10", "--stage", "10", "--games", "4", "--gate", "none", "--balls", "1",
+            "--league-layout",
             json.dumps(SMALL), "--out", str(tmp_path / "run")]
     assert selfplay.main(argv) == 0
     assert made == [3, 4, 5]
@@ -239,3 +250,91 @@ def test_seeds_run_one_league_each_and_plot_the_band(tmp_path, monkeypatch, caps
     assert "learning curves over seeds 3, 4, 5" in capsys.readouterr().out
     assert selfplay.main(argv) == 2  # every seed's folder is used now
     assert "already holds a run" in capsys.readouterr().err
+
+
+class Forfeiter(RandomAgent):
+    """Forfeits every game at its first decision: a player every other beats."""
+
+    name = "forfeiter"
+
+    def act(self, observation):
+        raise RuntimeError("resigns")
+
+
+class Scripted:
+    """A checkpoint kind whose directory names the player it plays (``params.plays``)."""
+
+    def __init__(self, path, plays, seed=None, **kw):
+        self.player = Forfeiter(seed) if plays == "forfeiter" else agents.make(plays, seed=seed)
+        self.name = Path(path).name
+
+    def act(self, observation):
+        return self.player.act(observation)
+
+    def reset(self, seed=None):
+        self.player.reset(seed)
+
+
+class ScriptedLearner(NumpyLearner):
+    """Its generations play as ``plays[k]`` (a player of known strength), whatever it learned."""
+
+    def __init__(self, plays):
+        super().__init__(0)
+        self.plays = list(plays)
+
+    def save(self, path, settings):
+        path = Path(path)
+        path.mkdir(parents=True, exist_ok=True)
+        (path / "player.json").write_text(json.dumps({"player": "scripted", "params": {"plays": self.plays.pop(0)}}))
+        (path / "settings.json").write_text(json.dumps({"steps_trained": self.steps, **settings}))
+        return path
+
+    def restore(self, path):
+        self.steps = json.loads((Path(path) / "settings.json").read_text())["steps_trained"]
+
+
+@pytest.fixture
+def scripted(monkeypatch):
+    monkeypatch.setitem(agents.registry.CHECKPOINTS, "scripted", Scripted)
+    monkeypatch.setitem(agents.registry.REGISTRY, "forfeiter", Forfeiter)
+
+
+def test_a_generation_becomes_the_best_only_if_its_sequential_test_accepts(tmp_path, scripted):
+    """The first anchor forfeits every game: generation 1 (random) beats it, H1, the
+    best; generation 2 forfeits every game: H0 against generation 1, which stays the best."""
+    config = TrainConfig(steps=20, stage=10, sampling="best", games=4, seed=5, anchors=("forfeiter",),
+                         league_layout=SMALL, gate=(0.0, 400.0), gate_alpha=0.2, gate_beta=0.2, gate_games=16)
+    pool, lines = OpponentPool("best", seed=0), []
+    run(config, ScriptedLearner(["random", "forfeiter"]), pool, tmp_path, runner=evaluation.Runner(backend="serial"),
+        echo=lines.append)
+    gates = json.loads((tmp_path / "gates.json").read_text())
+    assert [(g["label"], g["against"], g["decision"], g["best"]) for g in gates] == [
+        ("gen_001", "forfeiter", "H1", "gen_001"), ("gen_002", "gen_001", "H0", "gen_001")]
+    assert all(0 < g["games"] < 16 for g in gates)  # stopped by the test, not by the cap
+    assert gates[0]["test"].startswith("SPRT [0, 400] accepted H1 after")
+    assert json.loads((tmp_path / "best.json").read_text()) == {"label": "gen_001", "spec": str(tmp_path / "gen_001"),
+                                                                "generation": 1}
+    assert pool.labels[pool.best] == "gen_001" and list(pool.probabilities()) == [0.0, 1.0, 0.0]
+    assert "gate: gen_001 vs forfeiter (the best): SPRT [0, 400] accepted H1" in lines[0]
+    assert lines[1].rstrip().endswith("gen_001 stays the best")
+    assert evaluation.load_match(tmp_path / "gates" / "gen_002").config.labels == ("gen_002", "gen_001")
+    assert json.loads((tmp_path / "gates" / "gen_002" / "summary.json").read_text())["sprt"]["decision"] == "H0"
+    logged = read_scalars(next((tmp_path / "tb").iterdir()))
+    assert [(s, v) for s, tag, v in logged if tag == "gate/accepted"] == [(10, 1.0), (20, 0.0)]
+    # Resumed longer, the best is the stored one: generation 3 (random) is tested against gen_001.
+    longer = attrs.evolve(config, steps=30)
+    pool = OpponentPool("best", seed=0)
+    run(longer, ScriptedLearner(["forfeiter"]), pool, tmp_path, runner=evaluation.Runner(backend="serial"),
+        echo=lambda _: None, resume=True)
+    assert pool.labels[pool.best] == "gen_001"
+    assert [g["against"] for g in json.loads((tmp_path / "gates.json").read_text())] == ["forfeiter", "gen_001",
+                                                                                          "gen_001"]
+
+
+def test_without_a_gate_every_generation_is_the_best(tmp_path, scripted):
+    config = TrainConfig(steps=20, stage=10, games=4, seed=5, anchors=("random",), league_layout=SMALL, gate=None)
+    lines = []
+    run(config, ScriptedLearner(["forfeiter", "forfeiter"]), OpponentPool("best", seed=0), tmp_path,
+        runner=evaluation.Runner(backend="serial"), echo=lines.append)
+    assert [g["best"] for g in json.loads((tmp_path / "gates.json").read_text())] == ["gen_001", "gen_002"]
+    assert not (tmp_path / "gates").exists() and "gate: gen_002 is the best (no gate)" in lines[-1]

@@ -44,12 +44,18 @@ def test_both_commands_share_the_defaults_and_have_every_field_they_read_on_the_
     assert given == attrs.evolve(TrainConfig(), hidden=(8, 8), learning_rate=0.01, anchors=("random", "basic"),
                                  league_layout={"cue": [0.5, 0.5], "8": [0.5, 1.5]}, rules="standard")
     assert TrainConfig.from_dict(given.to_dict()) == given  # what config.json holds comes back
+    gates = {("--gate", "none"): None, ("--gate=-50,50",): (-50.0, 50.0), (): (0.0, 100.0)}
+    for argv, gate in gates.items():
+        config = cfg.from_arguments(_parser(cfg.SELFPLAY).parse_args(list(argv)))
+        assert config.gate == gate and TrainConfig.from_dict(config.to_dict()) == config
     assert TrainConfig(steps=8000, stage=2000).generations == 4 and TrainConfig(steps=10, stage=4).generations == 3
 
 
 @pytest.mark.parametrize("bad, field", [({"games": 6}, "games"), ({"rollouts": 0}, "rollouts"),
                                         ({"rules": "snooker"}, "rules"), ({"hidden": ()}, "hidden"),
-                                        ({"noise_ramp": 2.0}, "noise_ramp"), ({"league_layout": [1]}, "league_layout")])
+                                        ({"noise_ramp": 2.0}, "noise_ramp"), ({"league_layout": [1]}, "league_layout"),
+                                        ({"gate": (100, 0)}, "gate"), ({"gate": "0,x"}, "gate"),
+                                        ({"gate_alpha": 0.5}, "gate"), ({"gate_games": 10}, "gate_games")])
 def test_a_bad_value_is_one_line_naming_the_field(bad, field):
     with pytest.raises(ValueError, match=f"^{field}: "):
         TrainConfig(**bad)
