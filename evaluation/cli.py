@@ -5,6 +5,7 @@
     pool-arena match new basic --games 120 --workers 2 --seed 7 --out runs/new-basic
     pool-arena match champion basic_pro --sprt 0,100 --games 400   # stop once decided
     pool-arena league new basic basic_pro random --games 40 --out runs/four
+    pool-arena league mine=my_player:Cls --out runs/four   # a player joins: only its pairs, the stored settings
     pool-arena report runs/new-basic      # the tables again, from the records
     pool-arena report runs/new-basic --html   # an HTML report (the rendering part)
     pool-arena replay runs/new-basic --game 3 --out game3.html

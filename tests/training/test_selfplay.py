@@ -338,3 +338,21 @@ def test_without_a_gate_every_generation_is_the_best(tmp_path, scripted):
         runner=evaluation.Runner(backend="serial"), echo=lines.append)
     assert [g["best"] for g in json.loads((tmp_path / "gates.json").read_text())] == ["gen_001", "gen_002"]
     assert not (tmp_path / "gates").exists() and "gate: gen_002 is the best (no gate)" in lines[-1]
+
+
+def test_the_self_play_league_grows_from_the_command_line(tmp_path, capsys):
+    """``pool-arena league LABEL=DIR --out OUT/league``: the run's settings (no decision
+    limit, its layout and games a pair), only the new player's pairs played."""
+    from evaluation.cli import main
+
+    config = TrainConfig(steps=10, stage=10, games=4, seed=5, league_layout=SMALL, gate=None)
+    run(config, NumpyLearner(0), OpponentPool("uniform", seed=0), tmp_path, runner=evaluation.Runner(backend="serial"),
+        echo=lambda _: None)
+    old = (tmp_path / "league" / "random-vs-gen_001" / "games.jsonl").read_bytes()
+    mine = save_checkpoint(tmp_path / "elsewhere" / "mine", random_layers(9), VIEW, {})
+    assert main(["league", f"mine={mine}", "--out", str(tmp_path / "league"), "--backend", "serial",
+                 "--no-progress"]) == 0, capsys.readouterr().err
+    league = evaluation.load_league(tmp_path / "league")
+    assert league.config.labels == ("random", "gen_001", "mine") and league.config.settings.decision_timeout is None
+    assert (tmp_path / "league" / "random-vs-gen_001" / "games.jsonl").read_bytes() == old
+    assert sorted(len(m.records) for m in league.matches.values()) == [4, 4, 4]
