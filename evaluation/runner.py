@@ -33,12 +33,14 @@ at once.
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import json
 import multiprocessing
 import multiprocessing.connection
 import os
 import pickle
+import shutil
 import signal
 import sys
 import tempfile
@@ -317,33 +319,71 @@ def _run_guarded(tasks: Iterator[GameTask], workers: int) -> Iterator[tuple[Game
                 for w in busy:
                     if w.conn not in ready and w.proc.sentinel not in ready:
                         continue
-                    task, answer = w.task, w.result()
-                    if answer is None:  # the worker is gone: its game is a forfeit
-                        record = w.lost()
-                        w.task = None
-                        w.stop()
+                    task, record, alive = _collect(w)
+                    if not alive:
                         pool.remove(w)
-                        yield task, record
-                        continue
-                    w.task = None
-                    kind, value = answer
-                    if kind == "bug":
-                        raise RuntimeError(f"game {task.index} of {task.key} failed in the evaluator "
-                                           f"(not a player's fault):\n{value}")
-                    yield task, value
+                    yield task, record
         finally:
             for w in pool:
                 w.stop()
 
 
+def _collect(w: _Worker) -> tuple[GameTask, GameRecord, bool]:
+    """The task worker ``w`` has just ended (it answered or died), its record, and
+    whether ``w`` lives on: a worker that died is stopped, its game a forfeit."""
+    task, answer = w.task, w.result()
+    if answer is None:  # the worker is gone: its game is a forfeit
+        record = w.lost()
+        w.task = None
+        w.stop()
+        return task, record, False
+    w.task = None
+    kind, value = answer
+    if kind == "bug":
+        raise RuntimeError(f"game {task.index} of {task.key} failed in the evaluator (not a player's fault):\n{value}")
+    return task, value, True
+
+
+_KEPT: list[_Worker] = []
+"""This process' guarded worker of :func:`kept_game` (a Ray worker process'), kept for
+its next games: as a process backend's worker does, it starts once (its imports, its
+players' zygote) and plays game after game."""
+
+
+def _drop_kept() -> None:
+    for w in _KEPT:
+        w.stop()
+        shutil.rmtree(w.stall.parent, ignore_errors=True)
+    _KEPT.clear()
+
+
+atexit.register(_drop_kept)  # a no-op but in a process that kept a worker
+
+
+def kept_game(task: GameTask) -> GameRecord:
+    """One game in this process' kept guarded worker (started by its first game,
+    replaced when it died): what a Ray task plays, so that a Ray process pays a
+    worker's start once, not every game."""
+    if _KEPT and not _KEPT[0].proc.is_alive():
+        _drop_kept()
+    if not _KEPT:
+        _KEPT.append(_Worker(_mp_context(), Path(tempfile.mkdtemp(prefix="pool-arena-kept-")), 0))
+    w = _KEPT[0]
+    w.start(task)
+    multiprocessing.connection.wait([w.conn, w.proc.sentinel])
+    _, record, alive = _collect(w)
+    if not alive:
+        _drop_kept()
+    return record
+
+
 def _ray_game(task: GameTask) -> GameRecord:
-    """One game in a guarded worker on this Ray node (its id kept in ``meta.timing.node``)."""
+    """One game on this Ray node (:func:`kept_game`), the node's id kept in ``meta.timing.node``."""
     import ray
 
-    for _, record in _run_guarded(iter([task]), 1):
-        record.meta.setdefault("timing", {})["node"] = ray.get_runtime_context().get_node_id()
-        return record
-    raise AssertionError("no record")
+    record = kept_game(task)
+    record.meta.setdefault("timing", {})["node"] = ray.get_runtime_context().get_node_id()
+    return record
 
 
 def import_ray() -> Any:

@@ -37,3 +37,25 @@ def test_ray_equals_serial_and_enforces_the_timeout():
     distributed = evaluation.play_match(*players, runner=Runner(workers=2, backend="ray"), **kw)
     assert strip_times(distributed.records) == strip_times(serial.records)
     assert any(r.forfeit and r.forfeit.kind == "timeout" for r in distributed.records)
+
+
+def test_a_kept_worker_plays_game_after_game_and_is_replaced_when_it_dies():
+    """What a Ray task plays on: one guarded worker per process, started by its first game."""
+    from evaluation import runner
+    from evaluation.config import MatchConfig, PlayerSpec
+
+    tasks = list(MatchConfig(players=(PlayerSpec("random"), PlayerSpec("random")), games=4, seed=3,
+                             settings=GameSettings(GameConfig(layout=SMALL))).tasks("m"))
+    crash = MatchConfig(players=(PlayerSpec("arena_helpers:OsExit"), PlayerSpec("random")), games=4, seed=3,
+                        settings=GameSettings(GameConfig(layout=SMALL)))
+    try:
+        first, second = runner.kept_game(tasks[0]), runner.kept_game(tasks[1])
+        assert first.meta["timing"]["pid"] == second.meta["timing"]["pid"]  # one worker, started once
+        assert strip_times([first, second]) == strip_times([runner.run_task(t) for t in tasks[:2]])
+        lost = runner.kept_game(next(crash.tasks("c")))  # its player ends the worker
+        assert lost.forfeit.kind == "crash" and lost.forfeit.seat == "player_0"
+        third = runner.kept_game(tasks[2])
+        assert third.meta["timing"]["pid"] != first.meta["timing"]["pid"] and not third.forfeit  # a new worker
+    finally:
+        runner._drop_kept()
+    assert runner._KEPT == []
