@@ -34,8 +34,9 @@ def run_league(
     """Play (or resume) a round robin: every pair of ``players`` plays ``games`` games.
 
     Arguments are as for :func:`evaluation.play_match` (``games`` is per pair). Called
-    again on the same ``out`` with players appended to the list, the league grows:
-    only the pairs with a new player are played.
+    again on the same ``out``, the league grows by the players it does not hold (its
+    own keep their places and may be named again or left out): only the pairs with a
+    new player are played (see :func:`evaluation.config.prepare`).
     """
     config: LeagueConfig = prepare("league", players, games, seed, settings or GameSettings(), out)
     out = None if out is None else Path(out)
