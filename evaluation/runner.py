@@ -225,7 +225,10 @@ def _worker_main(conn: Any, cells: Any, stall_path: str, grace: float) -> None:
     while True:
         try:
             task = conn.recv()
-        except EOFError:
+        except EOFError:  # the parent is gone (a Ray process ended): nobody reads the stall file now
+            with contextlib.suppress(OSError):
+                os.unlink(stall_path)
+                os.rmdir(os.path.dirname(stall_path))  # a kept worker's own folder (others hold more: left)
             return
         if task is None:
             return

@@ -59,3 +59,20 @@ def test_a_kept_worker_plays_game_after_game_and_is_replaced_when_it_dies():
     finally:
         runner._drop_kept()
     assert runner._KEPT == []
+
+
+def test_a_kept_worker_whose_parent_is_gone_leaves_no_files():
+    """A Ray process ends without its exit handlers: its kept worker sees the pipe close,
+    removes its stall file and folder, and ends."""
+    from evaluation import runner
+    from evaluation.config import MatchConfig, PlayerSpec
+
+    task = next(MatchConfig(players=(PlayerSpec("random"), PlayerSpec("random")), games=4, seed=3,
+                            settings=GameSettings(GameConfig(layout=SMALL))).tasks("m"))
+    runner.kept_game(task)
+    w = runner._KEPT.pop()
+    folder = w.stall.parent
+    assert w.stall.exists()
+    w.conn.close()  # as when its parent dies
+    w.proc.join(30)
+    assert w.proc.exitcode == 0 and not folder.exists()
