@@ -23,7 +23,7 @@ import numpy as np
 from pool_marl import jit_cache
 from pool_marl.engine import shot as compiled
 from pool_marl.noise import NoiseModel
-from pool_marl.physics import MAX_EVENTS, compiled_events, engine_name, noisy, shot_events
+from pool_marl.physics import MAX_EVENTS, compiled_logs, engine_name, noisy, read_events, shot_events
 from pool_marl.rules import Ruleset, ShotOutcome
 from pool_marl.shot import rules_for, simulate_and_judge
 from pool_marl.table_state import TableState
@@ -107,21 +107,40 @@ def simulate_batch(
         state, strike = ruleset.prepare(states[i], actions[i], clip=True)
         shots.append((ruleset, state, strike, noisy(strike, rngs[i], noises[i])))
     jit_cache.notice_once()
+    chunks = _chunks(n, threads)
 
-    def play(i: int) -> ShotOutcome | None:
-        ruleset, state, strike, played = shots[i]
-        events = compiled_events(state, played, strike, max_events)
-        return None if events is None else ruleset.judge(state, events)
+    def play(c: int) -> list:
+        """Chunk ``c``'s shots: the compiled loop for all of them in one call without the
+        GIL, then each log read and judged (None for a shot stock pooltool must run, or
+        the compiled loop's reason)."""
+        lo, hi = chunks[c], chunks[c + 1]
+        logs = compiled_logs([shots[i][1] for i in range(lo, hi)], [shots[i][3] for i in range(lo, hi)], max_events)
+        out = []
+        for i, log in zip(range(lo, hi), logs):
+            if isinstance(log, str):
+                out.append(log)
+            else:
+                ruleset, state, strike, played = shots[i]
+                out.append(ruleset.judge(state, read_events(state, played, log, max_events, requested=strike)))
+        return out
 
     with compiled.collector_paused():
-        out = _run_threads(play, n, threads)
+        out = [x for part in _run_threads(play, len(chunks) - 1, threads) for x in part]
         for i, outcome in enumerate(out):
-            if outcome is None:  # the serial path: stock pooltool (counted), or its error
+            if isinstance(outcome, str):  # the serial path: stock pooltool (counted), or its error
                 ruleset, state, strike, played = shots[i]
-                out[i] = ruleset.judge(state, shot_events(state, played, strike, max_events, engine)[0])
+                out[i] = ruleset.judge(state, shot_events(state, played, strike, max_events, engine, log=outcome)[0])
             else:
                 compiled.STATS["compiled"] += 1
     return out
+
+
+def _chunks(n: int, threads: int) -> list[int]:
+    """Bounds of the chunks ``n`` shots are played in: about four a thread (so a thread
+    that finishes early takes another, and one reads its logs while another's compiled
+    loop runs), at most 16 shots each."""
+    size = max(1, min(16, -(-n // (4 * threads))))
+    return list(range(0, n, size)) + [n]
 
 
 _POOLS: dict[int, ThreadPoolExecutor] = {}

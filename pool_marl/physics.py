@@ -243,38 +243,52 @@ def _read_log(state: TableState, played: Action, log: ShotLog, max_events: int,
     )
 
 
-def run_pooltool(system: pt.System, max_events: int, *, engine: str = "compiled",
-                 keep: bool = False) -> ShotLog | None:
-    """The one simulation of every shot: ``system`` on ``engine``. The compiled engine
-    returns its event log and leaves ``system`` as it was, unless the shot is ``keep``
-    (then ``system`` is simulated in place with its events and histories, equal to
-    stock's) or was handed to stock pooltool (then ``system`` is simulated in place
-    and None returned). Stock pooltool simulates ``system`` in place."""
+_TABLES = compiled.Tables(BALL_IDS, [BALL_PARAMS] * len(BALL_IDS), TABLE, CUE, pt.Cue(cue_ball_id=CUE).specs)
+"""The compiled loop's view of every shot's table: :func:`build_system`'s balls, table and cue."""
+
+
+def compiled_logs(states, played, max_events: int) -> list:
+    """The compiled loop's :class:`ShotLog` of every shot (``played[b]`` from
+    ``states[b]``), straight from the states' arrays (no pooltool object), in one call
+    without the GIL; or, for a shot stock pooltool must run, why (a string). Counts
+    nothing and builds no System (:func:`run_pooltool` builds one for a string)."""
+    XY = np.array([s.xy for s in states])
+    ON = ~np.array([s.pocketed for s in states])
+    C = np.array([(a.V0, a.phi, a.theta, a.a, a.b) for a in played], dtype=np.float64).reshape(len(played), 5)
+    try:
+        return compiled.run_tables(_TABLES, XY, ON, C, max_events)
+    except Exception as e:  # noqa: BLE001  stock decides: the same result, or the same error
+        return [repr(e)] * len(played)
+
+
+def run_pooltool(state: TableState, played: Action, max_events: int, *, engine: str = "compiled",
+                 keep: bool = False, log: ShotLog | str | None = None) -> ShotLog | pt.System:
+    """The one simulation of every shot: ``played`` from ``state`` on ``engine``; what
+    :func:`read_events` reads. The compiled engine returns its event log and builds no
+    System, unless the shot is ``keep`` (a System simulated with its events and
+    histories, equal to stock's) or is handed to stock pooltool (``log``: the compiled
+    loop's answer if already asked, a string for stock). Stock pooltool simulates a
+    fresh System."""
+    if engine == "compiled" and not keep:
+        if log is None:
+            log = compiled_logs([state], [played], max_events)[0]
+        if isinstance(log, ShotLog):
+            return log
+    system = build_system(state, played, reuse=not keep)
     if engine == "stock":
         pt.simulate(system, inplace=True, max_events=max_events)
-        return None
-    if keep:
+    elif keep:
         compiled.simulate(system, inplace=True, max_events=max_events)
-        return None
-    return compiled.log_or_stock(system, max_events)
-
-
-def _event_loop(system: pt.System, max_events: int, engine: str, keep: bool) -> tuple[ShotLog | None, str | None]:
-    """Simulate ``system`` with :func:`run_pooltool`. Returns its log (or None) and
-    None, or the message if it raised (a failing simulation must not kill a game; the
-    ruleset judges it). Only this call is guarded: our own event reading is not."""
-    jit_cache.notice_once()
-    try:
-        return run_pooltool(system, max_events, engine=engine, keep=keep), None
-    except Exception as e:  # noqa: BLE001 - pooltool's failure, reported in ShotEvents.error
-        return None, f"{type(e).__name__}: {e}"
+    else:
+        compiled.stock_in_place(system, max_events, log)
+    return system
 
 
 def _simulated(state: TableState, action: Action, rng: np.random.Generator | None, noise,
                max_events: int, keep: bool, engine: str | None = None) -> tuple[ShotEvents, pt.System | None]:
     """The shot's events and, if ``keep``, its simulated ``System`` with the balls'
-    histories. Otherwise the System is freed before the collector runs again, so none
-    of its objects is ever walked by a collection."""
+    histories. Otherwise no System is built (the compiled loop) or it is freed before
+    the collector runs again, so none of its objects is ever walked by a collection."""
     if not isinstance(action, Action):
         raise TypeError(f"simulate: expected an Action, got {type(action).__name__} "
                         "(a ruleset's prepare() turns a player's action into one)")
@@ -285,30 +299,22 @@ def _simulated(state: TableState, action: Action, rng: np.random.Generator | Non
 
 
 def shot_events(state: TableState, played: Action, action: Action, max_events: int, engine: str,
-                keep: bool = False) -> tuple[ShotEvents, pt.System | None]:
+                keep: bool = False, log: ShotLog | str | None = None) -> tuple[ShotEvents, pt.System | None]:
     """The events of ``played`` (``action`` after its noise) from ``state`` on
     ``engine``, and the simulated ``System`` if ``keep`` (the part of a shot after the
-    noise draw; :mod:`pool_marl.batch` runs it for the shots its threads hand back)."""
-    system = build_system(state, played, reuse=not keep)
-    log, error = _event_loop(system, max_events, engine, keep)
-    if error is not None:
-        shot = ShotEvents(played, None, (), (), state, error=error, requested=action)
-    else:
-        shot = read_events(state, played, system if log is None else log, max_events, requested=action)
-    return shot, system if keep else None
-
-
-def compiled_events(state: TableState, played: Action, action: Action, max_events: int) -> ShotEvents | None:
-    """:func:`shot_events` on the compiled engine, for a worker thread: the compiled
-    loop (without the GIL) and its log read, or None where the serial path would hand
-    the shot to stock pooltool (which then runs in the caller's thread). Counts nothing
-    (the caller counts) and leaves the garbage collector alone (the caller pauses it)."""
-    system = build_system(state, played, reuse=True)
+    noise draw; :mod:`pool_marl.batch` passes the compiled loop's ``log`` it got for the
+    shot). A failing simulation must not kill a game: its message goes to
+    ``ShotEvents.error`` (the ruleset judges it); only :func:`run_pooltool` is guarded,
+    our own event reading is not."""
+    jit_cache.notice_once()
     try:
-        log = compiled.run_log(system, None, max_events)
-    except Exception:  # noqa: BLE001  the serial path (shot_events) decides: stock, or its error
-        return None
-    return read_events(state, played, log, max_events, requested=action)
+        result = run_pooltool(state, played, max_events, engine=engine, keep=keep, log=log)
+    except Exception as e:  # noqa: BLE001 - pooltool's failure, reported in ShotEvents.error
+        return ShotEvents(played, None, (), (), state, error=f"{type(e).__name__}: {e}", requested=action), None
+    shot = read_events(state, played, result, max_events, requested=action)
+    if engine == "compiled" and isinstance(result, ShotLog):
+        compiled.STATS["compiled"] += 1
+    return shot, result if keep else None
 
 
 def noisy(action: Action, rng: np.random.Generator | None, noise) -> Action:

@@ -171,6 +171,10 @@ def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, L
         _put(LI, LF, k, i, S_A1, T_A1, RVW_A1, rvw, s, bt)
         if kind == BALL_BALL:
             _put(LI, LF, k, j, S_B1, T_B1, RVW_B1, rvw, s, bt)
+        else:  # no ball b: its columns zero (the log is not cleared beforehand)
+            LI[k, S_B0] = LI[k, S_B1] = 0
+            LF[k, T_B0] = LF[k, T_B1] = 0.0
+            LF[k, RVW_B0:] = 0.0
         LS[N_LOGGED] = k + 1
         LT[SHOT_T] = t_ev
         if max_events > 0 and LS[NUM_EVENTS] > max_events:  # pooltool stops every ball
@@ -187,3 +191,62 @@ def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, L
             LS[STICK_KNOWN] = 0
         LS[LAST_A] = i
         LS[LAST_B] = j if kind == BALL_BALL else -1
+
+
+NO_CUE = 6
+"""What :func:`run_tables` reports for a table without its cue ball."""
+STATUS, LOGGED, BALLS, KERNELS = 0, 1, 2, 3
+"""Columns of :func:`run_tables`' ``OUT``: the shot's status, its events logged, the balls
+on its table, and from ``KERNELS`` on the four kernel counts (``LS[CALLS:]``)."""
+N_OUT = KERNELS + 4
+
+
+@kernel
+def run_tables(XY, ON, P, G, cnt, C, MP, cue_slot, max_events, LI, LF, RVW, S, OUT):
+    """Every shot of a batch, each from a table at rest, in one call (no GIL).
+
+    Shot ``b``: the balls of the slots ``k`` with ``ON[b, k]`` (in slot order) rest at
+    ``(XY[b, k, 0], XY[b, k, 1], P[k, R])`` (pooltool's state of a ball placed on the
+    cloth), with parameters ``P[k]``; the cue (``C[b]``) strikes the ball of slot
+    ``cue_slot``. Its log goes to ``LI[b]``, ``LF[b]``, its balls' final states to
+    ``RVW[b, :n]``, ``S[b, :n]``, and ``OUT[b]`` gets its status (:data:`FINISHED` ...
+    :data:`REFUSED`, :data:`NO_CUE`), events logged, balls and kernel counts. A shot
+    whose log fills (:data:`LOG_FULL`) stops there; the caller runs it again with a
+    longer log."""
+    n_shots, n_slots = ON.shape
+    width = G.shape[0] + 1
+    for b in range(n_shots):
+        n = 0
+        cue_i = -1
+        for k in range(n_slots):
+            if ON[b, k]:
+                if k == cue_slot:
+                    cue_i = n
+                n += 1
+        OUT[b, BALLS] = n
+        if cue_i < 0:
+            OUT[b, STATUS] = NO_CUE
+            OUT[b, LOGGED] = 0
+            continue
+        rvw = np.zeros((n, 3, 3))
+        Pn = np.empty((n, P.shape[1]))
+        m = 0
+        for k in range(n_slots):
+            if ON[b, k]:
+                rvw[m, 0, 0] = XY[b, k, 0]
+                rvw[m, 0, 1] = XY[b, k, 1]
+                rvw[m, 0, 2] = P[k, R_]
+                Pn[m] = P[k]
+                m += 1
+        s = np.zeros(n, dtype=np.int64)
+        bt = np.zeros(n)
+        T, Q, LZ, PR, PM, PT, LS, LT = init_state(n, n + width)
+        H = np.empty((1, n, 3, 3))
+        Hs = np.empty((1, n), dtype=np.int64)
+        status = run(rvw, s, bt, Pn, G, cnt, C[b], MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, LS, LT,
+                     LI[b], LF[b], H, Hs, False)
+        RVW[b, :n] = rvw
+        S[b, :n] = s
+        OUT[b, STATUS] = status
+        OUT[b, LOGGED] = LS[N_LOGGED]
+        OUT[b, KERNELS:KERNELS + 4] = LS[CALLS:CALLS + 4]

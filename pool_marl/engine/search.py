@@ -159,10 +159,45 @@ def _point_triangle(px, py, x0, y0, x1, y1, x2, y2):
 
 
 @kernel
+def _orient(ax, ay, bx, by, px, py):
+    return (bx - ax) * (py - ay) - (by - ay) * (px - ax)
+
+
+@kernel
+def _segments_meet(ax, ay, bx, by, cx, cy, dx, dy):
+    """Whether the segments a-b and c-d may meet (touching and collinear ones do)."""
+    return (_orient(ax, ay, bx, by, cx, cy) * _orient(ax, ay, bx, by, dx, dy) <= 0.0
+            and _orient(cx, cy, dx, dy, ax, ay) * _orient(cx, cy, dx, dy, bx, by) <= 0.0)
+
+
+@kernel
+def _segment_triangle(ax, ay, bx, by, x0, y0, x1, y1, x2, y2):
+    """Distance from the segment (ax, ay)-(bx, by) to the triangle (0 where they meet):
+    two disjoint convex sets are nearest at a corner of one of them."""
+    if (_segments_meet(ax, ay, bx, by, x0, y0, x1, y1) or _segments_meet(ax, ay, bx, by, x1, y1, x2, y2)
+            or _segments_meet(ax, ay, bx, by, x2, y2, x0, y0)):
+        return 0.0
+    return min(_point_triangle(ax, ay, x0, y0, x1, y1, x2, y2), _point_triangle(bx, by, x0, y0, x1, y1, x2, y2),
+               _point_segment(x0, y0, ax, ay, bx, by), _point_segment(x1, y1, ax, ay, bx, by),
+               _point_segment(x2, y2, ax, ay, bx, by))
+
+
+@kernel
+def _flat(G, k):
+    """Whether linear cushion ``k``'s ends are at one height: its kernel's contact
+    then lies on the segment in the plane (the centre R from the segment's points)."""
+    return G[k, 5] == G[k, 8]
+
+
+@kernel
 def _out_of_reach(G, nl, k, R, x0, y0, x1, y1, x2, y2, D):
     """Whether no point within ``D`` of the triangle comes within touching distance of
-    table object ``k`` (a cushion's whole line, a jaw's or pocket's circle)."""
+    table object ``k`` (a linear cushion's segment, a jaw's or pocket's circle). A
+    linear cushion's kernel finds only contacts whose centre projects onto the segment,
+    so its centre is then R from the segment itself."""
     if k < nl:
+        if _flat(G, k):
+            return _segment_triangle(G[k, 3], G[k, 4], G[k, 6], G[k, 7], x0, y0, x1, y1, x2, y2) - D - R > _GAP
         lx, ly, l0 = G[k, 0], G[k, 1], G[k, 2]
         norm = math.sqrt(lx * lx + ly * ly)
         d0 = (lx * x0 + ly * y0 + l0) / norm
@@ -188,6 +223,8 @@ def _bound(t, distance, speed):
 def _object_gap(r, R, G, nl, nc, k):
     """How far the ball's centre at ``r`` is from touching table object ``k``, at least."""
     if k < nl:
+        if _flat(G, k):
+            return _point_segment(r[0], r[1], G[k, 3], G[k, 4], G[k, 6], G[k, 7]) - R
         lx, ly, l0 = G[k, 0], G[k, 1], G[k, 2]
         return abs(lx * r[0] + ly * r[1] + l0) / math.sqrt(lx * lx + ly * ly) - R
     dx, dy = r[0] - G[k, 0], r[1] - G[k, 1]

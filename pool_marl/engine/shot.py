@@ -114,8 +114,7 @@ def _geometry(table):
 
 
 def _params(b) -> list[float]:
-    p = b.params
-    return [p.R, p.m, p.u_s, p.u_sp, p.u_r, p.g, p.e_b, p.f_c, p.e_c]
+    return _params_of(b.params)
 
 
 def run_log(shot: pt.System, engine=None, max_events: int = 0, history: bool = False) -> ShotLog:
@@ -164,6 +163,71 @@ def run_log(shot: pt.System, engine=None, max_events: int = 0, history: bool = F
     K = int(LS[L.N_LOGGED])
     return ShotLog(ids, LI, LF, K, rvw, s, status == L.CAPPED, objects, int(cnt[0]), int(cnt[1]),
                    H if history else None, Hs if history else None, tuple(LS[L.CALLS:L.CALLS + 4].tolist()))
+
+
+class Tables:
+    """The fixed part of many shots on one table: the balls' ids and parameters per slot,
+    the table's rows and objects, the cue's specs (a shot's table gives which slots are
+    on it, their positions and the strike).
+
+    Attributes:
+        ids: the slots' ball ids; ``cue``: the cue ball's slot.
+        P: the slots' ball parameters (one row each, :data:`search.N_PARAMS` columns).
+        G, cnt, objects: :func:`_geometry` of the table.
+        M, end_mass: the cue's mass and its end mass.
+    """
+
+    def __init__(self, ids, params, table, cue_ball_id: str, cue_specs) -> None:
+        self.ids = tuple(ids)
+        self.cue = self.ids.index(cue_ball_id)
+        self.P = np.array([_params_of(p) for p in params], dtype=np.float64).reshape(len(self.ids), N_PARAMS)
+        self.G, self.cnt, self.objects = _geometry(table)
+        self.M, self.end_mass = cue_specs.M, cue_specs.end_mass
+
+
+def _params_of(p) -> list[float]:
+    return [p.R, p.m, p.u_s, p.u_sp, p.u_r, p.g, p.e_b, p.f_c, p.e_c]
+
+
+def run_tables(tables: Tables, XY: np.ndarray, ON: np.ndarray, C: np.ndarray, max_events: int = 0,
+               engine=None) -> list:
+    """The shots of many tables at rest through the compiled loop, in one call that
+    holds no GIL while the shots run: shot ``b`` has the balls of the slots where
+    ``ON[b]`` (at ``XY[b]``) and the strike ``C[b]`` (``V0, phi, theta, a, b``; the
+    cue's specs are appended). Returns per shot its :class:`ShotLog`, or why stock
+    pooltool must run it instead (its ``System`` is then the caller's to build), as
+    :func:`run_log` gives them for the System of that table. Counts nothing."""
+    mp = _models(engine or _stock.DEFAULT_ENGINE)
+    n = len(ON)
+    if mp is None:
+        return ["a model other than pooltool's defaults"] * n
+    CC = np.empty((n, L.N_C))
+    CC[:, :5] = C
+    CC[:, L.CUE_M], CC[:, L.END_MASS] = tables.M, tables.end_mass
+    return _run_tables(tables, np.ascontiguousarray(XY, dtype=np.float64), np.ascontiguousarray(ON, dtype=np.bool_),
+                       CC, mp, max_events, 64 if max_events <= 0 else min(max_events + 3, 1024))
+
+
+def _run_tables(tables, XY, ON, CC, mp, max_events, cap) -> list:
+    n, slots = ON.shape
+    LI = np.empty((n, cap, L.N_LI), dtype=np.int64)
+    LF = np.empty((n, cap, L.N_LF))
+    RVW = np.empty((n, slots, 3, 3))
+    S = np.empty((n, slots), dtype=np.int64)
+    OUT = np.empty((n, L.N_OUT), dtype=np.int64)
+    L.run_tables(XY, ON, tables.P, tables.G, tables.cnt, CC, mp, tables.cue, max_events, LI, LF, RVW, S, OUT)
+    out: list = []
+    ids, objects, nl, nc = tables.ids, tables.objects, int(tables.cnt[0]), int(tables.cnt[1])
+    for b, (status, logged, balls, *calls) in enumerate(OUT.tolist()):
+        if status == L.FINISHED or status == L.CAPPED:
+            on = ON[b].tolist()
+            out.append(ShotLog([ids[k] for k in range(slots) if on[k]], LI[b], LF[b], logged, RVW[b, :balls],
+                               S[b, :balls], status == L.CAPPED, objects, nl, nc, None, None, tuple(calls)))
+        elif status == L.LOG_FULL:
+            out.append(_run_tables(tables, XY[b:b + 1], ON[b:b + 1], CC[b:b + 1], mp, max_events, 4 * cap)[0])
+        else:
+            out.append("no cue ball" if status == L.NO_CUE else _REASONS[status])
+    return out
 
 
 def simulate(
@@ -216,6 +280,13 @@ def log_or_stock(shot: pt.System, max_events: int = 0) -> ShotLog | None:
         return None
     STATS["compiled"] += 1
     return log
+
+
+def stock_in_place(shot: pt.System, max_events: int, reason: str) -> None:
+    """Stock pooltool simulates ``shot`` in place (its error, if any, propagates), counted
+    with ``reason`` (why the compiled loop handed the shot over)."""
+    _count_stock(reason)
+    _stock.simulate(shot, None, True, False, None, None, INCLUDED_EVENTS, max_events)
 
 
 def _count_stock(reason: str) -> None:

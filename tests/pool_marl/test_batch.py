@@ -64,19 +64,18 @@ def test_shots_the_compiled_loop_hands_back_run_on_stock_in_the_callers_thread(m
     shots = game_tables("classroom", 1, seed=8)
     states, actions = [s for s, _ in shots], [a for _, a in shots]
     reference = serial(shots, np.random.default_rng(2), True)
-    run_log, stock = compiled.run_log, compiled._stock.simulate
+    run_tables, stock = compiled.run_tables, compiled._stock.simulate
     stock_threads = []
 
-    def some_fall_back(shot, *a, **kw):  # a Fallback for the shots aimed at an even degree
-        if int(shot.cue.phi) % 2 == 0:
-            raise compiled.Fallback("tie between kinds of event")
-        return run_log(shot, *a, **kw)
+    def some_fall_back(tables, XY, ON, C, *a, **kw):  # a fallback for the shots aimed at an even degree
+        logs = run_tables(tables, XY, ON, C, *a, **kw)
+        return ["tie between kinds of event" if int(C[b, 1]) % 2 == 0 else log for b, log in enumerate(logs)]
 
     def stock_here(*a, **kw):
         stock_threads.append(threading.current_thread())
         return stock(*a, **kw)
 
-    monkeypatch.setattr(compiled, "run_log", some_fall_back)
+    monkeypatch.setattr(compiled, "run_tables", some_fall_back)
     monkeypatch.setattr(compiled._stock, "simulate", stock_here)
     before = dict(compiled.STATS["reasons"])
     got = simulate_batch(states, actions, rng=np.random.default_rng(2), noise=True, threads=2)

@@ -85,6 +85,14 @@ def first_difference(stock, fast) -> str:
     return "events equal; histories, final states, pockets or clock differ"
 
 
+def same_log(x, y) -> bool:
+    """Whether two event logs hold the same bytes (events, final states, balls, counts)."""
+    k = y.n_events
+    return (x.n_events == k and x.LI[:k].tobytes() == y.LI[:k].tobytes() and x.LF[:k].tobytes() == y.LF[:k].tobytes()
+            and x.rvw.tobytes() == y.rvw.tobytes() and x.s.tobytes() == y.s.tobytes() and x.ids == y.ids
+            and x.capped == y.capped and x.kernel_calls == y.kernel_calls)
+
+
 def check(shots, max_stock: int = 0) -> int:
     """Assert every shot bit-identical (or raising the same error), and the judge's
     reading of the event log equal to its reading of stock's System; return the number
@@ -109,6 +117,7 @@ def check(shots, max_stock: int = 0) -> int:
         if log is not None:
             assert read_events(state, action, log, max_events) == read_events(state, action, systems[0], max_events), \
                 where
+            assert same_log(physics.compiled_logs([state], [action], max_events)[0], log), where
         n_events += len(stock[0])
     # the comparison is only worth something if the compiled loop ran (not its fallback);
     # a shot where pooltool raises is handed to stock so that it raises the same
