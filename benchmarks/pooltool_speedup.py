@@ -1,11 +1,12 @@
 """Stock pooltool 0.6.0 vs pool_marl's compiled shot (:mod:`pool_marl.engine`),
 interleaved shot by shot.
 
-Each shot is simulated by both from fresh ``System``s, in alternating order (stock
+Each shot is simulated by both from the same table, in alternating order (stock
 first, then ours; ours first, then stock; ...), so machine load hits both alike; the
-time is the CPU time of the simulating thread. Ours is the shot path's call
-(``engine.shot.log_or_stock``: the compiled loop and its event log, what every shot
-whose System is not kept runs). Reports per kind of table (full-rack breaks, shots from
+time is the CPU time of the simulating thread, from the table and the strike to the
+simulated result: stock builds a ``System`` and simulates it; ours is the shot path's
+call (``physics.compiled_logs``: the compiled loop's arrays from the table's, the loop,
+its event log; what every shot whose System is not kept runs). Reports per kind of table (full-rack breaks, shots from
 the tables of random games with their breaks left out, 3-ball tables) the speed-up,
 events per second, and the cost per event against the floor: the collision-time kernels
 the compiled loop solved for those shots, each timed alone in a compiled loop over the
@@ -59,16 +60,20 @@ def interleaved(shots) -> tuple[dict, int, np.ndarray, list]:
     logs = []
     for k, (state, action, max_events) in enumerate(shots):
         for fast in ((True, False) if k % 2 else (False, True)):
-            system = build_system(state, action)
             c0 = time.thread_time()
             if fast:
-                log = engine.log_or_stock(system, max_events)
+                log = physics.compiled_logs([state], [action], max_events)[0]
             else:
+                system = build_system(state, action)
                 pt.simulate(system, inplace=True, max_events=max_events)
             cpu[fast] += time.thread_time() - c0
             if not fast:
                 n_events += len(system.events) - 2
-        if log is not None:
+        if isinstance(log, str):  # handed to stock: what the shot path then runs
+            c0 = time.thread_time()
+            engine.stock_in_place(build_system(state, action), max_events, log)
+            cpu[True] += time.thread_time() - c0
+        else:
             calls += log.kernel_calls
             logs.append(log)
     return cpu, n_events, calls, logs
@@ -220,12 +225,13 @@ def main(argv=None) -> int:
            + (" --compile-time" if a.compile_time else ""))
     text = [
         "# pooltool 0.6.0 vs pool_marl's compiled shot (`pool_marl/engine/`)", "",
-        f"Command: `{cmd}`. Every shot is simulated by both from fresh Systems, alternating "
-        f"which goes first, so machine load hits both alike; times are the CPU time of the "
-        f"simulating thread. The machine was shared with other jobs (2 cores, load average "
+        f"Command: `{cmd}`. Every shot is simulated by both from the same table and strike, "
+        f"alternating which goes first, so machine load hits both alike; times are the CPU time "
+        f"of the simulating thread, from the table to the simulated result (stock: a System built "
+        f"and simulated; ours: the compiled loop's arrays built from the table, the loop and its "
+        f"event log, no System). The machine was shared with other jobs (2 cores, load average "
         f"{load0:.1f} at the start, {load1:.1f} at the end): the ratios are the result, not "
-        f"the absolute times. Ours is the shot path's call (the compiled loop and its event "
-        f"log); the events of both are bit-identical (`tests/pool_marl/test_engine.py`). "
+        f"the absolute times. The events of both are bit-identical (`tests/pool_marl/test_engine.py`). "
         f"Shots handed to stock pooltool in this run: {handed}.", "",
         "| shots | n | events/shot | stock CPU | ours CPU | speed-up | stock events/s | ours events/s |",
         "|---|---|---|---|---|---|---|---|", *rows, "",

@@ -1,6 +1,14 @@
 """pooltool's default ball-ball collision: ``FrictionalInelastic`` with
 ``AlciatoreBallBallFriction``, after ``make_kiss`` (the balls set exactly ``2R +
-MIN_DIST`` apart), then ``resolve_continually_touching``."""
+MIN_DIST`` apart), then ``resolve_continually_touching``.
+
+pooltool's ``_resolve_ball_ball`` rotates the velocities and spins into the line of
+centres and back with ``coordinate_rotation``, ``np.dot`` of a 3x3 matrix and a
+3-vector, which numba hands to BLAS (``dgemv``): OpenBLAS's kernel for three rows
+(Haswell's and Zen's, built with FMA) computes each component as ``0 + fma(a2, x2,
+fma(a0, x0, a1 * x1))``. :func:`rotate` writes that out with scalars (no BLAS, no
+allocation), the same on every CPU; stock itself differs where its OpenBLAS kernel
+does (one built without FMA sums unfused)."""
 
 from __future__ import annotations
 
@@ -8,11 +16,11 @@ import math
 
 import numpy as np
 
-from pooltool.physics.resolve.ball_ball.frictional_inelastic import _resolve_ball_ball
+import pooltool.constants as const
 from pooltool.ptmath.roots.quadratic import solve_complex
-from pooltool.ptmath.utils import norm3d, tangent_surface_velocity, unit_vector
+from pooltool.ptmath.utils import angle, cross, norm3d, surface_velocity, tangent_surface_velocity, unit_vector
 
-from pool_marl.engine.jit import MIN_DIST, dot, kernel, nontranslating
+from pool_marl.engine.jit import MIN_DIST, dot, fma, kernel, nontranslating
 
 OK, NO_ROOT, MOMENTUM = 0, 1, 2
 """What :func:`resolve_ball_ball` reports: resolved; ``make_kiss`` found no real root,
@@ -121,13 +129,97 @@ def touch_on(rvw1, rvw2):
 
 
 @kernel
+def _row(a0, a1, a2, x0, x1, x2):
+    """One component of OpenBLAS's ``dgemv`` of three columns (see the module)."""
+    return 0.0 + fma(a2, x2, fma(a0, x0, a1 * x1))
+
+
+@kernel
+def rotate(v, phi):
+    """``ptmath.coordinate_rotation(v, phi)`` of a 3-vector (a new array), bit for bit."""
+    c = np.cos(phi)
+    s = np.sin(phi)
+    out = np.empty(3)
+    out[0] = _row(c, -s, 0.0, v[0], v[1], v[2])
+    out[1] = _row(s, c, 0.0, v[0], v[1], v[2])
+    out[2] = _row(0.0, 0.0, 1.0, v[0], v[1], v[2])
+    return out
+
+
+_UNIT_X = np.array([1.0, 0.0, 0.0])
+
+
+@kernel
+def frictional_inelastic(rvw1, rvw2, R, u_b, e_b):
+    """``frictional_inelastic._resolve_ball_ball`` on copies: ``(rvw1_f, rvw2_f)``,
+    operation for operation, with :func:`rotate` and :func:`jit.dot` for its BLAS calls."""
+    rvw1 = rvw1.copy()
+    rvw2 = rvw2.copy()
+    unit_x = _UNIT_X
+    theta = angle(rvw2[0] - rvw1[0], unit_x)
+    rvw1[1] = rotate(rvw1[1], -theta)
+    rvw1[2] = rotate(rvw1[2], -theta)
+    rvw2[1] = rotate(rvw2[1], -theta)
+    rvw2[2] = rotate(rvw2[2], -theta)
+
+    v1_n_f = 0.5 * ((1.0 - e_b) * rvw1[1][0] + (1.0 + e_b) * rvw2[1][0])
+    v2_n_f = 0.5 * ((1.0 + e_b) * rvw1[1][0] + (1.0 - e_b) * rvw2[1][0])
+    D_v_n_magnitude = abs(v2_n_f - v1_n_f)
+    w1_n_f = rvw1[2][0]
+    w2_n_f = rvw2[2][0]
+    rvw1[1][0] = 0.0
+    rvw2[1][0] = 0.0
+    rvw1[2][0] = 0.0
+    rvw2[2][0] = 0.0
+    rvw1_f = rvw1.copy()
+    rvw2_f = rvw2.copy()
+
+    v1_c = surface_velocity(rvw1, unit_x, R)
+    v2_c = surface_velocity(rvw2, -unit_x, R)
+    v12_c = v1_c - v2_c
+    has_relative_velocity = norm3d(v12_c) > const.EPS
+    v12_c_slip = v12_c
+    if has_relative_velocity:
+        v12_c_hat = unit_vector(v12_c)
+        D_v1_t = u_b * D_v_n_magnitude * -v12_c_hat
+        D_w1 = 2.5 / R * cross(unit_x, D_v1_t)
+        rvw1_f[1] = rvw1[1] + D_v1_t
+        rvw1_f[2] = rvw1[2] + D_w1
+        rvw2_f[1] = rvw2[1] - D_v1_t
+        rvw2_f[2] = rvw2[2] + D_w1
+        v1_c_slip = surface_velocity(rvw1_f, unit_x, R)
+        v2_c_slip = surface_velocity(rvw2_f, -unit_x, R)
+        v12_c_slip = v1_c_slip - v2_c_slip
+
+    if not has_relative_velocity or dot(v12_c, v12_c_slip) <= 0:
+        D_v1_t = -(1.0 / 7.0) * (rvw1[1] - rvw2[1] + R * cross(rvw1[2] + rvw2[2], unit_x))
+        D_w1 = -(5.0 / 14.0) * (cross(unit_x, rvw1[1] - rvw2[1]) / R + rvw1[2] + rvw2[2])
+        rvw1_f[1] = rvw1[1] + D_v1_t
+        rvw1_f[2] = rvw1[2] + D_w1
+        rvw2_f[1] = rvw2[1] - D_v1_t
+        rvw2_f[2] = rvw2[2] + D_w1
+
+    rvw1_f[1][0] = v1_n_f
+    rvw2_f[1][0] = v2_n_f
+    rvw1_f[2][0] = w1_n_f
+    rvw2_f[2][0] = w2_n_f
+    rvw1_f[1] = rotate(rvw1_f[1], theta)
+    rvw1_f[2] = rotate(rvw1_f[2], theta)
+    rvw2_f[1] = rotate(rvw2_f[1], theta)
+    rvw2_f[2] = rotate(rvw2_f[2], theta)
+    rvw1_f[1][2] = 0.0
+    rvw2_f[1][2] = 0.0
+    return rvw1_f, rvw2_f
+
+
+@kernel
 def resolve_ball_ball(rvw1, s1, R1, e_b1, rvw2, s2, R2, e_b2, fa, fb, fc):
     """``FrictionalInelastic.resolve`` in place on ``rvw1``, ``rvw2`` (both balls then
     slide): returns :data:`OK`, :data:`NO_ROOT` or :data:`MOMENTUM`."""
     if not make_kiss(rvw1, s1, rvw2, s2, R1):
         return NO_ROOT
     u_b = alciatore_friction(rvw1, R1, rvw2, R2, fa, fb, fc)
-    new1, new2 = _resolve_ball_ball(rvw1.copy(), rvw2.copy(), R1, u_b, (e_b1 + e_b2) / 2)
+    new1, new2 = frictional_inelastic(rvw1, rvw2, R1, u_b, (e_b1 + e_b2) / 2)
     rvw1[:] = new1
     rvw2[:] = new2
     if not touch_on(rvw1, rvw2):

@@ -73,6 +73,42 @@ def test_ball_ball_as_pooltool(events):
     assert n > 500
 
 
+def test_rotation_as_pooltools_blas_rotation():
+    """``ball_ball.rotate`` (scalars) against ``ptmath.coordinate_rotation`` (numba's
+    ``np.dot``, i.e. BLAS), bit for bit, on random vectors and angles with signed zeros,
+    tiny, huge and special values mixed in."""
+    from pooltool.ptmath.utils import coordinate_rotation
+
+    rng = np.random.default_rng(5)
+    special = [0.0, -0.0, 1e-300, -1e-300, 1e300, 1.0, np.pi]
+    for k in range(20_000):
+        v = rng.normal(size=3) * 10.0 ** rng.integers(-8, 4, size=3)
+        if k % 5 == 0:
+            v[rng.integers(3)] = special[rng.integers(len(special))]
+        phi = float(rng.uniform(-7, 7)) if k % 9 else float(rng.choice([0.0, -0.0, np.pi, -np.pi / 2]))
+        assert ball_ball.rotate(v, phi).tobytes() == coordinate_rotation(v.copy(), phi).tobytes(), (v, phi)
+
+
+def test_frictional_inelastic_as_pooltools():
+    """The ported ``_resolve_ball_ball`` against pooltool's, bit for bit, on random
+    touching pairs (any speeds and spins, sliding and no-slip outcomes)."""
+    from pooltool.physics.resolve.ball_ball.frictional_inelastic import _resolve_ball_ball
+
+    rng = np.random.default_rng(6)
+    R = 0.028575
+    for k in range(3_000):
+        rvw1, rvw2 = np.zeros((3, 3)), np.zeros((3, 3))
+        ang = rng.uniform(0, 2 * np.pi)
+        rvw1[0] = (0.5, 1.0, R)
+        rvw2[0] = rvw1[0] + (2 * R + 1e-9) * np.array([np.cos(ang), np.sin(ang), 0.0])
+        rvw1[1:, :] = rng.normal(size=(2, 3)) * rng.choice([0.0, 0.01, 1.0, 5.0], size=(2, 3))
+        rvw2[1:, :] = rng.normal(size=(2, 3)) * rng.choice([0.0, 0.01, 1.0], size=(2, 3))
+        u_b, e_b = float(rng.uniform(0.0, 0.2)), float(rng.uniform(0.8, 1.0))
+        ours = ball_ball.frictional_inelastic(rvw1, rvw2, R, u_b, e_b)
+        stock = _resolve_ball_ball(rvw1.copy(), rvw2.copy(), R, u_b, e_b)
+        assert ours[0].tobytes() == stock[0].tobytes() and ours[1].tobytes() == stock[1].tobytes(), k
+
+
 def test_make_kiss_refuses_what_pooltool_cannot_solve():
     """Balls apart and moving apart, no real root kept: pooltool raises, ours says so."""
     b1 = pt.Ball.create("1", xy=(0.5, 0.5))
