@@ -4,15 +4,16 @@ Shots: 64 of each set (full-rack breaks, mid-game tables of random games, 3-ball
 tables; ``shot_sets.py``) through ``pool_marl.batch.simulate_batch``, one batch a set,
 on 1 and 2 threads in alternating order, ``--rounds`` times; wall time and the process's
 CPU time (every thread), and the outcomes checked equal. One more serial pass times the
-compiled loop itself (``engine.loop.run``, CPU time of the thread) against the whole
+compiled loop itself (``engine.loop.run_tables``, CPU time of the thread) against the whole
 batch: the rest is Python (preparing, building the arrays, reading the log, judging),
 which holds the GIL, so on 2 idle cores 2 threads give at most
 1 / (Python share + compiled share / 2) (Amdahl's law with the Python part serial).
 
 Decisions: NewAgent and the champion on the same mid-game positions, a fresh player
 seeded per position, each configuration in its own process: the agents of git ``--before``
-(the one-shot-at-a-time look-ahead) and this tree's on 1 and 2 threads; the actions must
-be identical; median decision time of each.
+(the one-shot-at-a-time look-ahead; with ``--whole-tree`` its pool_marl too, e.g. the
+commit before the compiled engine: ``--before accb038 --whole-tree``) and this tree's on
+1 and 2 threads; the actions must be identical; median decision time of each.
 
     uv run python benchmarks/batch_scaling.py --out benchmarks/results/batch_scaling.md
 """
@@ -55,10 +56,10 @@ def run_batch(shots, threads: int):
 
 def compiled_share(shots) -> float:
     """The share of a serial batch's CPU time (this thread's) in the compiled loop
-    (``loop.run``); the rest is Python, which holds the GIL."""
+    (``loop.run_tables``); the rest is Python, which holds the GIL."""
     import pool_marl.engine.loop as L
 
-    run, spent = L.run, []
+    run, spent = L.run_tables, []
 
     def timed(*a):
         t = time.thread_time()
@@ -67,13 +68,13 @@ def compiled_share(shots) -> float:
         finally:
             spent.append(time.thread_time() - t)
 
-    L.run = timed
+    L.run_tables = timed
     try:
         t = time.thread_time()
         run_batch(shots, 1)
         total = time.thread_time() - t
     finally:
-        L.run = run
+        L.run_tables = run
     return sum(spent) / total
 
 
@@ -153,7 +154,8 @@ def decisions_table(a, rules: str) -> list[str]:
     with tempfile.TemporaryDirectory() as tmp:
         old = Path(tmp) / "before"
         old.mkdir()
-        archive = subprocess.run(["git", "archive", a.before, "agents"], cwd=ROOT, capture_output=True, check=True)
+        parts = ["agents", "pool_marl"] if a.whole_tree else ["agents"]
+        archive = subprocess.run(["git", "archive", a.before, *parts], cwd=ROOT, capture_output=True, check=True)
         with tarfile.open(fileobj=io.BytesIO(archive.stdout)) as t:
             t.extractall(old, filter="data")
         pos_file = Path(tmp) / "positions.json"
@@ -195,6 +197,9 @@ def main(argv=None) -> int:
                    help="git ref of the agents before the batch call (default: the last commit before it)")
     p.add_argument("--rules", nargs="+", default=["classroom", "standard"], help="rulesets of the decisions")
     p.add_argument("--skip-decisions", action="store_true")
+    p.add_argument("--skip-shots", action="store_true", help="only the decisions")
+    p.add_argument("--whole-tree", action="store_true",
+                   help="--before's pool_marl too, not only its agents (e.g. the engine's parent commit)")
     p.add_argument("--out")
     a = p.parse_args(argv)
     load = os.getloadavg()
@@ -202,7 +207,7 @@ def main(argv=None) -> int:
              f"`uv run python benchmarks/batch_scaling.py {' '.join(sys.argv[1:] if argv is None else argv)}`", "",
              f"{os.cpu_count()} CPUs, load average at the start {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f} "
              "(1 / 5 / 15 min).", ""]
-    lines += shots_table(a)
+    lines += [] if a.skip_shots else shots_table(a)
     for rules in [] if a.skip_decisions else a.rules:
         lines += [""] + decisions_table(a, rules)
     load = os.getloadavg()

@@ -252,3 +252,29 @@ def test_shots_on_threads_are_the_shots_alone():
     alone = [logged(s) for s in shots]
     with ThreadPoolExecutor(2) as pool:
         assert list(pool.map(logged, shots)) == alone
+
+
+def test_logs_straight_from_tables_equal_the_systems_logs():
+    """``physics.compiled_logs`` (the arrays from the TableStates, many shots in one
+    call; a log that fills is run again longer) gives each shot the log ``run_log``
+    gives for its System; a table without its cue ball is refused with a reason."""
+    shots = breaks(2, 31) + layouts(6, 32, n_balls=3) + layouts(4, 33)
+    for max_events in (0, 7, 5000):
+        one_call = physics.compiled_logs([s for s, _, _ in shots], [a for _, a, _ in shots], max_events)
+        for (state, action, _), log in zip(shots, one_call):
+            via_system = engine.run_log(build_system(state, action), None, max_events)
+            assert same_log(log, via_system) and same_log(physics.compiled_logs([state], [action], max_events)[0],
+                                                          via_system)
+    no_cue = TableState.from_layout({"1": (0.5, 0.5), "2": (0.6, 1.0)})
+    assert physics.compiled_logs([no_cue], [Action(2.0, 90.0)], 10) == ["no cue ball"]
+
+
+def test_the_shot_path_builds_no_system(monkeypatch):
+    state, action, _ = layouts(1, 34, n_balls=3)[0]
+    expected = physics.simulate(state, action)
+
+    def no_system(*a, **kw):
+        raise AssertionError("a System was built")
+
+    monkeypatch.setattr(physics, "build_system", no_system)
+    assert physics.simulate(state, action) == expected
