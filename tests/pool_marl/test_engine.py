@@ -265,7 +265,8 @@ def test_logs_straight_from_tables_equal_the_systems_logs():
             via_system = engine.run_log(build_system(state, action), None, max_events)
             assert same_log(log, via_system) and same_log(physics.compiled_logs([state], [action], max_events)[0],
                                                           via_system)
-    no_cue = TableState.from_layout({"1": (0.5, 0.5), "2": (0.6, 1.0)})
+    with_cue = TableState.from_layout({"cue": (0.4, 0.4), "1": (0.5, 0.5), "2": (0.6, 1.0)})
+    no_cue = with_cue.replace(pocketed=np.array([True] + [False] * 15) | with_cue.pocketed)
     assert physics.compiled_logs([no_cue], [Action(2.0, 90.0)], 10) == ["no cue ball"]
 
 
