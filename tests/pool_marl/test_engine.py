@@ -85,6 +85,14 @@ def first_difference(stock, fast) -> str:
     return "events equal; histories, final states, pockets or clock differ"
 
 
+def same_log(x, y) -> bool:
+    """Whether two event logs hold the same bytes (events, final states, balls, counts)."""
+    k = y.n_events
+    return (x.n_events == k and x.LI[:k].tobytes() == y.LI[:k].tobytes() and x.LF[:k].tobytes() == y.LF[:k].tobytes()
+            and x.rvw.tobytes() == y.rvw.tobytes() and x.s.tobytes() == y.s.tobytes() and x.ids == y.ids
+            and x.capped == y.capped and x.kernel_calls == y.kernel_calls)
+
+
 def check(shots, max_stock: int = 0) -> int:
     """Assert every shot bit-identical (or raising the same error), and the judge's
     reading of the event log equal to its reading of stock's System; return the number
@@ -109,6 +117,7 @@ def check(shots, max_stock: int = 0) -> int:
         if log is not None:
             assert read_events(state, action, log, max_events) == read_events(state, action, systems[0], max_events), \
                 where
+            assert same_log(physics.compiled_logs([state], [action], max_events)[0], log), where
         n_events += len(stock[0])
     # the comparison is only worth something if the compiled loop ran (not its fallback);
     # a shot where pooltool raises is handed to stock so that it raises the same
@@ -243,3 +252,30 @@ def test_shots_on_threads_are_the_shots_alone():
     alone = [logged(s) for s in shots]
     with ThreadPoolExecutor(2) as pool:
         assert list(pool.map(logged, shots)) == alone
+
+
+def test_logs_straight_from_tables_equal_the_systems_logs():
+    """``physics.compiled_logs`` (the arrays from the TableStates, many shots in one
+    call; a log that fills is run again longer) gives each shot the log ``run_log``
+    gives for its System; a table without its cue ball is refused with a reason."""
+    shots = breaks(2, 31) + layouts(6, 32, n_balls=3) + layouts(4, 33)
+    for max_events in (0, 7, 5000):
+        one_call = physics.compiled_logs([s for s, _, _ in shots], [a for _, a, _ in shots], max_events)
+        for (state, action, _), log in zip(shots, one_call):
+            via_system = engine.run_log(build_system(state, action), None, max_events)
+            assert same_log(log, via_system) and same_log(physics.compiled_logs([state], [action], max_events)[0],
+                                                          via_system)
+    with_cue = TableState.from_layout({"cue": (0.4, 0.4), "1": (0.5, 0.5), "2": (0.6, 1.0)})
+    no_cue = with_cue.replace(pocketed=np.array([True] + [False] * 15) | with_cue.pocketed)
+    assert physics.compiled_logs([no_cue], [Action(2.0, 90.0)], 10) == ["no cue ball"]
+
+
+def test_the_shot_path_builds_no_system(monkeypatch):
+    state, action, _ = layouts(1, 34, n_balls=3)[0]
+    expected = physics.simulate(state, action)
+
+    def no_system(*a, **kw):
+        raise AssertionError("a System was built")
+
+    monkeypatch.setattr(physics, "build_system", no_system)
+    assert physics.simulate(state, action) == expected
