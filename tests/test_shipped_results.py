@@ -49,6 +49,33 @@ def ppo_checkpoint(folder: Path) -> bool:
     return settings.is_file() and "training.ppo" in json.loads(settings.read_text()).get("command", "")
 
 
+def checkpoint_kind(folder: Path) -> str | None:
+    meta = folder / "player.json"
+    return json.loads(meta.read_text()).get("player") if meta.is_file() else None
+
+
+def expert_run(folder: Path) -> bool:
+    """A ``training.expert`` run folder: it resumes with its ``config.json`` (finished
+    self-play games, fits and matches kept), so everything inside it is covered."""
+    return (folder / "config.json").is_file() and (folder / "best.json").is_file()
+
+
+def value_checkpoint_problem(folder: Path) -> str | None:
+    """Why a shipped learned-value checkpoint is not a generation of a shipped run:
+    its ``run.json`` names the run folder and generation, whose weights must be its own."""
+    run_file = folder / "run.json"
+    if not run_file.is_file():
+        return "no run.json naming the training.expert run it is a generation of"
+    made = json.loads(run_file.read_text())
+    run = ROOT / made["run"]
+    if not expert_run(run):
+        return f"{made['run']} is not a shipped training.expert run"
+    gen = run / f"gen_{int(made['generation']):03d}"
+    if (gen / "weights.npz").read_bytes() != (folder / "weights.npz").read_bytes():
+        return f"weights.npz differs from {gen.relative_to(ROOT)}'s"
+    return None
+
+
 def resumes_match(folder: Path) -> str | None:
     """Why the match in ``folder`` does not resume without playing, or None."""
     config = load_config(folder, "match")
@@ -63,7 +90,7 @@ def resumes_match(folder: Path) -> str | None:
 
 def test_every_result_folder_resumes_or_is_listed_with_its_command():
     skip = listed()
-    covered = lambda f: f in skip or any(p in skip for p in f.parents)  # noqa: E731
+    covered = lambda f: f in skip or any(p in skip or expert_run(p) for p in f.parents)  # noqa: E731
     problems = []
     for folder in tracked_folders():
         rel = folder.relative_to(ROOT)
@@ -78,6 +105,10 @@ def test_every_result_folder_resumes_or_is_listed_with_its_command():
         elif (folder / "measure.json").is_file():
             opponents = json.loads((folder / "measure.json").read_text())["games"]
             why = next((f"no vs-{o}/" for o in opponents if not (folder / f"vs-{o}" / "match.json").is_file()), None)
+        elif expert_run(folder):
+            why = None
+        elif checkpoint_kind(folder) == "value":
+            why = value_checkpoint_problem(folder)
         elif ppo_checkpoint(folder):
             why = None if (folder / "config.json").is_file() else "no config.json"
         else:
