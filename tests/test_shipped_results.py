@@ -60,6 +60,11 @@ def expert_run(folder: Path) -> bool:
     return (folder / "config.json").is_file() and (folder / "best.json").is_file()
 
 
+def expert_seeds(folder: Path) -> bool:
+    """A ``training.expert --seeds`` folder: its seeds' runs resume (``--resume``)."""
+    return any(expert_run(f) for f in folder.glob("seed_*"))
+
+
 def value_checkpoint_problem(folder: Path) -> str | None:
     """Why a shipped learned-value checkpoint is not a generation of a shipped run:
     its ``run.json`` names the run folder and generation, whose weights must be its own."""
@@ -105,7 +110,7 @@ def test_every_result_folder_resumes_or_is_listed_with_its_command():
         elif (folder / "measure.json").is_file():
             opponents = json.loads((folder / "measure.json").read_text())["games"]
             why = next((f"no vs-{o}/" for o in opponents if not (folder / f"vs-{o}" / "match.json").is_file()), None)
-        elif expert_run(folder):
+        elif expert_run(folder) or expert_seeds(folder):
             why = None
         elif checkpoint_kind(folder) == "value":
             why = value_checkpoint_problem(folder)
