@@ -93,9 +93,9 @@ def test_the_ablation_commands_name_every_variant_and_parse():
     script = Path(__file__).parents[2] / "benchmarks" / "champion_ablation.py"
     lines = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, check=True).stdout.split("\n")
     args = [_parser().parse_args(shlex.split(line)[3:]) for line in lines if line]
-    assert sorted(a.players[0] for a in args) == sorted(agents.registry.VARIANTS)
-    assert all(a.players[1] == "basic_pro" and a.games >= 80 and a.out.endswith(f"{a.players[0]}_vs_basic_pro")
-               for a in args)
+    assert sorted(a.players[0].spec for a in args) == sorted(agents.registry.VARIANTS)
+    assert all(a.players[1].spec == "basic_pro" and a.games >= 80
+               and a.out.endswith(f"{a.players[0].spec}_vs_basic_pro") for a in args)
 
 
 def test_the_ablation_commands_give_each_folder_its_recorded_games():
