@@ -62,7 +62,7 @@ from pool_marl.observation import decode
 from pool_marl.records import SCHEMA_VERSION
 from pool_marl.rules import get_ruleset
 from pool_marl.seeding import derive_seed
-from pool_marl.table_state import Group, TableState
+from pool_marl.table_state import SEATS, Group, TableState
 from training.eventlog import EventLog
 from training.seeds import parse_seeds, seed_folder
 from training.value_fit import FitConfig, fit
@@ -178,7 +178,7 @@ def _selfplay_game(job: tuple[str, dict, str, int, int]) -> dict[str, Any]:
     players = tuple(Recording(agents.make(spec, rules=rules, **params)) for _ in range(2))
     record = play_game(players, seed, GameSettings(GameConfig(rules=rules), decision_timeout=None),
                        group=("solid", "stripe")[index % 2])
-    winner = None if record.winner is None else ("player_0", "player_1").index(record.winner)
+    winner = None if record.winner is None else SEATS.index(record.winner)
     kept = [(t, v) for p in players for t, v in zip(p.tables, p.values) if not t.break_shot and t.shot_count > 0]
     results = [0.5 if winner is None else float(winner == t.shooter) for t, _ in kept]
     return {"game": index, "seed": seed, "winner": winner, "end": record.end,
@@ -342,6 +342,7 @@ def run(out: str | Path, config: ExpertConfig, *, resume: bool = False) -> dict[
         print(f"gate {gen} vs gen_{best['gates'][-1]['against']:03d}: {100 * gate.win_rate:.1f} % of "
               f"{len(gate.records)}, llr {status.llr:.2f} ({status.decision or 'undecided'}): "
               f"best is gen_{best['generation']:03d}", file=sys.stderr, flush=True)
+    (out / "cost.json").write_text(json.dumps(cost(out), indent=1))
     return best
 
 
