@@ -153,6 +153,12 @@ def best_chance(state: TableState, targets: tuple[str, ...]) -> float:
                default=0.0)
 
 
+def pots_needed(state: TableState, seat: int) -> int:
+    """Pots ``seat`` still needs: its group balls left (7 on an open table), plus the 8."""
+    g = state.groups[seat]
+    return (len(state.remaining(g)) if g is not None else 7) + 1
+
+
 @lru_cache(maxsize=None)
 def race(q: float, n: int = 8) -> np.ndarray:
     """``W[a, b]``: the chance the seat to shoot wins when it needs ``a`` more pots (its
@@ -194,9 +200,8 @@ class LeaveValue:
     floor: float = 0.05
 
     def needs(self, state: TableState, seat: int) -> int:
-        """Pots ``seat`` still needs: its group balls left, plus the 8."""
-        g = state.groups[seat]
-        return (len(state.remaining(g)) if g is not None else 7) + 1
+        """Pots ``seat`` still needs (:func:`pots_needed`)."""
+        return pots_needed(state, seat)
 
     def chance(self, state: TableState) -> float:
         """The mover's best shot's estimated chance; under ball in hand the best over

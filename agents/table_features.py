@@ -25,7 +25,7 @@ import attrs
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.position import MOUTHS
+from agents.position import MOUTHS, pots_needed
 from pool_marl.engine.jit import kernel
 from pool_marl.rules import Ruleset
 from pool_marl.table_state import BALL_INDEX, CUE, EIGHT, POCKETS, TABLE, R, TableState
@@ -125,12 +125,6 @@ def _select(lines: NDArray, balls: tuple[str, ...]) -> NDArray:
     return lines[[BALL_INDEX[b] for b in balls]].reshape(len(balls) * 6, N_LINE)
 
 
-def needs(state: TableState, seat: int) -> int:
-    """Pots ``seat`` still needs: its group balls left (7 on an open table), plus the 8."""
-    g = state.groups[seat]
-    return (len(state.remaining(g)) if g is not None else 7) + 1
-
-
 def table_features(state: TableState, rules: Ruleset) -> TableFeatures:
     """The value network's input for ``state`` (cue ball where it lies; a caller
     values ball in hand by placing the cue ball first)."""
@@ -138,8 +132,8 @@ def table_features(state: TableState, rules: Ruleset) -> TableFeatures:
     mine = rules.legal_targets(state)
     theirs = rules.legal_targets(state.replace(shooter=1 - me, ball_in_hand=None, break_shot=False))
     g = np.zeros(N_GLOBAL)
-    g[needs(state, me) - 1] = 1.0
-    g[NEEDS + needs(state, 1 - me) - 1] = 1.0
+    g[pots_needed(state, me) - 1] = 1.0
+    g[NEEDS + pots_needed(state, 1 - me) - 1] = 1.0
     g[-1] = float(state.groups[me] is None)
     lines = _all_lines(state.xy, ~state.pocketed, POCKET_XY, MOUTH, SIDE)
     return TableFeatures(_select(lines, mine), _select(lines, theirs), g)

@@ -34,6 +34,7 @@ install: numpy only).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import multiprocessing
 import sys
@@ -63,6 +64,7 @@ from pool_marl.records import SCHEMA_VERSION
 from pool_marl.rules import get_ruleset
 from pool_marl.seeding import derive_seed
 from pool_marl.table_state import SEATS, Group, TableState
+from training.config import _one_of, _positive, _unit
 from training.eventlog import EventLog
 from training.seeds import parse_seeds, seed_folder
 from training.value_fit import FitConfig, fit
@@ -81,21 +83,6 @@ def _multiple_of_4(_: Any, a: attrs.Attribute, v: int) -> None:
         raise ValueError(f"{a.name}: expected a positive multiple of 4 (the seat and group rotation), got {v}")
 
 
-def _positive(_: Any, a: attrs.Attribute, v: Any) -> None:
-    if not v > 0:
-        raise ValueError(f"{a.name}: expected a positive number, got {v}")
-
-
-def _unit(_: Any, a: attrs.Attribute, v: float) -> None:
-    if not 0.0 <= v <= 1.0:
-        raise ValueError(f"{a.name}: expected a number in [0, 1], got {v}")
-
-
-def _choice(a: attrs.Attribute, v: str, choices: tuple[str, ...]) -> None:
-    if v not in choices:
-        raise ValueError(f"{a.name}: expected one of {', '.join(choices)}, got {v!r}")
-
-
 def _field(default: Any, help: str, validator: Any = _positive) -> Any:
     return attrs.field(default=default, validator=validator, converter=type(default),
                        metadata={"help": help})
@@ -110,7 +97,7 @@ class ExpertConfig:
     rules: str = _field("classroom", "the ruleset trained and played under", validator=None)
     start: str = _field(STARTS[0], "generation 0: champion-no-position (the search valuing a table by its ball "
                                    "counts: the value learned from self-play alone) or champion (imitate its "
-                                   "hand-written position value first)", validator=lambda _, a, v: _choice(a, v, STARTS))
+                                   "hand-written position value first)", validator=_one_of(STARTS))
     generations: int = _field(3, "learned generations (a resumed run may raise it)")
     games: int = _field(96, "self-play games a generation", validator=_multiple_of_4)
     window: int = _field(3, "generations of self-play the network is fitted to (the latest)")
@@ -217,20 +204,13 @@ def selfplay(path: Path, spec: str, params: dict, config: ExpertConfig, generati
             for i in range(config.games) if i not in done]
     if jobs:
         print(f"self-play {generation}: {len(jobs)} of {config.games} games by {spec}", file=sys.stderr, flush=True)
-    with open(path, "a") as f:
-        if config.workers > 1 and len(jobs) > 1:
-            ctx = multiprocessing.get_context("spawn")
-            with ctx.Pool(min(config.workers, len(jobs))) as pool:
-                for g in pool.imap_unordered(_selfplay_game, jobs):
-                    f.write(json.dumps(g) + "\n")
-                    f.flush()
-                    done[g["game"]] = g
-        else:
-            for job in jobs:
-                g = _selfplay_game(job)
-                f.write(json.dumps(g) + "\n")
-                f.flush()
-                done[g["game"]] = g
+    parallel = config.workers > 1 and len(jobs) > 1
+    with open(path, "a") as f, (multiprocessing.get_context("spawn").Pool(min(config.workers, len(jobs)))
+                                if parallel else contextlib.nullcontext()) as pool:
+        for g in (pool.imap_unordered(_selfplay_game, jobs) if parallel else map(_selfplay_game, jobs)):
+            f.write(json.dumps(g) + "\n")
+            f.flush()
+            done[g["game"]] = g
     return [done[i] for i in sorted(done)]
 
 
@@ -248,6 +228,11 @@ def _match(a: PlayerSpec, b: PlayerSpec, games: int, seed: int, out: Path, confi
     settings = GameSettings(GameConfig(rules=config.rules), decision_timeout=None)
     return play_match(a, b, games=games, seed=seed, out=out, settings=settings, runner=Runner(workers=config.workers, backend="serial" if config.workers == 1 else "process"),
                       sprt=sprt)
+
+
+def _folder(out: Path, generation: int) -> Path | None:
+    """A generation's checkpoint folder; None for generation 0 (the start player)."""
+    return None if generation == 0 else out / f"gen_{generation:03d}"
 
 
 def _spec(folder: Path | None, config: ExpertConfig, label: str) -> PlayerSpec:
@@ -303,9 +288,9 @@ def run(out: str | Path, config: ExpertConfig, *, resume: bool = False) -> dict[
     if not (out / CURVE_FILE).exists() or "\n0," not in (out / CURVE_FILE).read_text():
         _curve_point(out, 0, _spec(None, config, "gen_000"), config, log)
     for gen in range(1, config.generations + 1):
-        folder = out / f"gen_{gen:03d}"
+        folder = _folder(out, gen)
         if not (folder / WEIGHTS).exists():
-            spec = _spec(None if best["generation"] == 0 else out / f"gen_{best['generation']:03d}", config, "best")
+            spec = _spec(_folder(out, best["generation"]), config, "best")
             selfplay(out / "data" / f"gen_{gen - 1:03d}.jsonl", spec.spec, spec.params, config, gen - 1)
             games = [(g, x) for g in range(max(0, gen - config.window), gen)
                      for x in read_games(out / "data" / f"gen_{g:03d}.jsonl")]
@@ -325,8 +310,7 @@ def run(out: str | Path, config: ExpertConfig, *, resume: bool = False) -> dict[
         _curve_point(out, gen, PlayerSpec(str(folder), label=f"gen_{gen:03d}"), config, log)
         if any(g["generation"] == gen for g in best["gates"]):
             continue
-        best_spec = _spec(None if best["generation"] == 0 else out / f"gen_{best['generation']:03d}", config,
-                          f"gen_{best['generation']:03d}")
+        best_spec = _spec(_folder(out, best["generation"]), config, f"gen_{best['generation']:03d}")
         test = Sprt.from_text(config.gate_elo)
         gate = _match(PlayerSpec(str(folder), label=f"gen_{gen:03d}"), best_spec, config.gate_games,
                       derive_seed(config.seed, 4000, gen), out / "gates" / f"gen_{gen:03d}", config, sprt=test)
