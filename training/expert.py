@@ -66,7 +66,7 @@ from pool_marl.seeding import derive_seed
 from pool_marl.table_state import SEATS, Group, TableState
 from training.config import _one_of, _positive, _unit
 from training.eventlog import EventLog
-from training.seeds import parse_seeds, seed_folder
+from training.seeds import parse_seeds, plot_band, seed_folder
 from training.value_fit import FitConfig, fit
 
 CONFIG_FILE = "config.json"
@@ -367,38 +367,15 @@ def cost(out: str | Path) -> dict[str, Any]:
 def plot_curves(out: Path, folders: Sequence[Path], reference: str) -> Path:
     """The seeds' curves (win rate against the reference by generation: mean and the
     lowest-to-highest band) as ``out/curves.png`` and ``out/curves.csv``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from evaluation.plot import integer_ticks
-
     curves = []
     for f in folders:
         rows = [r.split(",") for r in (f / CURVE_FILE).read_text().splitlines()[1:] if r.strip()]
         curves.append({int(r[0]): float(r[1]) for r in rows})
     gens = sorted(set().union(*curves))
     rates = np.array([[c.get(g, np.nan) for g in gens] for c in curves])
-    mean, lo, hi = np.nanmean(rates, axis=0), np.nanmin(rates, axis=0), np.nanmax(rates, axis=0)
-    with open(out / "curves.csv", "w") as f:
-        f.write("generation,mean,low,high," + ",".join(p.name for p in folders) + "\n")
-        for i, g in enumerate(gens):
-            f.write(",".join(f"{v:g}" for v in (g, mean[i], lo[i], hi[i], *rates[:, i])) + "\n")
-    fig, ax = plt.subplots(figsize=(7, 4))
-    ax.fill_between(gens, 100 * lo, 100 * hi, alpha=0.25, label=f"lowest to highest of {len(folders)} seeds")
-    ax.plot(gens, 100 * mean, marker="o", label="mean over the seeds")
-    integer_ticks(ax.xaxis)
-    ax.set_xlabel("generation")
-    ax.set_ylabel(f"win rate against {reference} (%)")
-    ax.set_ylim(0, 100)
-    ax.grid(alpha=0.3)
-    ax.legend(loc="lower right", fontsize=8)
-    ax.set_title("Expert iteration: the learned value's games against a fixed player")
-    fig.tight_layout()
-    fig.savefig(out / "curves.png", dpi=100)
-    plt.close(fig)
-    return out / "curves.png"
+    return plot_band(np.array(gens), rates, [p.name for p in folders], out / "curves.png", x_column="generation",
+                     mean_column="mean", xlabel="generation", ylabel=f"win rate against {reference} (%)",
+                     title="Expert iteration: the learned value's games against a fixed player", legend="lower right")
 
 
 def parser() -> argparse.ArgumentParser:

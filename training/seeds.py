@@ -17,6 +17,7 @@ import warnings
 
 import attrs
 import numpy as np
+from numpy.typing import NDArray
 
 from evaluation.plot import integer_ticks
 from training.config import TrainConfig, resumed
@@ -77,36 +78,45 @@ def plot_seeds(folders: Sequence[str | Path], path: str | Path, success: str, *,
                bins: int = 20) -> Path:
     """The seeds' learning curves (mean and lowest-to-highest band) as ``path`` and, beside
     it, ``curves.csv`` (bin end step, mean, low, high, then one column a seed)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     curves = [read_success(Path(f) / CURVE) for f in folders]
     last = max((int(s.max()) for s, _ in curves if len(s)), default=0)
     if last == 0:
         raise ValueError("no finished episode in any seed's curve.csv: nothing to plot")
     edges = np.linspace(0, last, min(bins, last) + 1)
     rates = np.array([binned(s, y, edges) for s, y in curves])
-    with warnings.catch_warnings():  # a bin no seed finished an episode in stays NaN (a gap)
+    return plot_band(edges[1:], rates, [Path(f).name for f in folders], path, x_column="step",
+                     mean_column=f"mean_{success}", xlabel="training steps", ylabel=ylabel, title=title,
+                     legend="upper left", marker_size=3)
+
+
+def plot_band(x: NDArray, rates: NDArray, names: Sequence[str], path: str | Path, *, x_column: str,
+              mean_column: str, xlabel: str, ylabel: str, title: str, legend: str,
+              marker_size: float | None = None) -> Path:
+    """Rates ``(seeds, len(x))`` in [0, 1] (NaN: none there) as their mean and
+    lowest-to-highest band, the plot ``path`` and ``curves.csv`` beside it (``x``, mean,
+    low, high, then one column a seed)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    with warnings.catch_warnings():  # a point no seed has stays NaN (a gap)
         warnings.simplefilter("ignore", RuntimeWarning)
         mean, lo, hi = np.nanmean(rates, axis=0), np.nanmin(rates, axis=0), np.nanmax(rates, axis=0)
-    x = edges[1:]
     path = Path(path)
-    names = [Path(f).name for f in folders]
     with open(path.with_name("curves.csv"), "w") as f:
-        f.write(f"step,mean_{success},low,high,{','.join(names)}\n")
+        f.write(f"{x_column},{mean_column},low,high,{','.join(names)}\n")
         for i in range(len(x)):
             f.write(",".join(f"{v:g}" for v in (x[i], mean[i], lo[i], hi[i], *rates[:, i])) + "\n")
     fig, ax = plt.subplots(figsize=(7, 4))
-    ax.fill_between(x, 100 * lo, 100 * hi, alpha=0.25, label=f"lowest to highest of {len(folders)} seeds")
-    ax.plot(x, 100 * mean, marker="o", ms=3, label="mean over the seeds")
+    ax.fill_between(x, 100 * lo, 100 * hi, alpha=0.25, label=f"lowest to highest of {len(names)} seeds")
+    ax.plot(x, 100 * mean, marker="o", ms=marker_size, label="mean over the seeds")
     integer_ticks(ax.xaxis)
-    ax.set_xlabel("training steps")
+    ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.set_ylim(0, 100)
     ax.grid(alpha=0.3)
-    ax.legend(loc="upper left", fontsize=8)
+    ax.legend(loc=legend, fontsize=8)
     ax.set_title(title)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
