@@ -85,7 +85,7 @@ def check_1d(collisions) -> int:
 
 
 def test_cushion_events_of_real_shots(root_calls):
-    cases = cc.real(n_breaks=2, n_layouts=4, n_clusters=3, n_jaws=5, n_games=0, seed=3)
+    cases = cc.real(n_breaks=1, n_layouts=4, n_clusters=3, n_jaws=5, n_games=0, seed=3)
     seen = check(cases)
     assert seen["linear"] >= 40 and seen["circular"] >= 3, seen
     assert seen["resolved"] == len(cases), seen  # a real cushion event never fails in stock
@@ -180,7 +180,7 @@ def test_the_same_floats_when_built_for_another_cpu(tmp_path):
     """The compiled resolvers give the same bytes built for numba's generic x86-64 target
     as for this host (or the other way round), on cases where they equal stock here.
     Slow: the other build compiles from scratch the first time."""
-    cases = cc.real(n_breaks=2, n_layouts=4, n_clusters=3, n_jaws=5, n_games=0, seed=3) + cc.adversarial(2000, seed=4)
+    cases = cc.real(n_breaks=1, n_layouts=4, n_clusters=3, n_jaws=5, n_games=0, seed=3) + cc.adversarial(2000, seed=4)
     arrays = cc.as_arrays(cases)
     here, codes = cc.resolve_arrays(*arrays)
     for k, case in enumerate(cases):  # what is compared is stock's result

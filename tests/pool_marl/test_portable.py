@@ -5,6 +5,8 @@ target and numpy's dispatch without AVX-512, AVX2, FMA3 and AVX), and the other 
 round when this process is the reduced one. Only the two builds' outputs are compared,
 both computed in this run: nothing here is a stored float.
 
+The other build compiles the physics afresh (about two and a half minutes in a new
+clone), so the comparison is ``-m slow``: CI runs it from both sides (``.ci/run``).
 Run as a script, it prints the digest of those games (what the test compares).
 """
 
@@ -17,6 +19,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from pool_marl import eight_ball_v0
 
@@ -60,6 +63,7 @@ def other_cpu_env() -> dict[str, str]:
     return env
 
 
+@pytest.mark.slow
 def test_games_are_bit_identical_on_another_cpu_build():
     here = digest()
     there = subprocess.run([sys.executable, str(Path(__file__).resolve())], env=other_cpu_env(),

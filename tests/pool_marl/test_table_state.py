@@ -19,14 +19,13 @@ _RACK_SCRIPT = "import json,numpy as np;from pool_marl import rack;print(json.du
 
 
 def test_rack_independent_of_hash_seed():
+    # two fixed hash seeds in children, and this process's own (random unless set)
     outs = set()
-    for hs in ("0", "1", "12345"):
+    for hs in ("0", "12345"):
         env = {**os.environ, "PYTHONHASHSEED": hs}
         out = subprocess.run([sys.executable, "-c", _RACK_SCRIPT], env=env, capture_output=True, text=True, check=True)
         outs.add(out.stdout.strip())
-    assert len(outs) == 1
-    xy = np.array(json.loads(outs.pop()))
-    assert np.allclose(xy, rack(np.random.default_rng(11)).xy)
+    assert outs == {json.dumps(rack(np.random.default_rng(11)).xy.tolist())}
 
 
 def test_rack_is_pooltools_eight_ball_rack():
