@@ -60,6 +60,7 @@ def test_a_refused_input_raises_before_any_shot():
     assert batch.default_threads() >= 1
 
 
+@pytest.mark.stock_bits
 def test_shots_the_compiled_loop_hands_back_run_on_stock_in_the_callers_thread(monkeypatch):
     shots = game_tables("classroom", 1, seed=8)
     states, actions = [s for s, _ in shots], [a for _, a in shots]

@@ -126,10 +126,12 @@ def check(shots, max_stock: int = 0) -> int:
     return n_events
 
 
+@pytest.mark.stock_bits
 def test_breaks_and_capped_breaks():
     assert check(breaks(2, 11) + breaks(1, 12, noise=True) + capped(6, 13)) > 500
 
 
+@pytest.mark.stock_bits
 def test_layouts_clusters_jaws_strikes():
     shots = (layouts(10, 21) + layouts(5, 22, noise=True) + clusters(10, 23) + jaws(12, 24, noise=True)
              + elevated(8, 25, noise=True))
@@ -180,6 +182,7 @@ def test_handing_over_midway_gives_stock_results(monkeypatch):
     assert fast == signature(run(state, action, 5000, fast=False))
 
 
+@pytest.mark.stock_bits
 def test_a_shot_pooltool_fails_fails_the_same():
     """pooltool's cushion model asserts on this jaw shot; ours hands it to stock, so the
     same AssertionError comes out (physics.simulate reports it as the shot's error)."""
@@ -206,6 +209,7 @@ def test_zero_speed_strike_and_no_copy():
     assert type(bare.balls["cue"].state.t) is float
 
 
+@pytest.mark.stock_bits
 def test_the_engine_is_a_setting():
     """physics.simulate takes the engine: both give the same shot; a wrong name is a
     clear error."""
@@ -215,6 +219,7 @@ def test_the_engine_is_a_setting():
         physics.simulate(state, action, engine="fast")
 
 
+@pytest.mark.stock_bits
 def test_a_growing_log_resumes_the_loop():
     """A shot longer than the first log (64 rows) grows it and resumes: the same shot."""
     state, action, _ = breaks(1, 44)[0]
@@ -223,6 +228,7 @@ def test_a_growing_log_resumes_the_loop():
     assert signature(run(state, action, 0, fast=True)) == signature(run(state, action, 0, fast=False))
 
 
+@pytest.mark.stock_bits
 @pytest.mark.slow
 def test_bit_identical_over_five_thousand_shots():
     shots = (breaks(400, 101) + breaks(300, 102, noise=True) + capped(200, 103)

@@ -84,6 +84,7 @@ def check_1d(collisions) -> int:
     return raised
 
 
+@pytest.mark.stock_bits
 def test_cushion_events_of_real_shots(root_calls):
     cases = cc.real(n_breaks=2, n_layouts=4, n_clusters=3, n_jaws=5, n_games=0, seed=3)
     seen = check(cases)
@@ -93,12 +94,14 @@ def test_cushion_events_of_real_shots(root_calls):
     assert root_calls["slip_time_for_stick"] and root_calls["slip_time_for_initial_stick"], root_calls
 
 
+@pytest.mark.stock_bits
 def test_adversarial_balls(root_calls):
     seen = check(cc.adversarial(1000, seed=0))
     assert seen["resolved"] > 500 and seen["raised"] > 100, seen
     assert root_calls["slip_time_for_stick"] > 30 and root_calls["slip_time_for_initial_stick"] > 10, root_calls
 
 
+@pytest.mark.stock_bits
 def test_corner_cases():
     seen = check(cc.edge_cases())
     assert seen["resolved"] >= 6 and seen["raised"] >= 6, seen
@@ -147,6 +150,7 @@ def test_squares_are_libm_pow_not_a_product():
     assert all(jit.square(np.float64(x)) == np.float64(x) ** 2 for x in differ)
 
 
+@pytest.mark.stock_bits
 def test_dot_products_sum_as_blas_does():
     """``np.dot`` of 3-vectors (stock's, numpy's BLAS) sums from a zero, first to last:
     ``_dot`` assumes it. Where this fails, this machine's OpenBLAS kernel sums otherwise
@@ -159,6 +163,7 @@ def test_dot_products_sum_as_blas_does():
     assert any(jit.dot(x, y) != x[0] * y[0] + (x[1] * y[1] + x[2] * y[2]) for x, y in zip(xs, ys))
 
 
+@pytest.mark.stock_bits
 @pytest.mark.slow
 def test_five_thousand_cushion_events_of_real_shots():
     cases = cc.real(n_breaks=50, n_layouts=160, n_clusters=80, n_jaws=120, n_games=6, seed=11)
@@ -167,6 +172,7 @@ def test_five_thousand_cushion_events_of_real_shots():
     assert seen["circular"] >= 200, seen
 
 
+@pytest.mark.stock_bits
 @pytest.mark.slow
 def test_many_adversarial_balls_and_collisions():
     seen = check(cc.adversarial(30000, seed=1))
@@ -175,6 +181,7 @@ def test_many_adversarial_balls_and_collisions():
     assert check_roots(cc.brackets(20000, seed=1)) > 15000
 
 
+@pytest.mark.stock_bits
 @pytest.mark.slow
 def test_the_same_floats_when_built_for_another_cpu(tmp_path):
     """The compiled resolvers give the same bytes built for numba's generic x86-64 target

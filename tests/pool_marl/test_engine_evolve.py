@@ -4,6 +4,7 @@ for bit, on random states in every motion state and on the states of real shots.
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 import pooltool as pt
 from pooltool.physics.evolve import evolve_ball_motion
@@ -12,6 +13,8 @@ from pooltool.ptmath import coordinate_rotation
 from benchmarks.shot_sets import breaks, layouts
 from pool_marl.engine import evolve
 from pool_marl.physics import build_system
+
+pytestmark = pytest.mark.stock_bits
 
 P = pt.Ball.create("1").params
 

@@ -51,6 +51,7 @@ def _ball_ball(b1, b2):
     return code, r1, r2
 
 
+@pytest.mark.stock_bits
 def test_ball_ball_as_pooltool(events):
     rng = np.random.default_rng(1)
     n = 0
@@ -73,6 +74,7 @@ def test_ball_ball_as_pooltool(events):
     assert n > 500
 
 
+@pytest.mark.stock_bits
 def test_rotation_as_pooltools_blas_rotation():
     """``ball_ball.rotate`` (scalars) against ``ptmath.coordinate_rotation`` (numba's
     ``np.dot``, i.e. BLAS), bit for bit, on random vectors and angles with signed zeros,
@@ -89,6 +91,7 @@ def test_rotation_as_pooltools_blas_rotation():
         assert ball_ball.rotate(v, phi).tobytes() == coordinate_rotation(v.copy(), phi).tobytes(), (v, phi)
 
 
+@pytest.mark.stock_bits
 def test_frictional_inelastic_as_pooltools():
     """The ported ``_resolve_ball_ball`` against pooltool's, bit for bit, on random
     touching pairs (any speeds and spins, sliding and no-slip outcomes)."""
@@ -121,6 +124,7 @@ def test_make_kiss_refuses_what_pooltool_cannot_solve():
     assert not ball_ball.make_kiss(b1.state.rvw.copy(), 2, b2.state.rvw.copy(), 2, b1.params.R)
 
 
+@pytest.mark.stock_bits
 def test_balls_moving_on_together_as_pooltool():
     """Frozen balls driven along their line (Newton's cradle): pooltool's momentum
     transfer, on random speeds around its thresholds."""
@@ -173,6 +177,7 @@ def test_pocket_as_pooltool(events):
     assert n > 10
 
 
+@pytest.mark.stock_bits
 def test_strike_as_pooltool(events):
     rng = np.random.default_rng(2)
     cues = [s.cue for s, e in events if e.event_type == EventType.STICK_BALL]

@@ -61,6 +61,7 @@ def _raw_pooltool(state, action):
     return pt.simulate(system, inplace=True, max_events=MAX_EVENTS)
 
 
+@pytest.mark.stock_bits
 @pytest.mark.parametrize("seed", range(3))
 def test_bridge_matches_plain_pooltool(seed):
     rng = np.random.default_rng(seed)
