@@ -37,6 +37,7 @@ import argparse
 import contextlib
 import json
 import multiprocessing
+import multiprocessing.pool
 import sys
 import time
 from collections.abc import Sequence
@@ -197,17 +198,25 @@ def read_games(path: Path) -> list[dict]:
     return [games[i] for i in sorted(games)]
 
 
-def selfplay(path: Path, spec: str, params: dict, config: ExpertConfig, generation: int) -> list[dict]:
-    """The generation's self-play games (resumed from ``path``, a line a game)."""
+def spawn_pool(workers: int) -> multiprocessing.pool.Pool:
+    """The worker processes self-play games are played on (spawned: no state of this process)."""
+    return multiprocessing.get_context("spawn").Pool(workers)
+
+
+def selfplay(path: Path, spec: str, params: dict, config: ExpertConfig, generation: int,
+             pool: multiprocessing.pool.Pool | None = None) -> list[dict]:
+    """The generation's self-play games (resumed from ``path``, a line a game), played on
+    ``pool``, else on a :func:`spawn_pool` of ``config.workers`` started for them (in this
+    process for 1 worker or 1 game)."""
     done = {g["game"]: g for g in read_games(path)}
     jobs = [(spec, params, config.rules, derive_seed(config.seed, 1000 + generation, i), i)
             for i in range(config.games) if i not in done]
     if jobs:
         print(f"self-play {generation}: {len(jobs)} of {config.games} games by {spec}", file=sys.stderr, flush=True)
-    parallel = config.workers > 1 and len(jobs) > 1
-    with open(path, "a") as f, (multiprocessing.get_context("spawn").Pool(min(config.workers, len(jobs)))
-                                if parallel else contextlib.nullcontext()) as pool:
-        for g in (pool.imap_unordered(_selfplay_game, jobs) if parallel else map(_selfplay_game, jobs)):
+    own = pool is None and config.workers > 1 and len(jobs) > 1
+    with open(path, "a") as f, (spawn_pool(min(config.workers, len(jobs))) if own
+                                else contextlib.nullcontext(pool)) as pool:
+        for g in (pool.imap_unordered(_selfplay_game, jobs) if pool is not None else map(_selfplay_game, jobs)):
             f.write(json.dumps(g) + "\n")
             f.flush()
             done[g["game"]] = g

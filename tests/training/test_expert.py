@@ -82,3 +82,17 @@ def test_targets_mix_the_result_and_the_search():
 def test_config_checks_its_fields():
     with pytest.raises(ValueError, match="window"):
         ExpertConfig(window=0)
+
+
+@pytest.mark.slow
+def test_self_play_on_workers_plays_the_games_of_one_process(tmp_path):
+    """Its own pool of 2, a pool it is given and this process: the same seeded games."""
+    two, one = ExpertConfig(games=4, budget=5, workers=2), ExpertConfig(games=4, budget=5, workers=1)
+    played = []
+    with expert.spawn_pool(2) as pool:
+        for name, c, p in (("own", two, None), ("given", one, pool), ("here", one, None)):
+            path = tmp_path / f"{name}.jsonl"
+            games = expert.selfplay(path, "champion-no-position", {"budget": 5.0}, c, 0, pool=p)
+            assert [g["game"] for g in games] == [0, 1, 2, 3] == [g["game"] for g in read_games(path)]
+            played.append([(g["winner"], g["tables"], g["results"]) for g in games])
+    assert played[0] == played[1] == played[2]
