@@ -7,7 +7,7 @@
     pool-arena league new basic basic_pro random --games 40 --out runs/four
     pool-arena league mine=my_player:Cls --out runs/four   # a player joins: only its pairs, the stored settings
     pool-arena report runs/new-basic      # the tables again, from the records
-    pool-arena report runs/new-basic --html   # an HTML report (the rendering part)
+    pool-arena report runs/new-basic --html   # an HTML report: runs/report/runs/new-basic/report.html
     pool-arena replay runs/new-basic --game 3     # runs/game3.html
     pool-arena migrate runs/new-basic     # a folder of an older pool_marl, in the current format
     pool-arena verify runs/new-basic      # replay every recorded game and check its record
@@ -133,8 +133,10 @@ def _parser() -> argparse.ArgumentParser:
     _common(lg, GAMES["league"], "runs/league")
     r = sub.add_parser("report", help="print the tables of a match or league directory")
     r.add_argument("results", help="a match or league output directory")
-    r.add_argument("--html", nargs="?", const="", default=None, metavar="PATH",
-                   help="also write an HTML report (default RESULTS/report.html)")
+    r.add_argument("--html", action="store_true", help="also write an HTML report, a replay page per game beside it")
+    r.add_argument("--out", default=None, metavar="PATH",
+                   help=f"with --html: the report's file (default {REPORT_DEFAULT.format(results='RESULTS')}, "
+                        "never inside RESULTS)")
     r.add_argument("--no-replays", action="store_true",
                    help="with --html: do not write a replay page for every game (faster)")
     rp = sub.add_parser("replay", help="write one recorded game as an HTML replay")
@@ -226,6 +228,17 @@ def main(argv: list[str] | None = None) -> int:
 PLAY_DEFAULT = ("new", "basic_pro")
 REPLAY_DEFAULT = "runs/game{game}.html"
 """Where ``replay`` writes without ``--out`` (under the ignored ``runs/``)."""
+REPORT_DEFAULT = "runs/report/{results}/report.html"
+"""Where ``report --html`` writes without ``--out``: under the ignored ``runs/``, never
+into the results folder (which may be a tracked one), a folder of its own for each
+results folder (its replay pages sit beside it)."""
+
+
+def report_default(results: str) -> str:
+    """:data:`REPORT_DEFAULT` for the results folder ``results`` (as given; an absolute
+    path by its parts below the root)."""
+    parts = [p for p in Path(os.path.normpath(results)).parts if p not in (os.sep, "..", ".")]
+    return REPORT_DEFAULT.format(results="/".join(parts or ["results"]))
 
 
 def _local(spec: PlayerSpec, seat: int, settings: GameSettings) -> Any:
@@ -301,10 +314,12 @@ def _run(args: argparse.Namespace) -> int:
         print(f"league: {args.out}/summary.md, summary.json; one match directory per pair")
         return 0
     if args.command == "report":
+        if args.out is not None and not args.html:
+            raise ValueError("--out: it names the HTML report's file, which only --html writes")
         print(report_text(args.results))
-        if args.html is not None:
+        if args.html:
             write = _lazy("evaluation.html_report", "write_html_report", "report --html")
-            path = args.html or os.path.join(args.results, "report.html")
+            path = args.out or report_default(args.results)
             write(args.results, path, replays=not args.no_replays)
             print(f"html report: {path}")
         return 0

@@ -135,7 +135,7 @@ def _script(words: tuple[str, ...]) -> Path | None:
 
 
 def _arena_writes(words: tuple[str, ...]) -> list[str]:
-    from evaluation.cli import REPLAY_DEFAULT, _parser
+    from evaluation.cli import REPLAY_DEFAULT, _parser, report_default
 
     if {"-h", "--help"} & set(words):
         return []
@@ -147,8 +147,8 @@ def _arena_writes(words: tuple[str, ...]) -> list[str]:
         return [args.out]
     if args.command == "replay":
         return [args.out or REPLAY_DEFAULT.format(game=args.game)]
-    if args.command == "report" and args.html is not None:
-        return [args.html or f"{args.results}/report.html"]
+    if args.command == "report" and args.html:
+        return [args.out or report_default(args.results)]
     if args.command == "screenshot":
         return [args.png]
     if args.command == "migrate":

@@ -8,6 +8,7 @@ running it (``tests/doc_commands.py``), and the cheap defaults are run.
 
 from __future__ import annotations
 
+import json
 import shutil
 import subprocess
 from pathlib import Path
@@ -92,6 +93,8 @@ def test_a_default_output_that_is_not_a_literal_is_refused(tmp_path):
     (["league", "random", "random"], "runs/league"),
     (["render"], "runs/table.png"),
     (["replay", "some/records", "--game", "3"], "runs/game3.html"),
+    (["report", "some/records", "--html"], "runs/report/some/records/report.html"),
+    (["report", "/abs/records/", "--html"], "runs/report/abs/records/report.html"),
 ])
 def test_pool_arena_writes_under_runs_by_default(args, default):
     assert dc.writes(dc.Command("page.md", 1, ("pool-arena", *args))) == [default]
@@ -113,4 +116,28 @@ def test_render_and_replay_as_written_leave_git_status_clean(tmp_path, monkeypat
     assert main(["render", "--seed", "7"]) == 0
     assert main(["replay", "shipped", "--game", "11"]) == 0
     assert (cwd / "runs" / "table.png").is_file() and (cwd / "runs" / "game11.html").is_file()
+    assert rr.unclean(cwd) == []
+
+
+def test_an_html_report_of_a_tracked_folder_lands_under_runs(tmp_path, monkeypatch, capsys):
+    """``pool-arena report DIR --html`` on a folder git tracks writes nothing into it:
+    the report and its replay pages go to ``runs/report/DIR/``, and it says so."""
+    from evaluation.cli import main
+
+    src, copy = tmp_path / "src", tmp_path / "copy"
+    src.mkdir(), copy.mkdir()
+    shutil.copy(ROOT / ".gitignore", src / ".gitignore")
+    shutil.copytree(ROOT / "benchmarks/results/strength/champion_vs_basic", src / "shipped")
+    records = src / "shipped" / "games.jsonl"
+    records.write_text("".join(line for line in records.read_text().splitlines(keepends=True)
+                               if json.loads(line)["meta"]["game"] == 11))  # one shot: a replay page in a second
+    subprocess.run(["git", "init", "-q"], cwd=src, check=True)
+    cwd = rr.fresh_copy(src, copy)
+    monkeypatch.chdir(cwd)
+    before = sorted(p.name for p in (cwd / "shipped").iterdir())
+    capsys.readouterr()
+    assert main(["report", "shipped", "--html"]) == 0
+    assert "html report: runs/report/shipped/report.html" in capsys.readouterr().out
+    assert sorted(p.name for p in (cwd / "shipped").iterdir()) == before
+    assert (cwd / "runs/report/shipped/report.html").is_file() and any((cwd / "runs/report/shipped/replays").iterdir())
     assert rr.unclean(cwd) == []

@@ -55,8 +55,10 @@ def test_replay_and_html_report_are_wired(tmp_path, capsys):
     assert (tmp_path / "g1.html").stat().st_size > 0
     assert main(["replay", str(out / "games.jsonl"), "--game", "9"]) == 2
     assert "no game 9" in capsys.readouterr().err
-    assert main(["report", str(out), "--html", str(tmp_path / "r.html")]) == 0
+    assert main(["report", str(out), "--html", "--out", str(tmp_path / "r.html")]) == 0
     assert (tmp_path / "r.html").stat().st_size > 0
+    assert main(["report", str(out), "--out", str(tmp_path / "s.html")]) == 2  # --out without --html
+    assert "only --html writes" in capsys.readouterr().err and not (tmp_path / "s.html").exists()
 
 
 def test_play_prints_a_game_shot_by_shot(capsys):
