@@ -44,7 +44,6 @@ import evaluation
 from agents.core import reset_player
 from agents.registry import PLAYER_FILE
 from evaluation import PlayerSpec, Runner
-from pool_marl.config import GameConfig
 from pool_marl.seeding import derive_seed
 from evaluation.interrupt import first_only
 from evaluation.plot import integer_ticks
@@ -288,8 +287,7 @@ def run(config: TrainConfig, learner: Learner, pool: OpponentPool, out: str | Pa
     prepare_run(out, config, resume=resume)
     meta = config.to_dict()
     done = min(finished_generations(out), config.generations) if resume else 0
-    league_settings = GameSettings(GameConfig(noise=config.noise, rules=config.rules, layout=config.league_layout),
-                                   decision_timeout=None)
+    league_settings = GameSettings(config.league_game, decision_timeout=None)
     players: list[PlayerSpec] = [PlayerSpec(name) for name in config.anchors]
     for k, name in enumerate(config.anchors):
         pool.add(name, agents.make(name, seed=derive_seed(config.seed, 1000 + k), rules=config.rules))
