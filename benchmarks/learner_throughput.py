@@ -123,8 +123,8 @@ def ppo_sample(num_envs: int, steps: int, stage: int, seed: int, pin: bool) -> S
                 raise RuntimeError(f"training.ppo failed ({done.returncode}): {done.stderr.strip()[-500:]}")
             logged = [(step, v) for f in sorted((Path(folder) / "tb").iterdir()) for step, tag, v in read_scalars(f)
                       if tag == "time/train_seconds"]
-            (s0, t0), (s1, t1) = logged[0] if len(logged) > 1 else (0, 0.0), logged[-1]
-            return float(steps), 0, (), (s1 - s0) / (t1 - t0)
+            (s0, t0), (s1, t1) = logged[0], logged[-1]
+            return float(s1 - s0), 0, (), (s1 - s0) / (t1 - t0)
 
         return timed(run)
 
@@ -168,7 +168,7 @@ def one_core() -> Iterator[None]:
 
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--rounds", type=int, default=2, help="rounds of 1 then 2 (default 2)")
+    p.add_argument("--rounds", type=int, default=2, help="rounds of every run (default 2)")
     p.add_argument("--games", type=int, default=8, help="self-play games a sample, a multiple of 4 (default 8)")
     p.add_argument("--budget", type=float, default=expert.ExpertConfig().budget,
                    help="the search's simulations a decision (default: expert iteration's)")
@@ -191,8 +191,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if a.rounds < 1:
             raise ValueError(f"--rounds: expected at least 1, got {a.rounds}")
-        if a.ppo_stage < 1 or a.ppo_steps < a.ppo_stage:
-            raise ValueError("--ppo-steps must be at least --ppo-stage, which must be positive")
+        if a.ppo_stage < 1 or a.ppo_steps < 2 * a.ppo_stage:
+            raise ValueError("--ppo-steps must be at least twice --ppo-stage, which must be positive "
+                             "(its first stage is left out)")
         config = expert.ExpertConfig(seed=a.seed, games=a.games, budget=a.budget)
         if a.player:
             agents.make(a.player, rules=config.rules)

@@ -65,7 +65,7 @@ def test_sizes_it_cannot_run_are_refused_in_one_line(monkeypatch, capsys):
     bench = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(bench)
     for args, message in ((["--games", "6"], "multiple of 4"), (["--rounds", "0"], "--rounds"),
-                          (["--ppo-steps", "8", "--ppo-stage", "16"], "--ppo-steps"),
+                          (["--ppo-steps", "24", "--ppo-stage", "16"], "twice --ppo-stage"),
                           (["--player", "no/such/player"], "unknown player")):
         assert bench.main(args) == 2
         err = capsys.readouterr().err
