@@ -58,6 +58,7 @@ from evaluation.deadline import Board, decision, guard_worker
 from evaluation.game import SEATS, failure_of, forfeit, play_game, start_game
 from evaluation.remote import RemotePlayer, write_log
 from evaluation.sandbox import Isolation
+from pool_marl import cores
 from pool_marl.cores import parallelism
 from pool_marl.records import GameRecord
 
@@ -215,8 +216,10 @@ def lost_record(task: GameTask, board: dict[str, Any], exitcode: int | None, sta
     return record
 
 
-def _worker_main(conn: Any, cells: Any, stall_path: str, grace: float) -> None:
-    """A guarded worker: play the tasks it is sent until told to stop."""
+def _worker_main(conn: Any, cells: Any, stall_path: str, grace: float, threads: int) -> None:
+    """A guarded worker: play the tasks it is sent until told to stop, its players'
+    batch calls on ``threads`` threads (its share of the cores)."""
+    cores.set_threads(threads)
     guard_worker(Board(cells), open(stall_path, "w"), grace)  # noqa: SIM115 - open for the process' life
     sandbox.become_subreaper()  # a player's orphans come back here, to be ended with its game
     while True:
@@ -252,13 +255,13 @@ def _mp_context() -> multiprocessing.context.BaseContext:
 class _Worker:
     """The parent's handle on one guarded worker process."""
 
-    def __init__(self, ctx: Any, folder: Path, n: int):
+    def __init__(self, ctx: Any, folder: Path, n: int, threads: int):
         self.board = Board(ctx.Array("d", 5, lock=False))
         self.stall = folder / f"{n}.stall"
         self.grace = deadline.STALL_GRACE
         self.conn, child = ctx.Pipe()
-        self.proc = ctx.Process(target=_worker_main, args=(child, self.board.cells, str(self.stall), self.grace),
-                                daemon=True)
+        self.proc = ctx.Process(target=_worker_main, args=(child, self.board.cells, str(self.stall), self.grace,
+                                                           threads), daemon=True)
         self.proc.start()
         child.close()
         self.task: GameTask | None = None
@@ -309,7 +312,7 @@ def _run_guarded(tasks: Iterator[GameTask], workers: int) -> Iterator[tuple[Game
                     if w.task is None and (t := next(tasks, None)) is not None:
                         w.start(t)
                 while len(pool) < workers and (t := next(tasks, None)) is not None:
-                    pool.append(_Worker(ctx, Path(tmp), started))
+                    pool.append(_Worker(ctx, Path(tmp), started, cores.share(workers)))
                     started += 1
                     pool[-1].start(t)
                 busy = [w for w in pool if w.task is not None]
@@ -367,7 +370,7 @@ def kept_game(task: GameTask) -> GameRecord:
     if _KEPT and not _KEPT[0].proc.is_alive():
         _drop_kept()
     if not _KEPT:
-        _KEPT.append(_Worker(_mp_context(), Path(tempfile.mkdtemp(prefix="pool-arena-kept-")), 0))
+        _KEPT.append(_Worker(_mp_context(), Path(tempfile.mkdtemp(prefix="pool-arena-kept-")), 0, 1))  # a CPU a task
     w = _KEPT[0]
     w.start(task)
     multiprocessing.connection.wait([w.conn, w.proc.sentinel])

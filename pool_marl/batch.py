@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from pool_marl import jit_cache
-from pool_marl.cores import parallelism, usable_cores
+from pool_marl.cores import parallelism, thread_share
 from pool_marl.engine import shot as compiled
 from pool_marl.noise import NoiseModel
 from pool_marl.physics import MAX_EVENTS, compiled_logs, engine_name, noisy, read_events, shot_events
@@ -32,13 +32,14 @@ Noise = NoiseModel | bool | float | dict | None
 
 
 def default_threads() -> int:
-    """The cores this process may run on (:func:`pool_marl.cores.usable_cores`)."""
-    return usable_cores()
+    """This process's share of the cores (:func:`pool_marl.cores.thread_share`: every core
+    it may run on, unless the process that started it gave it fewer)."""
+    return thread_share()
 
 
 def thread_count(threads: int | None) -> int:
     """``threads`` checked (None: :func:`default_threads`)."""
-    return parallelism(threads, "threads")
+    return default_threads() if threads is None else parallelism(threads, "threads")
 
 
 def _per_shot(value: Any, n: int, name: str) -> list:

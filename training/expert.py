@@ -59,6 +59,7 @@ from evaluation.interrupt import first_only
 from evaluation.match import play_match
 from evaluation.settings import GameSettings
 from evaluation.sprt import Sprt
+from pool_marl import cores
 from pool_marl.config import GameConfig
 from pool_marl.observation import decode
 from pool_marl.records import SCHEMA_VERSION
@@ -199,8 +200,10 @@ def read_games(path: Path) -> list[dict]:
 
 
 def spawn_pool(workers: int) -> multiprocessing.pool.Pool:
-    """The worker processes self-play games are played on (spawned: no state of this process)."""
-    return multiprocessing.get_context("spawn").Pool(workers)
+    """The worker processes self-play games are played on (spawned: no state of this
+    process), each with its share of the cores for its search's batch threads."""
+    return multiprocessing.get_context("spawn").Pool(workers, initializer=cores.set_threads,
+                                                     initargs=(cores.share(workers),))
 
 
 def selfplay(path: Path, spec: str, params: dict, config: ExpertConfig, generation: int,

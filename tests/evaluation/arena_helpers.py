@@ -21,6 +21,17 @@ class _Counting(RandomAgent):
         self.decisions = 0
 
 
+class SaysItsThreads:
+    """Raises at its first decision, naming the threads its process's batch calls use."""
+
+    name = "says-threads"
+
+    def act(self, observation):
+        from pool_marl.batch import default_threads
+
+        raise RuntimeError(f"threads={default_threads()}")
+
+
 class Crasher(_Counting):
     """Plays randomly, then raises on its ``crash_at``-th decision (0-based)."""
 

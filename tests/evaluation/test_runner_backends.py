@@ -28,6 +28,17 @@ def test_process_pool_equals_serial_on_full_racks():
     assert len(serial.records[0].initial) == 16
 
 
+@pytest.mark.parametrize("workers", [1, 2])
+def test_each_worker_has_its_share_of_the_cores_for_its_threads(workers):
+    """Two workers on two cores play on a thread each, not four threads on two cores."""
+    from pool_marl import cores
+
+    kw = dict(games=4, seed=1, settings=GameSettings(GameConfig(layout=SMALL)))
+    match = evaluation.play_match("arena_helpers:SaysItsThreads", "random", runner=Runner(workers=workers), **kw)
+    reasons = {r.forfeit.reason.split(" at ")[0] for r in match.records}
+    assert reasons == {f"RuntimeError: threads={cores.share(workers)}"}, reasons
+
+
 def test_ray_equals_serial_and_enforces_the_timeout():
     if importlib.util.find_spec("ray") is None:  # not importorskip: the backend imports it (import_ray)
         pytest.skip("no ray extra")

@@ -39,3 +39,22 @@ def test_a_bad_count_is_refused_alike(value):
 
 def test_numpy_integers_count():
     assert cores.parallelism(np.int64(2), "threads") == 2 and Runner(workers=np.int64(2)).workers == 2
+
+
+def test_a_parent_gives_its_workers_a_share_of_the_threads(monkeypatch):
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1, 2, 3}, raising=False)
+    monkeypatch.delenv(cores.THREADS, raising=False)
+    assert batch.thread_count(None) == 4 and cores.share(2) == 2 and cores.share(3) == 1 and cores.share(8) == 1
+    monkeypatch.setenv(cores.THREADS, "2")
+    assert batch.thread_count(None) == 2 and cores.share(2) == 1
+    assert Runner().workers == 4  # the share is for threads; workers still count the cores
+    monkeypatch.setenv(cores.THREADS, "16")
+    assert batch.thread_count(None) == 4  # never more than the cores
+    assert batch.thread_count(3) == 3  # a count given wins
+
+
+@pytest.mark.parametrize("value", ["0", "two", "-1", "1.5"])
+def test_a_bad_share_is_one_line(monkeypatch, value):
+    monkeypatch.setenv(cores.THREADS, value)
+    with pytest.raises(ValueError, match=f"POOL_MARL_THREADS: expected a whole number >= 1, got '{value}'"):
+        batch.thread_count(None)
