@@ -10,8 +10,8 @@ ratio compares runs under the same load; round ``r`` plays the same seeded games
 the search's batch calls then run on one thread (``--unpinned`` adds 1 worker on every
 core, as ``--workers 1`` runs). A self-play sample is the stage as a run calls it, into a
 fresh folder: 1 worker plays in this process (warmed by one game first), 2 workers on
-expert iteration's spawned pool, started before the clock (its start, which a run pays
-once a generation, is timed apart). CPU time is this process's and the workers' (PPO:
+expert iteration's spawned pool, started and warmed before the clock (each worker plays
+the same first game: its start, which a run pays once a generation, is timed apart). CPU time is this process's and the workers' (PPO:
 the learner process's); the load average is recorded at the start and the end.
 
     uv run --extra rl python benchmarks/learner_throughput.py --out runs/learner_throughput.md
@@ -96,12 +96,27 @@ def worker_cpu(pool: Pool, workers: int) -> float:
     return sum(seen.values())
 
 
-def started_pool(workers: int) -> tuple[Pool, float]:
-    """Expert iteration's pool of ``workers``, every worker started (it has imported the
-    project and run a task), and the seconds that took."""
+_WARM: list[int] = []
+
+
+def _warm(job: tuple) -> tuple[int, float]:
+    """A first self-play game in this worker (what this process played before timing:
+    the numba caches of the engine and the search loaded, the player's caches filled),
+    once a process."""
+    if not _WARM:
+        expert._selfplay_game(job)
+        _WARM.append(1)
+    return _probe(0)
+
+
+def started_pool(workers: int, job: tuple) -> tuple[Pool, float]:
+    """Expert iteration's pool of ``workers``, every worker started and warm (it has
+    played game ``job`` once, as this process has), and the seconds that took."""
     t0 = time.perf_counter()
     pool = expert.spawn_pool(workers)
-    worker_cpu(pool, workers)
+    seen: set[int] = set()
+    while len(seen) < workers:
+        seen.update(pid for pid, _ in pool.imap_unordered(_warm, [job] * (2 * workers), chunksize=1))
     return pool, time.perf_counter() - t0
 
 
@@ -205,7 +220,8 @@ def main(argv: list[str] | None = None) -> int:
     command = "uv run " + ("--extra rl " if ppo else "") + "python benchmarks/learner_throughput.py " \
               + shlex.join(sys.argv[1:] if argv is None else argv)
     loads = [os.getloadavg()]
-    expert._selfplay_game((spec, params, config.rules, config.seed, 0))  # this process warm, as after a first game
+    warm = (spec, params, config.rules, config.seed, 0)
+    expert._selfplay_game(warm)  # this process warm, as after a first game
     modes = [("1 worker, 1 core", 1, True), ("2 workers, 2 cores", 2, False)]
     if a.unpinned:
         modes.append(("1 worker, 2 cores (its search's threads)", 1, False))
@@ -215,7 +231,7 @@ def main(argv: list[str] | None = None) -> int:
     for r in range(a.rounds):
         c = attrs.evolve(config, seed=a.seed + r)
         for label, n, pin in modes:
-            pool, started = started_pool(n) if n > 1 else (None, 0.0)
+            pool, started = started_pool(n, warm) if n > 1 else (None, 0.0)
             try:
                 before = worker_cpu(pool, n) if pool else 0.0
                 with one_core() if pin else contextlib.nullcontext():
@@ -248,8 +264,9 @@ def main(argv: list[str] | None = None) -> int:
              f"Expert iteration's self-play stage (`training.expert.selfplay`): {a.games} full games a sample by "
              f"`{spec}`" + (f" (budget {a.budget:g})" if not a.player else "") + "; a transition is a recorded "
              "position (a table the player decided from, kept with its game's result). 2 workers play on a "
-             f"started pool (`training.expert.spawn_pool`); starting it took {statistics.median(starts):.1f} s "
-             "(median), which each generation's self-play pays once. "
+             f"started pool (`training.expert.spawn_pool`), each worker warmed by the game this process played "
+             f"first; starting and warming it took {statistics.median(starts):.1f} s (median), which each "
+             "generation's self-play pays once. "
              + ("Every run of a round played the same games (winners and positions)."
                 if same else "**The runs of a round did not play the same games.**"), "",
              *table("Self-play (expert iteration)", "transitions", selfplay, " (all processes)")]
