@@ -130,11 +130,17 @@ def simulate_batch(
 
 
 def _chunks(n: int, threads: int) -> list[int]:
-    """Bounds of the chunks ``n`` shots are played in: about four a thread (so a thread
-    that finishes early takes another, and one reads its logs while another's compiled
-    loop runs), at most 16 shots each."""
-    size = max(1, min(16, -(-n // (4 * threads))))
-    return list(range(0, n, size)) + [n]
+    """Bounds of the chunks ``n`` shots are played in, taken in order by the threads as
+    they come free: each a quarter of a thread's share of the shots left (at most 16,
+    at least 1), so chunks shrink towards the end. Shots differ in length by a factor of
+    a hundred and nothing tells which will be long; small last chunks keep one thread
+    from finishing a long chunk alone while the others wait (one call a chunk keeps
+    the Python per call small)."""
+    bounds = [0]
+    while bounds[-1] < n:
+        left = n - bounds[-1]
+        bounds.append(bounds[-1] + max(1, min(16, -(-left // (4 * threads)))))
+    return bounds
 
 
 _POOLS: dict[int, ThreadPoolExecutor] = {}

@@ -118,3 +118,12 @@ def test_stock_pooltool_plays_the_batch_serially_with_the_same_outcomes(monkeypa
     reference = [simulate_and_judge(s, a, engine="stock") for s, a in shots]
     monkeypatch.setattr(batch, "_run_threads", None)  # no thread pool on the stock engine
     assert simulate_batch(states, actions, threads=2, engine="stock") == reference
+
+
+@pytest.mark.parametrize("n, threads", [(1, 2), (5, 2), (64, 2), (64, 1), (1000, 3)])
+def test_chunks_cover_the_shots_and_shrink_towards_the_end(n, threads):
+    bounds = batch._chunks(n, threads)
+    sizes = [b - a for a, b in zip(bounds, bounds[1:])]
+    assert bounds[0] == 0 and bounds[-1] == n and all(s >= 1 for s in sizes)
+    assert sizes == sorted(sizes, reverse=True) and max(sizes) <= 16
+    assert sizes[-1] == 1  # the last shot alone: no thread is left with a long chunk at the end
