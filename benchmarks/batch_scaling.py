@@ -6,8 +6,9 @@ on 1 and 2 threads in alternating order, ``--rounds`` times; wall time and the p
 CPU time (every thread), and the outcomes checked equal. One more serial pass times the
 compiled loop itself (``engine.loop.run_tables``, CPU time of the thread) against the whole
 batch: the rest is Python (preparing, building the arrays, reading the log, judging),
-which holds the GIL, so on 2 idle cores 2 threads give at most
-1 / (Python share + compiled share / 2) (Amdahl's law with the Python part serial).
+which holds the GIL: one thread's Python runs while another's compiled loop does, so
+on 2 idle cores 2 threads give at most min(2, 1 / Python share, 1 / the longest shot's
+share) (the Python of all shots in turn; a shot is never split between threads).
 
 Decisions: NewAgent and the champion on the same mid-game positions, a fresh player
 seeded per position, each configuration in its own process: the agents of git ``--before``
@@ -54,9 +55,9 @@ def run_batch(shots, threads: int):
     return out, time.perf_counter() - t0, time.process_time() - c0
 
 
-def compiled_share(shots) -> float:
+def compiled_share(shots) -> tuple[float, float]:
     """The share of a serial batch's CPU time (this thread's) in the compiled loop
-    (``loop.run_tables``); the rest is Python, which holds the GIL."""
+    (``engine.loop.run_tables``), and the longest shot's share of it."""
     import pool_marl.engine.loop as L
 
     run, spent = L.run_tables, []
@@ -75,7 +76,7 @@ def compiled_share(shots) -> float:
         total = time.thread_time() - t
     finally:
         L.run_tables = run
-    return sum(spent) / total
+    return sum(spent) / total, max(spent) / total
 
 
 def shots_table(a) -> list[str]:
@@ -83,8 +84,8 @@ def shots_table(a) -> list[str]:
     run_batch(sets["3-ball tables"][:4], 2)  # warm: the JIT cache loaded, the pool started
     lines = [f"### The batch call, {a.shots} shots a set, {a.rounds} rounds (1 and 2 threads alternating)", "",
              "| set | shots | 1 thread wall s | 2 threads wall s | speed-up (wall) | CPU s 1 / 2 | "
-             "cores used (CPU / wall, 2 threads) | compiled loop share of the CPU (serial) | GIL bound on 2 idle "
-             "cores |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "cores used (CPU / wall, 2 threads) | compiled loop share of the CPU (serial) | longest shot's share "
+             "| bound on 2 idle cores |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for name, shots in sets.items():
         wall, cpu = {1: [], 2: []}, {1: [], 2: []}
         ref = None
@@ -97,11 +98,11 @@ def shots_table(a) -> list[str]:
                     ref = out
                 elif out != ref:
                     raise SystemExit(f"{name}: outcomes differ between thread counts")
-        share = compiled_share(shots)
+        share, longest = compiled_share(shots)
         w1, w2 = sum(wall[1]), sum(wall[2])
         lines.append(f"| {name} | {len(shots)} | {w1 / a.rounds:.4f} | {w2 / a.rounds:.4f} | {w1 / w2:.2f}x | "
                      f"{sum(cpu[1]) / a.rounds:.4f} / {sum(cpu[2]) / a.rounds:.4f} | {sum(cpu[2]) / w2:.2f} | "
-                     f"{share:.0%} | {1 / ((1 - share) + share / 2):.2f}x |")
+                     f"{share:.0%} | {longest:.0%} | {min(2, 1 / (1 - share), 1 / longest):.2f}x |")
     return lines
 
 

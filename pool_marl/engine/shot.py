@@ -39,6 +39,11 @@ from pool_marl.engine.search import N_PARAMS
 STATS: dict = {"compiled": 0, "stock": 0, "last_reason": None, "reasons": {}}
 """Shots run by the compiled loop, shots handed to stock pooltool, and why."""
 
+LOG_ROWS = 8192
+"""Event-log rows a shot of :func:`run_tables` gets: the event cap + 3 (every shot fits
+its log, so none runs twice) up to this many; a shot with more events is run again with
+a longer log. Rows never written cost no memory (``np.empty``, pages touched as used)."""
+
 _REASONS = {L.TIED: "tie between kinds of event", L.ANOMALOUS: "NaN or time backwards",
             L.REFUSED: "a resolver's assertion fails"}
 
@@ -205,7 +210,7 @@ def run_tables(tables: Tables, XY: np.ndarray, ON: np.ndarray, C: np.ndarray, ma
     CC[:, :5] = C
     CC[:, L.CUE_M], CC[:, L.END_MASS] = tables.M, tables.end_mass
     return _run_tables(tables, np.ascontiguousarray(XY, dtype=np.float64), np.ascontiguousarray(ON, dtype=np.bool_),
-                       CC, mp, max_events, 64 if max_events <= 0 else min(max_events + 3, 1024))
+                       CC, mp, max_events, 64 if max_events <= 0 else min(max_events + 3, LOG_ROWS))
 
 
 def _run_tables(tables, XY, ON, CC, mp, max_events, cap) -> list:
