@@ -41,7 +41,7 @@ def test_a_kernel_that_sums_otherwise_is_named_and_skips_the_bit_tests():
     names that path with an input, and a bit test against stock skips with it."""
     env = {**os.environ, "OPENBLAS_CORETYPE": "Prescott"}
     test = "tests/pool_marl/test_engine_resolvers.py::test_rotation_as_pooltools_blas_rotation"
-    out = subprocess.run([sys.executable, "-m", "pytest", test, "-q", "-rs", "-p", "no:cacheprovider"], cwd=ROOT,
+    out = subprocess.run([sys.executable, "-m", "pytest", test, "-q", "-rs", "-n", "0", "-p", "no:cacheprovider"], cwd=ROOT,
                          env=env, capture_output=True, text=True, timeout=600)
     assert "1 skipped" in out.stdout, out.stdout + out.stderr
     reason = ("stock pooltool's floats differ here: numba's np.dot of a 3x3 matrix and a 3-vector "
