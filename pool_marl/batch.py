@@ -132,8 +132,8 @@ def simulate_batch(
 def _chunks(n: int, threads: int) -> list[int]:
     """Bounds of the chunks ``n`` shots are played in, taken in order by the threads as
     they come free: each a quarter of a thread's share of the shots left (at most 16,
-    at least 1), so chunks shrink towards the end. Shots differ in length by a factor of
-    a hundred and nothing tells which will be long; small last chunks keep one thread
+    at least 1), so chunks shrink towards the end. Shots differ widely in length and
+    nothing tells which will be long; small last chunks keep one thread
     from finishing a long chunk alone while the others wait (one call a chunk keeps
     the Python per call small)."""
     bounds = [0]

@@ -3,8 +3,7 @@ evaluator's workers and the batch's threads count cores alike.
 
 A process that runs several game processes at once gives each its share of the cores
 for their batch threads (:data:`THREADS`, :func:`share`): two workers on two cores play
-on one thread each instead of four threads on two cores, which costs each game a third
-more CPU time here.
+on one thread each instead of four threads on two cores.
 
 >>> usable_cores() >= 1
 True
