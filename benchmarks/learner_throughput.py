@@ -33,6 +33,7 @@ import time
 from collections.abc import Callable, Iterator
 from multiprocessing.pool import Pool
 from pathlib import Path
+from typing import Any
 
 import attrs
 
@@ -88,12 +89,18 @@ def _probe(_: int) -> tuple[int, float]:
     return os.getpid(), time.process_time()
 
 
-def worker_cpu(pool: Pool, workers: int) -> float:
-    """The CPU seconds the pool's ``workers`` have used so far (a task on each asks)."""
+def on_every_worker(pool: Pool, workers: int, task: Callable, arg: Any = 0) -> dict[int, float]:
+    """``task(arg)`` (which answers ``(pid, cpu)``) run until each of the pool's ``workers``
+    has answered; the CPU seconds each had used."""
     seen: dict[int, float] = {}
     while len(seen) < workers:
-        seen.update(pool.imap_unordered(_probe, range(2 * workers), chunksize=1))
-    return sum(seen.values())
+        seen.update(pool.imap_unordered(task, [arg] * (2 * workers), chunksize=1))
+    return seen
+
+
+def worker_cpu(pool: Pool, workers: int) -> float:
+    """The CPU seconds the pool's ``workers`` have used so far (a task on each asks)."""
+    return sum(on_every_worker(pool, workers, _probe).values())
 
 
 _WARM: list[int] = []
@@ -114,9 +121,7 @@ def started_pool(workers: int, job: tuple) -> tuple[Pool, float]:
     played game ``job`` once, as this process has), and the seconds that took."""
     t0 = time.perf_counter()
     pool = expert.spawn_pool(workers)
-    seen: set[int] = set()
-    while len(seen) < workers:
-        seen.update(pid for pid, _ in pool.imap_unordered(_warm, [job] * (2 * workers), chunksize=1))
+    on_every_worker(pool, workers, _warm, job)
     return pool, time.perf_counter() - t0
 
 
