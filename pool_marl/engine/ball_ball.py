@@ -35,7 +35,7 @@ def _along_centres(r1, r2, R, spacer):
     return r1 - correction / 2 * u, r2 + correction / 2 * u
 
 
-@kernel
+@kernel(inline=True)
 def make_kiss(rvw1, s1, rvw2, s2, R):
     """``CoreBallBallCollision.make_kiss`` on the positions in place; False where
     pooltool would raise (no root of the separation equation it keeps)."""
@@ -76,7 +76,7 @@ def make_kiss(rvw1, s1, rvw2, s2, R):
     return True
 
 
-@kernel
+@kernel(inline=True)
 def alciatore_friction(rvw1, R1, rvw2, R2, a, b, c):
     """``AlciatoreBallBallFriction.calculate_friction``: ``a + b exp(-c v_rel)``."""
     n = unit_vector(rvw2[0] - rvw1[0])
@@ -85,7 +85,7 @@ def alciatore_friction(rvw1, R1, rvw2, R2, a, b, c):
     return a + b * math.exp(-c * norm3d(v1c - v2c))
 
 
-@kernel
+@kernel(inline=True)
 def _allclose(x, y, rtol):
     """``np.allclose(x, y, rtol)`` of two 3-vectors (``atol`` 1e-8)."""
     for k in range(3):
@@ -97,7 +97,7 @@ def _allclose(x, y, rtol):
     return True
 
 
-@kernel
+@kernel(inline=True)
 def touch_on(rvw1, rvw2):
     """``resolve_continually_touching`` on the velocities in place: balls moving on
     nearly together (radial speeds within 1 cm/s, headings aligned) get 10 % of the
@@ -149,7 +149,7 @@ def rotate(v, phi):
 _UNIT_X = np.array([1.0, 0.0, 0.0])
 
 
-@kernel
+@kernel(inline=True)
 def frictional_inelastic(rvw1, rvw2, R, u_b, e_b):
     """``frictional_inelastic._resolve_ball_ball`` on copies: ``(rvw1_f, rvw2_f)``,
     operation for operation, with :func:`rotate` and :func:`jit.dot` for its BLAS calls."""
@@ -212,7 +212,7 @@ def frictional_inelastic(rvw1, rvw2, R, u_b, e_b):
     return rvw1_f, rvw2_f
 
 
-@kernel
+@kernel(inline=True)
 def resolve_ball_ball(rvw1, s1, R1, e_b1, rvw2, s2, R2, e_b2, fa, fb, fc):
     """``FrictionalInelastic.resolve`` in place on ``rvw1``, ``rvw2`` (both balls then
     slide): returns :data:`OK`, :data:`NO_ROOT` or :data:`MOMENTUM`."""

@@ -122,7 +122,7 @@ def _bracket(a, b, fa, fb, c, fc):
     return a, c, fa, fc, b, fb
 
 
-@_jit
+@_jit(inline=True)
 def _secant(a, b, fa, fb):
     if fa == fb:
         return np.nan
@@ -131,7 +131,7 @@ def _secant(a, b, fa, fb):
     return (-fb / fa * a + b) / (1 - fb / fa)
 
 
-@_jit
+@_jit(inline=True)
 def _notclose(fa, fb, fd, fe):
     """scipy's ``_notclose`` with ``rtol=0, atol=32 eps`` of four finite values."""
     atol = 32 * _EPS
@@ -145,7 +145,7 @@ def _notclose(fa, fb, fd, fe):
     return True
 
 
-@_jit
+@_jit(inline=True)
 def _inverse_poly_zero(a, b, d, e, fa, fb, fd, fe):
     """scipy's ``_inverse_poly_zero``: Neville's algorithm through (fa, a), (fb, b),
     (fd, d), (fe, e) at 0, its arrays written out element by element."""
@@ -167,7 +167,7 @@ def _inverse_poly_zero(a, b, d, e, fa, fb, fd, fe):
     return total + Q[3, 0]
 
 
-@_jit
+@_jit(inline=True)
 def _newton_quadratic(a, b, fa, fb, d, fd, k):
     """scipy's ``_newton_quadratic``."""
     B = (fb - fa) / (b - a)
@@ -286,7 +286,7 @@ def _toms748(kind, p, a, b):
 # ---------------------------------------------------------------- the 1-D Stronge solve
 
 
-@_jit
+@_jit(inline=True)
 def _nondimensional_stick_time(v_t_0_by_v_n_0, beta_t_by_beta_n, mu, e_n, eta_squared):
     """``nondimensional_stick_time_for_initial_slip``: ``(tau, ok)``, ``ok`` False
     where one of its assertions fails."""
@@ -312,7 +312,7 @@ def _nondimensional_stick_time(v_t_0_by_v_n_0, beta_t_by_beta_n, mu, e_n, eta_sq
     return result, True
 
 
-@_jit
+@_jit(inline=True)
 def stronge_1d(v_t_0, v_n_0, m, beta_t, beta_n, mu, e_n, k_n, eta_squared):
     """``resolve_collinear_compliant_frictional_inelastic_collision``:
     ``(v_t_f, v_n_f, code)``."""
@@ -373,7 +373,7 @@ def stronge_1d(v_t_0, v_n_0, m, beta_t, beta_n, mu, e_n, k_n, eta_squared):
 # ---------------------------------------------------------------- make_kiss and the model
 
 
-@_jit
+@_jit(inline=True)
 def _decompose_normal_tangent(v, n):
     """``ptmath.decompose_normal_tangent(v, n, flip_tangent_direction=True)``."""
     v_n = dot(n, v)
@@ -388,7 +388,7 @@ def _nontranslating(s):
     return s == stationary or s == spinning or s == pocketed
 
 
-@_jit
+@_jit(inline=True)
 def _linear_normal(p1, p2):
     """``LinearCushionSegment.normal`` and ``unit_axis``."""
     p1x, p1y = p1[0], p1[1]
@@ -399,7 +399,7 @@ def _linear_normal(p1, p2):
     return unit_vector(np.array([lx, ly, 0.0])), axis / norm3d(axis)
 
 
-@_jit
+@_jit(inline=True)
 def _kiss_linear(rvw, s, R, p1, p2, normal):
     """``CoreBallLCushionCollision.make_kiss`` on ``rvw`` in place: False where stock
     raises."""
@@ -427,7 +427,7 @@ def _kiss_linear(rvw, s, R, p1, p2, normal):
     return True
 
 
-@_jit
+@_jit(inline=True)
 def _kiss_circular(rvw, s, R, center, radius):
     """``CoreBallCCushionCollision.make_kiss`` on ``rvw`` in place: ``ok`` False
     where it finds no real root (stock: ``argmin`` of an empty array raises)."""
@@ -486,7 +486,7 @@ def _stronge_model(rvw, normal, R, m, f_c, e_c, omega_ratio):
     return OK
 
 
-@_jit
+@_jit(inline=True)
 def resolve_linear(rvw, s, R, m, f_c, e_c, p1, p2, omega_ratio):
     """``StrongeCompliantLinear(omega_ratio).resolve`` of a ball on the segment
     ``p1``-``p2``: ``(rvw_out, s_out, code)``."""
@@ -500,7 +500,7 @@ def resolve_linear(rvw, s, R, m, f_c, e_c, p1, p2, omega_ratio):
     return out, sliding, code
 
 
-@_jit
+@_jit(inline=True)
 def resolve_circular(rvw, s, R, m, f_c, e_c, center, radius, omega_ratio):
     """``StrongeCompliantCircular(omega_ratio).resolve`` of a ball on the circular
     segment (``center``, ``radius``): ``(rvw_out, s_out, code)``."""

@@ -64,7 +64,7 @@ def rel_velocity(rvw, R):
     return (v[0] + (w[1] * dz - w[2] * dy), v[1] + (w[2] * dx - w[0] * dz), v[2] + (w[0] * dy - w[1] * dx))
 
 
-@kernel
+@kernel(inline=True)
 def slide_time(rvw, R, u_s, g):
     """``ptmath.get_slide_time``."""
     if u_s == 0.0:
@@ -73,7 +73,7 @@ def slide_time(rvw, R, u_s, g):
     return 2 * _norm(ux, uy, uz) / (7 * u_s * g)
 
 
-@kernel
+@kernel(inline=True)
 def roll_time(rvw, u_r, g):
     """``ptmath.get_roll_time``."""
     if u_r == 0.0:
@@ -82,7 +82,7 @@ def roll_time(rvw, u_r, g):
     return _norm(v[0], v[1], v[2]) / (u_r * g)
 
 
-@kernel
+@kernel(inline=True)
 def spin_time(rvw, R, u_sp, g):
     """``ptmath.get_spin_time``."""
     if u_sp == 0.0:
@@ -164,7 +164,7 @@ def _spin(rvw, R, u_sp, g, t):
     return rvw
 
 
-@kernel
+@kernel(inline=True)
 def evolve(state, rvw, R, u_s, u_sp, u_r, g, t):
     """``evolve_ball_motion``: the ball's new ``(rvw, state)`` after ``t`` seconds
     (``rvw`` is not modified)."""

@@ -20,9 +20,18 @@ MIN_DIST = const.MIN_DIST
 EPS = const.EPS
 
 
-def kernel(fn):
-    """``fn`` compiled: nopython, no GIL, cached, numpy's float error model."""
-    return njit(nogil=True, cache=True, error_model="numpy")(fn)
+def kernel(fn=None, *, inline=False):
+    """``fn`` compiled: nopython, no GIL, cached, numpy's float error model.
+
+    ``inline=True`` (``@kernel(inline=True)``, for a kernel with one caller among the
+    kernels) compiles it into that caller (numba's IR inlining) instead of as a function
+    of its own. numba links every callee's code into each compiled function and
+    optimizes and generates machine code for the whole again, so each layer of the call
+    tree compiled on its own repeats the work of everything below it; a Python call
+    still compiles it on its own."""
+    if fn is None:
+        return lambda f: kernel(f, inline=inline)
+    return njit(nogil=True, cache=True, error_model="numpy", inline="always" if inline else "never")(fn)
 
 
 @kernel
@@ -31,7 +40,7 @@ def nontranslating(s):
     return s == STATIONARY or s == SPINNING or s == POCKETED
 
 
-@kernel
+@kernel(inline=True)
 def has_energy(rvw, R, m):
     """``bool(ptmath.get_ball_energy(rvw, R, m))``, by its formula."""
     v, w = rvw[1], rvw[2]

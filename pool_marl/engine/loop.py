@@ -50,7 +50,7 @@ FRIC_A, FRIC_B, FRIC_C, ENGLISH, SQUIRT, OMEGA_LINEAR, OMEGA_CIRCULAR = range(7)
 N_MP = 7
 
 
-@kernel
+@kernel(inline=True)
 def any_energy(rvw, P):
     """Whether a ball has energy (pooltool's ``_system_has_energy``)."""
     for i in range(rvw.shape[0]):
@@ -59,14 +59,14 @@ def any_energy(rvw, P):
     return False
 
 
-@kernel
+@kernel(inline=True)
 def _put(LI, LF, k, i, s_col, t_col, rvw_col, rvw, s, bt):
     LI[k, s_col] = s[i]
     LF[k, t_col] = bt[i]
     LF[k, rvw_col:rvw_col + 9] = rvw[i].ravel()
 
 
-@kernel
+@kernel(inline=True)
 def init_state(n, width):
     """Fresh caches and loop state for a shot of ``n`` balls and ``width - n - 1`` table
     objects: ``(T, Q, LZ, PR, PM, PT, LS, LT)`` (see :func:`search.refresh`)."""
@@ -83,7 +83,7 @@ def init_state(n, width):
     return T, Q, LZ, PR, PM, PT, LS, LT
 
 
-@kernel
+@kernel(inline=True)
 def _resolve(rvw, s, bt, P, G, C, MP, kind, i, j, t_ev):
     """Resolve the event in place; returns OK or REFUSED."""
     if kind == STICK:
@@ -121,7 +121,7 @@ def _resolve(rvw, s, bt, P, G, C, MP, kind, i, j, t_ev):
     return OK
 
 
-@kernel
+@kernel(inline=True)
 def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, LS, LT, LI, LF, H, Hs, history):
     """Run (or resume) the shot; returns one of :data:`FINISHED` ... :data:`REFUSED`.
 

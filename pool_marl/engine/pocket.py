@@ -6,7 +6,7 @@ from __future__ import annotations
 from pool_marl.engine.jit import POCKETED, kernel
 
 
-@kernel
+@kernel(inline=True)
 def resolve_pocket(rvw, a, b, depth):
     """Write the pocketed ball's state into ``rvw``; returns its motion state."""
     rvw[0, 0], rvw[0, 1], rvw[0, 2] = a, b, -depth

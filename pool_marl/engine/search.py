@@ -112,7 +112,7 @@ def reach(rvw, s, P, i, t, t_transition):
     return top_speed(rvw[i], s[i], P[i, R_]) * (t_transition - t) * (1 + 1e-6) + 1e-12
 
 
-@kernel
+@kernel(inline=True)
 def sweep(rvw, s, P, i, t, t_transition):
     """Where ball ``i``'s centre can be until its next transition: the triangle
     (x0, y0), (x1, y1), (x2, y2), grown by ``D``. Its path is a parabola (sliding:
@@ -170,7 +170,7 @@ def _segments_meet(ax, ay, bx, by, cx, cy, dx, dy):
             and _orient(cx, cy, dx, dy, ax, ay) * _orient(cx, cy, dx, dy, bx, by) <= 0.0)
 
 
-@kernel
+@kernel(inline=True)
 def _segment_triangle(ax, ay, bx, by, x0, y0, x1, y1, x2, y2):
     """Distance from the segment (ax, ay)-(bx, by) to the triangle (0 where they meet):
     two disjoint convex sets are nearest at a corner of one of them."""
@@ -189,7 +189,7 @@ def _flat(G, k):
     return G[k, 5] == G[k, 8]
 
 
-@kernel
+@kernel(inline=True)
 def _out_of_reach(G, nl, k, R, x0, y0, x1, y1, x2, y2, D):
     """Whether no point within ``D`` of the triangle comes within touching distance of
     table object ``k`` (a linear cushion's segment, a jaw's or pocket's circle). A
@@ -219,7 +219,7 @@ def _bound(t, distance, speed):
     return t + gap / speed * (1 - 1e-6)
 
 
-@kernel
+@kernel(inline=True)
 def _object_gap(r, R, G, nl, nc, k):
     """How far the ball's centre at ``r`` is from touching table object ``k``, at least."""
     if k < nl:
@@ -231,7 +231,7 @@ def _object_gap(r, R, G, nl, nc, k):
     return math.sqrt(dx * dx + dy * dy) - G[k, 2] - R
 
 
-@kernel
+@kernel(inline=True)
 def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq_, calls, a, b, t):
     """Recompute what pooltool's caches drop after an event of balls ``a`` and ``b``
     (-1: none; ``a == -2``: every ball, the start), numbering the new entries in the
@@ -314,7 +314,7 @@ def _count(calls, nl, nc, k):
     calls[1 if k < nl else (2 if k < nl + nc else 3)] += 1
 
 
-@kernel
+@kernel(inline=True)
 def _settle(T, LZ, PR, PM, PT, P, G, cnt, calls, n, t_next):
     """Solve every bounded entry whose bound is not later than ``t_next`` (from the
     states it was refreshed with); True if any was."""
@@ -334,7 +334,7 @@ def _settle(T, LZ, PR, PM, PT, P, G, cnt, calls, n, t_next):
     return solved
 
 
-@kernel
+@kernel(inline=True)
 def _best(T, Q, LZ, n, lo, hi, pairs):
     """First entry pooltool's ``min`` over a cache meets: least time, then least seq
     (bounded entries left out)."""
@@ -352,7 +352,7 @@ def _best(T, Q, LZ, n, lo, hi, pairs):
     return bt_, ba, bb, bad
 
 
-@kernel
+@kernel(inline=True)
 def evolve_all(rvw, s, bt, P, t_now, t_event):
     """pooltool's ``_SimulationState.evolve``: every ball moved ``t_event - t_now``."""
     dt = t_event - t_now
@@ -363,7 +363,7 @@ def evolve_all(rvw, s, bt, P, t_now, t_event):
         bt[i] = t_now + dt
 
 
-@kernel
+@kernel(inline=True)
 def next_event(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, calls, cand_i, cand_t, with_stick, t, t_stick):
     """pooltool's ``get_next_event`` on the refreshed caches, and (unless it ties across
     kinds or is an anomaly) every ball evolved to it. Returns ``(status, kind, i, j,
@@ -387,7 +387,7 @@ def next_event(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, calls, cand_i, cand_
     return OK, first, cand_i[first, 0], cand_i[first, 1], t_ev
 
 
-@kernel
+@kernel(inline=True)
 def _candidates(T, Q, LZ, cnt, cand_i, cand_t, with_stick, n, t_stick):
     """The next event of each kind (in ``cand_i``, ``cand_t``), the earliest kind and
     whether a time is NaN."""

@@ -19,7 +19,7 @@ from pool_marl.engine.jit import kernel, square
 _PI = np.pi
 
 
-@kernel
+@kernel(inline=True)
 def squirt_angle(m_b, m_e, a, throttle):
     """``get_squirt_angle``: the cue ball's deflection (radians, positive to the left)."""
     m_r = m_b / m_e
@@ -29,7 +29,7 @@ def squirt_angle(m_b, m_e, a, throttle):
     return -throttle * math.atan2(numerator, denominator)
 
 
-@kernel
+@kernel(inline=True)
 def cue_strike(m, M, R, V0, phi, theta, Qa, Qc, Qb):
     """``cue_strike``: the struck ball's velocity and spin in the table's frame."""
     phi = phi * (_PI / 180)
@@ -50,7 +50,7 @@ def cue_strike(m, M, R, V0, phi, theta, Qa, Qc, Qb):
     return coordinate_rotation(v_B, rot_angle), coordinate_rotation(w_B, rot_angle)
 
 
-@kernel
+@kernel(inline=True)
 def strike(rvw, m, R, M, end_mass, V0, phi, theta, a, b, english_throttle, squirt_throttle):
     """``InstantaneousPoint.solve`` on the cue ball's ``rvw`` in place (it then slides)."""
     theta_rad = theta * _PI / 180

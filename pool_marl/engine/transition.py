@@ -15,7 +15,7 @@ NONE, SPIN_STAT, ROLL_STAT, ROLL_SPIN, SLIDE_ROLL = range(5)
 _TOLERANCE = 1e-12
 
 
-@kernel
+@kernel(inline=True)
 def next_transition(rvw, s, t, R, u_s, u_sp, u_r, g):
     """pooltool's ``_next_transition`` of a ball in state ``s`` at clock ``t``:
     (time, kind); (inf, NONE) for a ball at rest or pocketed."""
@@ -37,7 +37,7 @@ def _small(x):
     return abs(x) < _TOLERANCE
 
 
-@kernel
+@kernel(inline=True)
 def resolve_transition(rvw, s, kind):
     """``CanonicalTransition.resolve`` on ``rvw`` in place: returns the new motion state,
     or -1 where pooltool's assertions fail (the wrong start state, or speeds not
