@@ -121,9 +121,12 @@ def _resolve(rvw, s, bt, P, G, C, MP, kind, i, j, t_ev):
     return OK
 
 
-@kernel(inline=True)
+@kernel
 def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, LS, LT, LI, LF, H, Hs, history):
     """Run (or resume) the shot; returns one of :data:`FINISHED` ... :data:`REFUSED`.
+
+    Compiled as a function of its own (not into :func:`run_tables`): the shot path that
+    keeps histories calls it from Python, and both share it.
 
     ``rvw``, ``s``, ``bt``: the balls' states and clocks (updated in place); ``P`` their
     parameters; ``G``, ``cnt``: the table objects and their counts; ``C``, ``MP``: the
@@ -215,9 +218,12 @@ def run_tables(XY, ON, P, G, cnt, C, MP, cue_slot, max_events, LI, LF, RVW, S, O
     longer log."""
     n_shots, n_slots = ON.shape
     width = G.shape[0] + 1
+    # run's arguments typed as its Python caller passes them (not as literals), so that
+    # both call one compiled run
+    no_history = np.bool_(False)
     for b in range(n_shots):
         n = 0
-        cue_i = -1
+        cue_i = np.int64(-1)
         for k in range(n_slots):
             if ON[b, k]:
                 if k == cue_slot:
@@ -244,7 +250,7 @@ def run_tables(XY, ON, P, G, cnt, C, MP, cue_slot, max_events, LI, LF, RVW, S, O
         H = np.empty((1, n, 3, 3))
         Hs = np.empty((1, n), dtype=np.int64)
         status = run(rvw, s, bt, Pn, G, cnt, C[b], MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, LS, LT,
-                     LI[b], LF[b], H, Hs, False)
+                     LI[b], LF[b], H, Hs, no_history)
         RVW[b, :n] = rvw
         S[b, :n] = s
         OUT[b, STATUS] = status
