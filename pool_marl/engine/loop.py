@@ -63,7 +63,9 @@ def any_energy(rvw, P):
 def _put(LI, LF, k, i, s_col, t_col, rvw_col, rvw, s, bt):
     LI[k, s_col] = s[i]
     LF[k, t_col] = bt[i]
-    LF[k, rvw_col:rvw_col + 9] = rvw[i].ravel()
+    for r in range(3):  # number by number: a slice is a view, its reference counted atomically
+        for c in range(3):
+            LF[k, rvw_col + 3 * r + c] = rvw[i, r, c]
 
 
 @kernel(inline=True)
@@ -177,7 +179,8 @@ def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, L
         else:  # no ball b: its columns zero (the log is not cleared beforehand)
             LI[k, S_B0] = LI[k, S_B1] = 0
             LF[k, T_B0] = LF[k, T_B1] = 0.0
-            LF[k, RVW_B0:] = 0.0
+            for c in range(RVW_B0, N_LF):
+                LF[k, c] = 0.0
         LS[N_LOGGED] = k + 1
         LT[SHOT_T] = t_ev
         if max_events > 0 and LS[NUM_EVENTS] > max_events:  # pooltool stops every ball

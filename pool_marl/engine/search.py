@@ -87,16 +87,19 @@ the transition, when it comes first, invalidates the entry unsolved."""
 
 
 @kernel
-def top_speed(rvw, s, R):
-    """An upper bound of the ball's speed until its next transition: its speed, plus
+def top_speed(rvw, i, s, R):
+    """An upper bound of ball ``i``'s speed until its next transition: its speed, plus
     for a sliding ball what friction can add before it rolls (2/7 of the contact
-    point's slip speed); 0 for a ball that does not translate."""
+    point's slip speed); 0 for a ball that does not translate.
+
+    The search's kernels read the balls' states as numbers, never as slices of ``rvw``:
+    a slice is a view whose reference count numba raises and lowers atomically."""
     if not _moving(s):
         return 0.0
-    v, w = rvw[1], rvw[2]
-    speed = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    vx, vy, vz = rvw[i, 1, 0], rvw[i, 1, 1], rvw[i, 1, 2]
+    speed = math.sqrt(vx * vx + vy * vy + vz * vz)
     if s == SLIDING:
-        ux, uy, uz = v[0] - R * w[1], v[1] + R * w[0], v[2]
+        ux, uy, uz = vx - R * rvw[i, 2, 1], vy + R * rvw[i, 2, 0], vz
         speed += 2 / 7 * math.sqrt(ux * ux + uy * uy + uz * uz)
     return speed * (1 + 1e-6) + 1e-12
 
@@ -107,9 +110,9 @@ def reach(rvw, s, P, i, t, t_transition):
     transition at ``t_transition``: a rolling ball's stopping distance, else its top
     speed for that long."""
     if s[i] == ROLLING:
-        v = rvw[i, 1]
-        return (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) / (2 * P[i, UR_] * P[i, G_]) * (1 + 1e-6) + 1e-12
-    return top_speed(rvw[i], s[i], P[i, R_]) * (t_transition - t) * (1 + 1e-6) + 1e-12
+        vx, vy, vz = rvw[i, 1, 0], rvw[i, 1, 1], rvw[i, 1, 2]
+        return (vx * vx + vy * vy + vz * vz) / (2 * P[i, UR_] * P[i, G_]) * (1 + 1e-6) + 1e-12
+    return top_speed(rvw, i, s[i], P[i, R_]) * (t_transition - t) * (1 + 1e-6) + 1e-12
 
 
 @kernel(inline=True)
@@ -119,21 +122,22 @@ def sweep(rvw, s, P, i, t, t_transition):
     a constant deceleration ``u_s g`` along the slip; rolling: ``u_r g`` along its
     velocity, up to its stop), which lies in the triangle of its start, the crossing
     of its end tangents, and its end."""
-    r, v, w = rvw[i, 0], rvw[i, 1], rvw[i, 2]
+    rx, ry = rvw[i, 0, 0], rvw[i, 0, 1]
+    vx, vy, vz = rvw[i, 1, 0], rvw[i, 1, 1], rvw[i, 1, 2]
     R = P[i, R_]
-    speed = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    speed = math.sqrt(vx * vx + vy * vy + vz * vz)
     if s[i] == ROLLING:
         dt = speed / (P[i, UR_] * P[i, G_])
-        ax, ay = -P[i, UR_] * P[i, G_] * v[0] / speed, -P[i, UR_] * P[i, G_] * v[1] / speed
+        ax, ay = -P[i, UR_] * P[i, G_] * vx / speed, -P[i, UR_] * P[i, G_] * vy / speed
     else:
         dt = t_transition - t
-        ux, uy = v[0] - R * w[1], v[1] + R * w[0]
-        slip = math.sqrt(ux * ux + uy * uy + v[2] * v[2])
+        ux, uy = vx - R * rvw[i, 2, 1], vy + R * rvw[i, 2, 0]
+        slip = math.sqrt(ux * ux + uy * uy + vz * vz)
         ax, ay = (0.0, 0.0) if slip == 0.0 else (-P[i, US_] * P[i, G_] * ux / slip, -P[i, US_] * P[i, G_] * uy / slip)
-    x1, y1 = r[0] + v[0] * dt / 2, r[1] + v[1] * dt / 2
-    x2, y2 = r[0] + v[0] * dt + ax * dt * dt / 2, r[1] + v[1] * dt + ay * dt * dt / 2
-    size = abs(v[0] * dt) + abs(v[1] * dt) + abs(ax * dt * dt) + abs(ay * dt * dt)
-    return r[0], r[1], x1, y1, x2, y2, 1e-6 * size + 1e-9
+    x1, y1 = rx + vx * dt / 2, ry + vy * dt / 2
+    x2, y2 = rx + vx * dt + ax * dt * dt / 2, ry + vy * dt + ay * dt * dt / 2
+    size = abs(vx * dt) + abs(vy * dt) + abs(ax * dt * dt) + abs(ay * dt * dt)
+    return rx, ry, x1, y1, x2, y2, 1e-6 * size + 1e-9
 
 
 @kernel
@@ -220,14 +224,14 @@ def _bound(t, distance, speed):
 
 
 @kernel(inline=True)
-def _object_gap(r, R, G, nl, nc, k):
-    """How far the ball's centre at ``r`` is from touching table object ``k``, at least."""
+def _object_gap(x, y, R, G, nl, nc, k):
+    """How far the ball's centre at ``(x, y)`` is from touching table object ``k``, at least."""
     if k < nl:
         if _flat(G, k):
-            return _point_segment(r[0], r[1], G[k, 3], G[k, 4], G[k, 6], G[k, 7]) - R
+            return _point_segment(x, y, G[k, 3], G[k, 4], G[k, 6], G[k, 7]) - R
         lx, ly, l0 = G[k, 0], G[k, 1], G[k, 2]
-        return abs(lx * r[0] + ly * r[1] + l0) / math.sqrt(lx * lx + ly * ly) - R
-    dx, dy = r[0] - G[k, 0], r[1] - G[k, 1]
+        return abs(lx * x + ly * y + l0) / math.sqrt(lx * lx + ly * ly) - R
+    dx, dy = x - G[k, 0], y - G[k, 1]
     return math.sqrt(dx * dx + dy * dy) - G[k, 2] - R
 
 
@@ -245,11 +249,13 @@ def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq_, calls, a, b, t):
     nl, nc, npk = cnt[0], cnt[1], cnt[2]
     every = a == -2
     tc = T.shape[1] - 1
+    d = np.empty(3)  # a pair's centres' difference (norm3d's argument, not a fresh array each)
     for i in range(n):
         if every or i == a or i == b:
             T[i, tc], Q[i, tc] = next_transition(rvw[i], s[i], bt[i], P[i, R_], P[i, US_], P[i, USP_], P[i, UR_],
                                                  P[i, G_])
-    bt[:] = t
+    for i in range(n):
+        bt[i] = t
     seq = seq_[0]
     for i in range(n):  # ball-ball, in itertools.combinations order
         for j in range(i + 1, n):
@@ -261,7 +267,9 @@ def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq_, calls, a, b, t):
                 if si == POCKETED or sj == POCKETED or (not _moving(si) and not _moving(sj)):
                     T[i, j] = np.inf
                     continue
-                distance = norm3d(rvw[i, 0] - rvw[j, 0])
+                for c in range(3):
+                    d[c] = rvw[i, 0, c] - rvw[j, 0, c]
+                distance = norm3d(d)
                 if distance < P[i, R_] + P[j, R_]:
                     T[i, j] = t
                     continue
@@ -269,13 +277,13 @@ def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq_, calls, a, b, t):
                 far = np.inf
                 if gap > reach(rvw, s, P, i, t, T[i, tc]) + reach(rvw, s, P, j, t, T[j, tc]):
                     far = min(T[i, tc], T[j, tc]) + _AFTER  # neither reaches the other before it changes
-                speed = top_speed(rvw[i], si, P[i, R_]) + top_speed(rvw[j], sj, P[j, R_])
+                speed = top_speed(rvw, i, si, P[i, R_]) + top_speed(rvw, j, sj, P[j, R_])
                 bound = max(_bound(t, distance - P[i, R_] - P[j, R_], speed), far if far < np.inf else t)
                 if bound > t:
                     T[i, j] = bound
                     LZ[i, j] = True
-                    PR[i, j] = rvw[i]
-                    PR[j, i] = rvw[j]
+                    _keep(PR, i, j, rvw, i)
+                    _keep(PR, j, i, rvw, j)
                     PM[i, j], PM[j, i] = si, sj
                     PT[i, j] = t
                 else:
@@ -284,10 +292,11 @@ def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq_, calls, a, b, t):
     for lo, hi in ((0, nl), (nl, nl + nc), (nl + nc, nl + nc + npk)):
         for i in range(n):  # ball-major, then the table's dict order
             if every or i == a or i == b:
-                speed = top_speed(rvw[i], s[i], P[i, R_])
+                speed = top_speed(rvw, i, s[i], P[i, R_])
                 x0, y0, x1, y1, x2, y2, D = sweep(rvw, s, P, i, t, T[i, tc])
+                xi, yi = rvw[i, 0, 0], rvw[i, 0, 1]
                 if lo == 0:
-                    PR[i, i] = rvw[i]
+                    _keep(PR, i, i, rvw, i)
                     PM[i, i] = s[i]
                     PT[i, i] = t
                 for k in range(lo, hi):
@@ -295,7 +304,7 @@ def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq_, calls, a, b, t):
                     seq += 1
                     LZ[i, n + k] = False
                     if speed > 0.0:
-                        bound = _bound(t, _object_gap(rvw[i, 0], P[i, R_], G, nl, nc, k), speed)
+                        bound = _bound(t, _object_gap(xi, yi, P[i, R_], G, nl, nc, k), speed)
                         if T[i, tc] > bound and _out_of_reach(G, nl, k, P[i, R_], x0, y0, x1, y1, x2, y2, D):
                             bound = T[i, tc] + _AFTER  # out of its reach before it changes
                         if bound > t:
@@ -306,6 +315,14 @@ def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq_, calls, a, b, t):
                     if speed > 0.0:
                         _count(calls, nl, nc, k)
     seq_[0] = seq
+
+
+@kernel
+def _keep(PR, a, b, rvw, i):
+    """``PR[a, b] = rvw[i]``, number by number (no views)."""
+    for r in range(3):
+        for c in range(3):
+            PR[a, b, r, c] = rvw[i, r, c]
 
 
 @kernel
@@ -393,8 +410,9 @@ def _candidates(T, Q, LZ, cnt, cand_i, cand_t, with_stick, n, t_stick):
     whether a time is NaN."""
     nl, nc, npk = cnt[0], cnt[1], cnt[2]
     tc = T.shape[1] - 1
-    cand_t[:] = np.inf
-    cand_i[:] = -1
+    for c in range(6):
+        cand_t[c] = np.inf
+        cand_i[c, 0] = cand_i[c, 1] = -1
     bad = False
     if with_stick:
         cand_t[STICK] = t_stick
