@@ -38,16 +38,21 @@ def rotate(x, y, z, phi):
 
 
 @kernel
+def _row(x, y, z, c, s):
+    """One row of a matrix rotated by the angle whose cosine and sine are ``c``, ``s``
+    (BLAS's matrix-matrix order, see :func:`rotate_rows`)."""
+    return (0.0 + fma(0.0, z, fma(-s, y, c * x)), 0.0 + fma(0.0, z, fma(c, y, s * x)),
+            0.0 + fma(1.0, z, fma(0.0, y, 0.0 * x)))
+
+
+@kernel
 def rotate_rows(M, phi):
     """``ptmath.coordinate_rotation(M.T, phi).T``: each row of ``M`` rotated (BLAS's
     matrix-matrix order)."""
     c, s = math.cos(phi), math.sin(phi)
     out = np.empty((3, 3))
     for j in range(3):
-        x, y, z = M[j, 0], M[j, 1], M[j, 2]
-        out[j, 0] = 0.0 + fma(0.0, z, fma(-s, y, c * x))
-        out[j, 1] = 0.0 + fma(0.0, z, fma(c, y, s * x))
-        out[j, 2] = 0.0 + fma(1.0, z, fma(0.0, y, 0.0 * x))
+        out[j, 0], out[j, 1], out[j, 2] = _row(M[j, 0], M[j, 1], M[j, 2], c, s)
     return out
 
 
@@ -57,37 +62,41 @@ def _norm(x, y, z):
 
 
 @kernel
-def rel_velocity(rvw, R):
-    """``ptmath.rel_velocity``: the contact point's velocity over the cloth."""
-    v, w = rvw[1], rvw[2]
+def rel_velocity(rvw, i, R):
+    """``ptmath.rel_velocity`` of ball ``i``: the contact point's velocity over the cloth."""
     dx, dy, dz = R * 0.0, R * 0.0, R * -1.0
-    return (v[0] + (w[1] * dz - w[2] * dy), v[1] + (w[2] * dx - w[0] * dz), v[2] + (w[0] * dy - w[1] * dx))
+    return (rvw[i, 1, 0] + (rvw[i, 2, 1] * dz - rvw[i, 2, 2] * dy),
+            rvw[i, 1, 1] + (rvw[i, 2, 2] * dx - rvw[i, 2, 0] * dz),
+            rvw[i, 1, 2] + (rvw[i, 2, 0] * dy - rvw[i, 2, 1] * dx))
 
 
-@kernel(inline=True)
-def slide_time(rvw, R, u_s, g):
-    """``ptmath.get_slide_time``."""
+# The balls' states are read and written as numbers, never as slices of ``rvw`` (a
+# slice is a view whose reference count numba changes atomically), and the evolution
+# allocates nothing.
+
+@kernel
+def slide_time(rvw, i, R, u_s, g):
+    """``ptmath.get_slide_time`` of ball ``i``."""
     if u_s == 0.0:
         return np.inf
-    ux, uy, uz = rel_velocity(rvw, R)
+    ux, uy, uz = rel_velocity(rvw, i, R)
     return 2 * _norm(ux, uy, uz) / (7 * u_s * g)
 
 
-@kernel(inline=True)
-def roll_time(rvw, u_r, g):
-    """``ptmath.get_roll_time``."""
+@kernel
+def roll_time(rvw, i, u_r, g):
+    """``ptmath.get_roll_time`` of ball ``i``."""
     if u_r == 0.0:
         return np.inf
-    v = rvw[1]
-    return _norm(v[0], v[1], v[2]) / (u_r * g)
+    return _norm(rvw[i, 1, 0], rvw[i, 1, 1], rvw[i, 1, 2]) / (u_r * g)
 
 
-@kernel(inline=True)
-def spin_time(rvw, R, u_sp, g):
-    """``ptmath.get_spin_time``."""
+@kernel
+def spin_time(rvw, i, R, u_sp, g):
+    """``ptmath.get_spin_time`` of ball ``i``."""
     if u_sp == 0.0:
         return np.inf
-    return abs(rvw[2, 2]) * 2 / 5 * R / u_sp / g
+    return abs(rvw[i, 2, 2]) * 2 / 5 * R / u_sp / g
 
 
 @kernel
@@ -105,91 +114,107 @@ def _spin_component(wz, R, u_sp, g, t):
 
 
 @kernel
-def _slide(rvw, R, u_s, u_sp, g, t):
-    """``_evolve_slide_state`` (a new array, or ``rvw`` itself when ``t == 0``)."""
+def _slide(rvw, i, R, u_s, u_sp, g, t):
+    """``_evolve_slide_state`` of ball ``i``, in place (nothing changes when ``t == 0``)."""
     if t == 0:
-        return rvw
-    phi = angle(rvw[1, 0], rvw[1, 1])
-    B0 = rotate_rows(rvw, -phi)
-    ux, uy, uz = rel_velocity(rvw, R)
+        return
+    phi = angle(rvw[i, 1, 0], rvw[i, 1, 1])
+    c, s = math.cos(-phi), math.sin(-phi)
+    # B0 = the state's rows rotated by -phi (its row 0 is not used)
+    b10, b11, b12 = _row(rvw[i, 1, 0], rvw[i, 1, 1], rvw[i, 1, 2], c, s)
+    b20, b21, b22 = _row(rvw[i, 2, 0], rvw[i, 2, 1], rvw[i, 2, 2], c, s)
+    ux, uy, uz = rel_velocity(rvw, i, R)
     n = _norm(ux, uy, uz)
     u0, u1, u2 = rotate(ux / n, uy / n, uz / n, -phi)
-    B = np.empty((3, 3))
     tt = t * t
-    B[0, 0] = B0[1, 0] * t - 0.5 * u_s * g * tt * u0
-    B[0, 1] = -0.5 * u_s * g * tt * u1
-    B[0, 2] = 0
+    B00 = b10 * t - 0.5 * u_s * g * tt * u0
+    B01 = -0.5 * u_s * g * tt * u1
+    B02 = 0.0
     k = u_s * g * t
-    B[1, 0] = B0[1, 0] - k * u0
-    B[1, 1] = B0[1, 1] - k * u1
-    B[1, 2] = B0[1, 2] - k * u2
+    B10 = b10 - k * u0
+    B11 = b11 - k * u1
+    B12 = b12 - k * u2
     kw = 5 / 2 / R * u_s * g * t
     # cross(u_0, (0, 0, 1)) = (u1 * 1 - u2 * 0, u2 * 0 - u0 * 1, u0 * 0 - u1 * 0)
-    B[2, 0] = B0[2, 0] - kw * (u1 * 1.0 - u2 * 0.0)
-    B[2, 1] = B0[2, 1] - kw * (u2 * 0.0 - u0 * 1.0)
-    B[2, 2] = B0[2, 2] - kw * (u0 * 0.0 - u1 * 0.0)
-    B[2, 2] = B0[2, 2]
-    B[2, 2] = _spin_component(B[2, 2], R, u_sp, g, t)
-    T = rotate_rows(B, phi)
-    T[0, 0] += rvw[0, 0]
-    T[0, 1] += rvw[0, 1]
-    T[0, 2] += rvw[0, 2]
-    return T
+    B20 = b20 - kw * (u1 * 1.0 - u2 * 0.0)
+    B21 = b21 - kw * (u2 * 0.0 - u0 * 1.0)
+    B22 = _spin_component(b22, R, u_sp, g, t)
+    c, s = math.cos(phi), math.sin(phi)
+    T00, T01, T02 = _row(B00, B01, B02, c, s)
+    T10, T11, T12 = _row(B10, B11, B12, c, s)
+    T20, T21, T22 = _row(B20, B21, B22, c, s)
+    rvw[i, 0, 0] = T00 + rvw[i, 0, 0]
+    rvw[i, 0, 1] = T01 + rvw[i, 0, 1]
+    rvw[i, 0, 2] = T02 + rvw[i, 0, 2]
+    rvw[i, 1, 0], rvw[i, 1, 1], rvw[i, 1, 2] = T10, T11, T12
+    rvw[i, 2, 0], rvw[i, 2, 1], rvw[i, 2, 2] = T20, T21, T22
 
 
 @kernel
-def _roll(rvw, R, u_r, u_sp, g, t):
-    """``_evolve_roll_state`` (a new array, or ``rvw`` itself when ``t == 0``)."""
+def _roll(rvw, i, R, u_r, u_sp, g, t):
+    """``_evolve_roll_state`` of ball ``i``, in place (nothing changes when ``t == 0``)."""
     if t == 0:
-        return rvw
-    r0, v0 = rvw[0], rvw[1]
-    n = _norm(v0[0], v0[1], v0[2])
-    out = np.empty((3, 3))
+        return
+    v0, v1, v2 = rvw[i, 1, 0], rvw[i, 1, 1], rvw[i, 1, 2]
+    n = _norm(v0, v1, v2)
     a = 0.5 * u_r * g * (t * t)
     b = u_r * g * t
-    for k in range(3):
-        h = v0[k] / n
-        out[0, k] = r0[k] + v0[k] * t - a * h
-        out[1, k] = v0[k] - b * h
-    w0, w1, w2 = rotate(out[1, 0] / R, out[1, 1] / R, out[1, 2] / R, np.pi / 2)
-    out[2, 0], out[2, 1] = w0, w1
-    out[2, 2] = _spin_component(rvw[2, 2], R, u_sp, g, t)
-    return out
+    h0, h1, h2 = v0 / n, v1 / n, v2 / n
+    rvw[i, 0, 0] = rvw[i, 0, 0] + v0 * t - a * h0
+    rvw[i, 0, 1] = rvw[i, 0, 1] + v1 * t - a * h1
+    rvw[i, 0, 2] = rvw[i, 0, 2] + v2 * t - a * h2
+    n0, n1, n2 = v0 - b * h0, v1 - b * h1, v2 - b * h2
+    rvw[i, 1, 0], rvw[i, 1, 1], rvw[i, 1, 2] = n0, n1, n2
+    w0, w1, _ = rotate(n0 / R, n1 / R, n2 / R, np.pi / 2)
+    rvw[i, 2, 0], rvw[i, 2, 1] = w0, w1
+    rvw[i, 2, 2] = _spin_component(rvw[i, 2, 2], R, u_sp, g, t)
 
 
 @kernel
-def _spin(rvw, R, u_sp, g, t):
-    """``_evolve_perpendicular_spin_state`` (on ``rvw`` in place)."""
-    rvw[2, 2] = _spin_component(rvw[2, 2], R, u_sp, g, t)
-    return rvw
+def _spin(rvw, i, R, u_sp, g, t):
+    """``_evolve_perpendicular_spin_state`` of ball ``i``, in place."""
+    rvw[i, 2, 2] = _spin_component(rvw[i, 2, 2], R, u_sp, g, t)
 
 
 @kernel(inline=True)
-def evolve(state, rvw, R, u_s, u_sp, u_r, g, t):
-    """``evolve_ball_motion``: the ball's new ``(rvw, state)`` after ``t`` seconds
-    (``rvw`` is not modified)."""
-    rvw = rvw.copy()
+def evolve_ball(rvw, i, state, R, u_s, u_sp, u_r, g, t):
+    """``evolve_ball_motion`` of ball ``i``: its state ``rvw[i]`` after ``t`` seconds
+    (in place); returns its new motion state."""
     if state == STATIONARY or state == POCKETED:
-        return rvw, state
+        return state
     if state == SLIDING:
-        dt = slide_time(rvw, R, u_s, g)
+        dt = slide_time(rvw, i, R, u_s, g)
         if t >= dt:
-            rvw = _slide(rvw, R, u_s, u_sp, g, dt)
+            _slide(rvw, i, R, u_s, u_sp, g, dt)
             state = ROLLING
             t -= dt
         else:
-            return _slide(rvw, R, u_s, u_sp, g, t), SLIDING
+            _slide(rvw, i, R, u_s, u_sp, g, t)
+            return SLIDING
     if state == ROLLING:
-        dt = roll_time(rvw, u_r, g)
+        dt = roll_time(rvw, i, u_r, g)
         if t >= dt:
-            rvw = _roll(rvw, R, u_r, u_sp, g, dt)
+            _roll(rvw, i, R, u_r, u_sp, g, dt)
             state = SPINNING
             t -= dt
         else:
-            return _roll(rvw, R, u_r, u_sp, g, t), ROLLING
+            _roll(rvw, i, R, u_r, u_sp, g, t)
+            return ROLLING
     if state == SPINNING:
-        dt = spin_time(rvw, R, u_sp, g)
+        dt = spin_time(rvw, i, R, u_sp, g)
         if t >= dt:
-            return _spin(rvw, R, u_sp, g, dt), STATIONARY
-        return _spin(rvw, R, u_sp, g, t), SPINNING
-    return rvw, -1
+            _spin(rvw, i, R, u_sp, g, dt)
+            return STATIONARY
+        _spin(rvw, i, R, u_sp, g, t)
+        return SPINNING
+    return -1
+
+
+@kernel
+def evolve(state, rvw, R, u_s, u_sp, u_r, g, t):
+    """``evolve_ball_motion``: a ball's new ``(rvw, state)`` after ``t`` seconds
+    (``rvw`` is not modified)."""
+    out = np.empty((1, 3, 3))
+    out[0] = rvw
+    new = evolve_ball(out, 0, state, R, u_s, u_sp, u_r, g, t)
+    return out[0], new

@@ -27,7 +27,7 @@ import numpy as np
 from pooltool.evolution.event_based import solve
 from pooltool.ptmath.utils import norm3d
 
-from pool_marl.engine.evolve import evolve
+from pool_marl.engine.evolve import evolve_ball
 from pool_marl.engine.jit import POCKETED, ROLLING, SLIDING, STATIONARY, kernel
 from pool_marl.engine.transition import next_transition
 
@@ -252,7 +252,7 @@ def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq_, calls, a, b, t):
     d = np.empty(3)  # a pair's centres' difference (norm3d's argument, not a fresh array each)
     for i in range(n):
         if every or i == a or i == b:
-            T[i, tc], Q[i, tc] = next_transition(rvw[i], s[i], bt[i], P[i, R_], P[i, US_], P[i, USP_], P[i, UR_],
+            T[i, tc], Q[i, tc] = next_transition(rvw, i, s[i], bt[i], P[i, R_], P[i, US_], P[i, USP_], P[i, UR_],
                                                  P[i, G_])
     for i in range(n):
         bt[i] = t
@@ -374,9 +374,8 @@ def evolve_all(rvw, s, bt, P, t_now, t_event):
     """pooltool's ``_SimulationState.evolve``: every ball moved ``t_event - t_now``."""
     dt = t_event - t_now
     for i in range(rvw.shape[0]):
-        if s[i] != STATIONARY and s[i] != POCKETED:
-            new, _ = evolve(s[i], rvw[i], P[i, R_], P[i, US_], P[i, USP_], P[i, UR_], P[i, G_], dt)
-            rvw[i] = new
+        if s[i] != STATIONARY and s[i] != POCKETED:  # its motion state changes only by events
+            evolve_ball(rvw, i, s[i], P[i, R_], P[i, US_], P[i, USP_], P[i, UR_], P[i, G_], dt)
         bt[i] = t_now + dt
 
 

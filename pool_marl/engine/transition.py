@@ -5,8 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pooltool.ptmath.utils import get_roll_time, get_slide_time, get_spin_time
-
+from pool_marl.engine.evolve import roll_time, slide_time, spin_time
 from pool_marl.engine.jit import POCKETED, ROLLING, SLIDING, SPINNING, STATIONARY, kernel
 
 NONE, SPIN_STAT, ROLL_STAT, ROLL_SPIN, SLIDE_ROLL = range(5)
@@ -16,19 +15,19 @@ _TOLERANCE = 1e-12
 
 
 @kernel(inline=True)
-def next_transition(rvw, s, t, R, u_s, u_sp, u_r, g):
-    """pooltool's ``_next_transition`` of a ball in state ``s`` at clock ``t``:
+def next_transition(rvw, i, s, t, R, u_s, u_sp, u_r, g):
+    """pooltool's ``_next_transition`` of ball ``i`` in state ``s`` at clock ``t``:
     (time, kind); (inf, NONE) for a ball at rest or pocketed."""
     if s == STATIONARY or s == POCKETED:
         return np.inf, NONE
     if s == SPINNING:
-        return t + get_spin_time(rvw, R, u_sp, g), SPIN_STAT
+        return t + spin_time(rvw, i, R, u_sp, g), SPIN_STAT
     if s == ROLLING:
-        spin = get_spin_time(rvw, R, u_sp, g)
-        roll = get_roll_time(rvw, u_r, g)
+        spin = spin_time(rvw, i, R, u_sp, g)
+        roll = roll_time(rvw, i, u_r, g)
         return t + roll, (ROLL_SPIN if spin > roll else ROLL_STAT)
     if s == SLIDING:
-        return t + get_slide_time(rvw, R, u_s, g), SLIDE_ROLL
+        return t + slide_time(rvw, i, R, u_s, g), SLIDE_ROLL
     return np.nan, NONE
 
 
