@@ -176,7 +176,7 @@ def _spin(rvw, i, R, u_sp, g, t):
     rvw[i, 2, 2] = _spin_component(rvw[i, 2, 2], R, u_sp, g, t)
 
 
-@kernel(inline=True)
+@kernel
 def evolve_ball(rvw, i, state, R, u_s, u_sp, u_r, g, t):
     """``evolve_ball_motion`` of ball ``i``: its state ``rvw[i]`` after ``t`` seconds
     (in place); returns its new motion state."""

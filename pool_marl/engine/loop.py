@@ -17,7 +17,7 @@ from pool_marl.engine.jit import SLIDING, STATIONARY, has_energy, kernel
 from pool_marl.engine.pocket import resolve_pocket
 from pool_marl.engine.search import (
     BALL_BALL, CIRCULAR, DONE, EB_, EC_, FC_, LINEAR, M_, OK, POCKET, R_, STICK, TIE, TRANSITION,
-    next_event, refresh,
+    next_event, refresh, scratch,
 )
 from pool_marl.engine.strike import strike
 from pool_marl.engine.transition import resolve_transition
@@ -59,7 +59,7 @@ def any_energy(rvw, P):
     return False
 
 
-@kernel(inline=True)
+@kernel
 def _put(LI, LF, k, i, s_col, t_col, rvw_col, rvw, s, bt):
     LI[k, s_col] = s[i]
     LF[k, t_col] = bt[i]
@@ -138,6 +138,7 @@ def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, L
     n = rvw.shape[0]
     cand_i = np.empty((6, 2), dtype=np.int64)
     cand_t = np.empty(6)
+    X = scratch()
     seq = LS[SEQ:SEQ + 1]
     calls = LS[CALLS:CALLS + 4]
     while True:
@@ -145,7 +146,7 @@ def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, L
         if k + 1 > LI.shape[0] or (history and LS[N_ROWS] + 2 > H.shape[0]):
             return LOG_FULL
         shot_t = LT[SHOT_T]
-        refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq, calls, LS[LAST_A], LS[LAST_B], shot_t)
+        refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq, calls, LS[LAST_A], LS[LAST_B], shot_t, X)
         if history:
             H[LS[N_ROWS]] = rvw
             Hs[LS[N_ROWS]] = s
@@ -157,7 +158,7 @@ def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, L
         t_stick = LT[STICK_T] if LS[STICK_KNOWN] == 1 else np.inf
         status, kind, i, j, t_ev = next_event(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, calls, cand_i, cand_t,
                                               with_stick,
-                                              shot_t, t_stick)
+                                              shot_t, t_stick, X)
         if status == DONE:
             return FINISHED
         if status != OK:

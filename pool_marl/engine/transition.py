@@ -14,7 +14,7 @@ NONE, SPIN_STAT, ROLL_STAT, ROLL_SPIN, SLIDE_ROLL = range(5)
 _TOLERANCE = 1e-12
 
 
-@kernel(inline=True)
+@kernel
 def next_transition(rvw, i, s, t, R, u_s, u_sp, u_r, g):
     """pooltool's ``_next_transition`` of ball ``i`` in state ``s`` at clock ``t``:
     (time, kind); (inf, NONE) for a ball at rest or pocketed."""
