@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 
 from llvmlite import ir
-from numba import njit, types
+from numba import carray, njit, types
 from numba.core.extending import intrinsic
 
 import pooltool.constants as const
@@ -32,6 +32,30 @@ def kernel(fn=None, *, inline=False):
     if fn is None:
         return lambda f: kernel(f, inline=inline)
     return njit(nogil=True, cache=True, error_model="numpy", inline="always" if inline else "never")(fn)
+
+
+@intrinsic
+def _data(typingctx, arr):
+    """The address of ``arr``'s first element, as a typed pointer."""
+    sig = types.CPointer(arr.dtype)(arr)
+
+    def codegen(context, builder, signature, args):
+        return context.make_array(signature.args[0])(context, builder, args[0]).data
+
+    return sig, codegen
+
+
+@njit(nogil=True, cache=True, inline="always")
+def unowned(arr):
+    """``arr`` (C-contiguous) as an array that does not own its memory (no meminfo).
+
+    numba counts the references of an array's memory atomically, on every slice, view
+    and array argument; in the event loop these counts were over a third of a shot's
+    CPU. Views of an unowned array count nothing. Only for arrays whose owner outlives
+    every use of the result: the loop's arguments, which its caller holds."""
+    if not arr.flags.c_contiguous:
+        raise ValueError("unowned: the array must be C-contiguous")
+    return carray(_data(arr), arr.shape)
 
 
 @kernel

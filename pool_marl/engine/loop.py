@@ -13,7 +13,7 @@ import numpy as np
 
 from pool_marl.engine import cushion
 from pool_marl.engine.ball_ball import resolve_ball_ball
-from pool_marl.engine.jit import SLIDING, STATIONARY, has_energy, kernel
+from pool_marl.engine.jit import SLIDING, STATIONARY, has_energy, kernel, unowned
 from pool_marl.engine.pocket import resolve_pocket
 from pool_marl.engine.search import (
     BALL_BALL, CIRCULAR, DONE, EB_, EC_, FC_, LINEAR, M_, OK, POCKET, R_, STICK, TIE, TRANSITION,
@@ -135,6 +135,13 @@ def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, L
     cue's and the models' parameters; ``T`` ... ``LT``: from
     :func:`init_state`; ``LI``, ``LF``: the event log; ``H``, ``Hs``: the balls' states
     after each event (written only if ``history``)."""
+    # the arguments as views that count no references (their caller holds them: see
+    # jit.unowned); every slice and call below then skips numba's atomic counts
+    rvw, s, bt, P, G, cnt, C, MP = (unowned(rvw), unowned(s), unowned(bt), unowned(P), unowned(G), unowned(cnt),
+                                    unowned(C), unowned(MP))
+    T, Q, LZ, PR, PM, PT, LS, LT = (unowned(T), unowned(Q), unowned(LZ), unowned(PR), unowned(PM), unowned(PT),
+                                    unowned(LS), unowned(LT))
+    LI, LF, H, Hs = unowned(LI), unowned(LF), unowned(H), unowned(Hs)
     n = rvw.shape[0]
     cand_i = np.empty((6, 2), dtype=np.int64)
     cand_t = np.empty(6)
