@@ -13,7 +13,6 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 import pooltool as pt
 from pooltool.objects.ball.datatypes import BallParams, BallState
@@ -24,6 +23,7 @@ from pooltool.physics.resolve.ball_cushion.stronge_compliant.model import (
 )
 from pooltool.physics.resolve.stronge_compliant import resolve_collinear_compliant_frictional_inelastic_collision
 from pool_marl.engine import cushion as compiled_cushion
+from pool_marl.engine.jit import kernel
 from pool_marl.table_state import BALL_PARAMS, TABLE
 
 from benchmarks.shot_sets import breaks, clusters, game_tables, jaws, layouts
@@ -229,10 +229,11 @@ def as_arrays(cases: list[Case]) -> tuple[np.ndarray, ...]:
             np.array([c.omega_ratio for c in cases]))
 
 
-@njit(cache=True, nogil=True)
+@kernel
 def resolve_arrays(linear, rvw, s, P, G, omega_ratio):
     """Every case resolved inside one compiled loop, as the compiled event loop calls
-    the resolvers: the new states and the codes."""
+    the resolvers (the engine's decorator: the resolvers are compiled into their caller,
+    so they get its float error model, numpy's): the new states and the codes."""
     out = np.empty_like(rvw)
     codes = np.empty(rvw.shape[0], dtype=np.int64)
     for k in range(rvw.shape[0]):
