@@ -12,7 +12,8 @@ events per second, and the cost per event against the floor: the collision-time 
 the compiled loop solved for those shots, each timed alone in a compiled loop over the
 shots' own ball states. ``--steps`` times ``env.step`` all in on both engines;
 ``--compile-time`` the first shot with an empty numba cache and a warm start, each in
-its own process.
+its own process; ``--alone N`` ours alone on each set (no stock shot between ours, the
+best of ``N`` passes), to compare trees of pool_marl with each other.
 
     uv run python benchmarks/pooltool_speedup.py --breaks 30 --games 3 --three-ball 150
 """
@@ -170,6 +171,17 @@ def env_steps(shots, seed: int) -> dict:
     return cpu
 
 
+def alone(shots, passes: int) -> float:
+    """CPU seconds per shot of ours alone over ``shots``: the best of ``passes`` passes."""
+    best = np.inf
+    for _ in range(passes):
+        c0 = time.thread_time()
+        for state, action, max_events in shots:
+            physics.compiled_logs([state], [action], max_events)
+        best = min(best, time.thread_time() - c0)
+    return best / len(shots)
+
+
 def process_cpu(engine_name: str, cold: bool) -> float:
     """CPU seconds of a process that imports pool_marl and simulates one break, with an
     empty numba cache (``cold``) or this environment's."""
@@ -192,6 +204,8 @@ def main(argv=None) -> int:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--steps", type=int, default=0, help="env.step timings on 3-ball tables (0: skip)")
     p.add_argument("--compile-time", action="store_true")
+    p.add_argument("--alone", type=int, default=0, metavar="N",
+                   help="also time ours alone on each set, the best of N passes (0: skip)")
     p.add_argument("--out")
     a = p.parse_args(argv)
     interleaved(breaks(1, a.seed + 99))  # load the compiled code of both from numba's cache
@@ -203,7 +217,7 @@ def main(argv=None) -> int:
     }
     load0 = os.getloadavg()[0]
     stock0 = engine.STATS["stock"]
-    rows, floor_rows = [], []
+    rows, floor_rows, alone_rows = [], [], []
     for name, shots in families.items():
         cpu, n_events, calls, logs = interleaved(shots)
         costs = kernel_costs(logs)
@@ -213,6 +227,8 @@ def main(argv=None) -> int:
         floor_rows.append(f"| {name} | {1e6 * cpu[False] / n_events:.0f} | {1e6 * cpu[True] / n_events:.1f} "
                           f"| {1e6 * floor / n_events:.1f} | {calls.sum() / n_events:.1f} "
                           f"| {' / '.join(f'{1e6 * c:.2f}' for c in costs)} |")
+        if a.alone:
+            alone_rows.append(f"| {name} | {len(shots)} | {1e6 * alone(shots, a.alone):.0f} |")
     handed = engine.STATS["stock"] - stock0
     consequences = []
     if a.steps:
@@ -222,7 +238,7 @@ def main(argv=None) -> int:
     load1 = os.getloadavg()[0]
     cmd = (f"uv run python benchmarks/pooltool_speedup.py --breaks {a.breaks} --games {a.games} "
            f"--three-ball {a.three_ball} --seed {a.seed}" + (f" --steps {a.steps}" if a.steps else "")
-           + (" --compile-time" if a.compile_time else ""))
+           + (" --compile-time" if a.compile_time else "") + (f" --alone {a.alone}" if a.alone else ""))
     text = [
         "# pooltool 0.6.0 vs pool_marl's compiled shot (`pool_marl/engine/`)", "",
         f"Command: `{cmd}`. Every shot is simulated by both from the same table and strike, "
@@ -242,6 +258,9 @@ def main(argv=None) -> int:
         "| shots | stock µs/event | ours µs/event | kernels alone µs/event | kernels per event "
         "| µs per call (ball-ball / linear / circular / pocket) |",
         "|---|---|---|---|---|---|", *floor_rows, ""]
+    if alone_rows:
+        text += [f"Ours alone (no stock shot between ours), CPU µs a shot, the best of {a.alone} passes over each "
+                 "set:", "", "| shots | n | ours alone µs/shot |", "|---|---|---|", *alone_rows, ""]
     if consequences:
         text += ["`env.step` (prepare, simulate, judge, observation), CPU time, interleaved the same way "
                  "(`physics.ENGINE` switched; both environments must end in the same state):", "",
