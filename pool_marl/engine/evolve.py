@@ -70,9 +70,8 @@ def rel_velocity(rvw, i, R):
             rvw[i, 1, 2] + (rvw[i, 2, 0] * dy - rvw[i, 2, 1] * dx))
 
 
-# The balls' states are read and written as numbers, never as slices of ``rvw`` (a
-# slice is a view whose reference count numba changes atomically), and the evolution
-# allocates nothing.
+# A ball's row of ``rvw`` is read and written in place, number by number: the evolution
+# of every ball at every event allocates nothing.
 
 @kernel
 def slide_time(rvw, i, R, u_s, g):

@@ -17,7 +17,7 @@ from pool_marl.engine.jit import SLIDING, STATIONARY, has_energy, kernel, unowne
 from pool_marl.engine.pocket import resolve_pocket
 from pool_marl.engine.search import (
     BALL_BALL, CIRCULAR, DONE, EB_, EC_, FC_, LINEAR, M_, OK, POCKET, R_, STICK, TIE, TRANSITION,
-    next_event, refresh, scratch,
+    next_event, refresh,
 )
 from pool_marl.engine.strike import strike
 from pool_marl.engine.transition import resolve_transition
@@ -63,7 +63,7 @@ def any_energy(rvw, P):
 def _put(LI, LF, k, i, s_col, t_col, rvw_col, rvw, s, bt):
     LI[k, s_col] = s[i]
     LF[k, t_col] = bt[i]
-    for r in range(3):  # number by number: a slice is a view, its reference counted atomically
+    for r in range(3):  # number by number: numba copies into a slice through its general broadcasting code
         for c in range(3):
             LF[k, rvw_col + 3 * r + c] = rvw[i, r, c]
 
@@ -145,7 +145,6 @@ def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, L
     n = rvw.shape[0]
     cand_i = np.empty((6, 2), dtype=np.int64)
     cand_t = np.empty(6)
-    X = scratch()
     seq = LS[SEQ:SEQ + 1]
     calls = LS[CALLS:CALLS + 4]
     while True:
@@ -153,7 +152,7 @@ def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, L
         if k + 1 > LI.shape[0] or (history and LS[N_ROWS] + 2 > H.shape[0]):
             return LOG_FULL
         shot_t = LT[SHOT_T]
-        refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq, calls, LS[LAST_A], LS[LAST_B], shot_t, X)
+        refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq, calls, LS[LAST_A], LS[LAST_B], shot_t)
         if history:
             H[LS[N_ROWS]] = rvw
             Hs[LS[N_ROWS]] = s
@@ -165,7 +164,7 @@ def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, L
         t_stick = LT[STICK_T] if LS[STICK_KNOWN] == 1 else np.inf
         status, kind, i, j, t_ev = next_event(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, calls, cand_i, cand_t,
                                               with_stick,
-                                              shot_t, t_stick, X)
+                                              shot_t, t_stick)
         if status == DONE:
             return FINISHED
         if status != OK:

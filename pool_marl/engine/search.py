@@ -61,19 +61,15 @@ def pair_time(rvw_i, rvw_j, si, sj, P, i, j, t):
 
 
 @kernel
-def object_time(rvw_i, si, P, G, nl, nc, i, k, t, p1, p2):
+def object_time(rvw_i, si, P, G, nl, nc, i, k, t):
     """pooltool's cache entry for ball ``i`` (in this state) and table object ``k``
-    (the linear cushions, then the circular ones, then the pockets) at time ``t``;
-    ``p1``, ``p2`` take a linear cushion's ends (3-vectors of the caller's, not views
-    of ``G``)."""
+    (the linear cushions, then the circular ones, then the pockets) at time ``t``."""
     if not _moving(si):
         return np.inf
     mu, m, g, R = _mu(P, i, si), P[i, M_], P[i, G_], P[i, R_]
     if k < nl:
-        for c in range(3):
-            p1[c], p2[c] = G[k, 3 + c], G[k, 6 + c]
         return t + solve.ball_linear_cushion_collision_time(
-            rvw_i, si, G[k, 0], G[k, 1], G[k, 2], p1, p2, int(G[k, 9]),
+            rvw_i, si, G[k, 0], G[k, 1], G[k, 2], G[k, 3:6], G[k, 6:9], int(G[k, 9]),
             mu, m, g, R,
         )
     if k < nl + nc:
@@ -94,10 +90,7 @@ the transition, when it comes first, invalidates the entry unsolved."""
 def top_speed(rvw, i, s, R):
     """An upper bound of ball ``i``'s speed until its next transition: its speed, plus
     for a sliding ball what friction can add before it rolls (2/7 of the contact
-    point's slip speed); 0 for a ball that does not translate.
-
-    The search's kernels read the balls' states as numbers, never as slices of ``rvw``:
-    a slice is a view whose reference count numba raises and lowers atomically."""
+    point's slip speed); 0 for a ball that does not translate."""
     if not _moving(s):
         return 0.0
     vx, vy, vz = rvw[i, 1, 0], rvw[i, 1, 1], rvw[i, 1, 2]
@@ -240,7 +233,7 @@ def _object_gap(x, y, R, G, nl, nc, k):
 
 
 @kernel(inline=True)
-def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq_, calls, a, b, t, X):
+def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq_, calls, a, b, t):
     """Recompute what pooltool's caches drop after an event of balls ``a`` and ``b``
     (-1: none; ``a == -2``: every ball, the start), numbering the new entries in the
     order pooltool's dicts receive them. ``T[i, -1]`` is ball ``i``'s next transition
@@ -248,8 +241,7 @@ def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq_, calls, a, b, t, X
     its states are kept: ``PR``, ``PM``, ``PT`` hold the states, motion states and
     clock a pair ``i < j`` was refreshed with at ``[i, j]`` (ball i) and ``[j, i]``
     (ball j), and those of ball ``i``'s table entries at ``[i, i]``. ``calls`` counts
-    the kernels solved (:func:`_count`); ``X``: :func:`scratch`."""
-    wa, wb, p1, p2 = X
+    the kernels solved (:func:`_count`)."""
     n = rvw.shape[0]
     nl, nc, npk = cnt[0], cnt[1], cnt[2]
     every = a == -2
@@ -292,9 +284,7 @@ def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq_, calls, a, b, t, X
                     PM[i, j], PM[j, i] = si, sj
                     PT[i, j] = t
                 else:
-                    _take(wa, rvw, i)
-                    _take(wb, rvw, j)
-                    T[i, j] = pair_time(wa, wb, si, sj, P, i, j, t)
+                    T[i, j] = pair_time(rvw[i], rvw[j], si, sj, P, i, j, t)
                     calls[0] += 1
     for lo, hi in ((0, nl), (nl, nl + nc), (nl + nc, nl + nc + npk)):
         for i in range(n):  # ball-major, then the table's dict order
@@ -318,8 +308,7 @@ def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq_, calls, a, b, t, X
                             T[i, n + k] = bound
                             LZ[i, n + k] = True
                             continue
-                    _take(wa, rvw, i)
-                    T[i, n + k] = object_time(wa, s[i], P, G, nl, nc, i, k, t, p1, p2)
+                    T[i, n + k] = object_time(rvw[i], s[i], P, G, nl, nc, i, k, t)
                     if speed > 0.0:
                         _count(calls, nl, nc, k)
     seq_[0] = seq
@@ -334,40 +323,16 @@ def _keep(PR, a, b, rvw, i):
 
 
 @kernel
-def _take(w, rvw, i):
-    """``w[:] = rvw[i]``, number by number: the kernels that take a ball's state as an
-    array get the caller's scratch array, not a view."""
-    for r in range(3):
-        for c in range(3):
-            w[r, c] = rvw[i, r, c]
-
-
-@kernel
-def _take_kept(w, PR, a, b):
-    """``w[:] = PR[a, b]``, number by number."""
-    for r in range(3):
-        for c in range(3):
-            w[r, c] = PR[a, b, r, c]
-
-
-@kernel
-def scratch():
-    """The search's scratch arrays: two balls' states and a cushion's two ends."""
-    return np.empty((3, 3)), np.empty((3, 3)), np.empty(3), np.empty(3)
-
-
-@kernel
 def _count(calls, nl, nc, k):
     """One more solve of table object ``k``'s kernel."""
     calls[1 if k < nl else (2 if k < nl + nc else 3)] += 1
 
 
 @kernel(inline=True)
-def _settle(T, LZ, PR, PM, PT, P, G, cnt, calls, n, t_next, X):
+def _settle(T, LZ, PR, PM, PT, P, G, cnt, calls, n, t_next):
     """Solve every bounded entry whose bound is not later than ``t_next`` (from the
     states it was refreshed with); True if any was."""
     nl, nc = cnt[0], cnt[1]
-    wa, wb, p1, p2 = X
     solved = False
     for i in range(n):
         for c in range(i + 1, T.shape[1] - 1):
@@ -375,13 +340,10 @@ def _settle(T, LZ, PR, PM, PT, P, G, cnt, calls, n, t_next, X):
                 LZ[i, c] = False
                 solved = True
                 if c < n:
-                    _take_kept(wa, PR, i, c)
-                    _take_kept(wb, PR, c, i)
-                    T[i, c] = pair_time(wa, wb, PM[i, c], PM[c, i], P, i, c, PT[i, c])
+                    T[i, c] = pair_time(PR[i, c], PR[c, i], PM[i, c], PM[c, i], P, i, c, PT[i, c])
                     calls[0] += 1
                 else:
-                    _take_kept(wa, PR, i, i)
-                    T[i, c] = object_time(wa, PM[i, i], P, G, nl, nc, i, c - n, PT[i, i], p1, p2)
+                    T[i, c] = object_time(PR[i, i], PM[i, i], P, G, nl, nc, i, c - n, PT[i, i])
                     _count(calls, nl, nc, c - n)
     return solved
 
@@ -415,13 +377,13 @@ def evolve_all(rvw, s, bt, P, t_now, t_event):
 
 
 @kernel(inline=True)
-def next_event(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, calls, cand_i, cand_t, with_stick, t, t_stick, X):
+def next_event(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, calls, cand_i, cand_t, with_stick, t, t_stick):
     """pooltool's ``get_next_event`` on the refreshed caches, and (unless it ties across
     kinds or is an anomaly) every ball evolved to it. Returns ``(status, kind, i, j,
     time)``: for a transition ``j`` is its kind, for a table object its column."""
     while True:
         first, bad = _candidates(T, Q, LZ, cnt, cand_i, cand_t, with_stick, rvw.shape[0], t_stick)
-        if not _settle(T, LZ, PR, PM, PT, P, G, cnt, calls, rvw.shape[0], cand_t[first], X):
+        if not _settle(T, LZ, PR, PM, PT, P, G, cnt, calls, rvw.shape[0], cand_t[first]):
             break
     t_ev = cand_t[first]
     count = 0
