@@ -36,19 +36,20 @@ import pool_marl.physics as physics
 import pooltool as pt
 from pool_marl import eight_ball_v0
 from pool_marl.engine import shot as engine
-from pool_marl.engine.search import M_, G_, R_, UR_, US_
+from pool_marl.engine import collision_time
+from pool_marl.engine.search import G_, R_, UR_, US_
 from pool_marl.physics import build_system
-from pooltool.evolution.event_based import solve
 
 from shot_sets import breaks, game_tables, layouts  # the bit-identity test's shot sets
 
 _FIRST_SHOT = """
-import time; c0 = time.process_time()
+import time
 import numpy as np
 from pool_marl import Action, physics, rack
 physics.simulate(rack(np.random.default_rng(0)), Action(6.0, 90.0), engine="{engine}")
-print(time.process_time() - c0)
+print(time.process_time())
 """
+"""A process's first shot; it prints its CPU seconds since the process started."""
 
 
 def interleaved(shots) -> tuple[dict, int, np.ndarray, list]:
@@ -91,7 +92,7 @@ def _pairs(rvw, s, P, reps):
             j = (i + 1) % n
             mi = P[US_] if s[i] == 2 else P[UR_]
             mj = P[US_] if s[j] == 2 else P[UR_]
-            x += solve.ball_ball_collision_time(rvw[i], rvw[j], s[i], s[j], mi, mj, P[M_], P[M_], P[G_], P[G_], P[R_])
+            x += collision_time.ball_ball(rvw, i, rvw, j, s[i], s[j], mi, mj, P[G_], P[G_], P[R_])
     return x
 
 
@@ -99,20 +100,18 @@ def _pairs(rvw, s, P, reps):
 def _objects(rvw, s, P, G, nl, nc, lo, hi, reps):
     """The table-object kernels of objects ``lo`` to ``hi`` on each state."""
     x = 0.0
+    E = np.empty((1, 3, 3))
     for _ in range(reps):
         for i in range(rvw.shape[0]):
             mu = P[US_] if s[i] == 2 else P[UR_]
             for k in range(lo, hi):
                 if k < nl:
-                    x += solve.ball_linear_cushion_collision_time(
-                        rvw[i], s[i], G[k, 0], G[k, 1], G[k, 2], G[k, 3:6], G[k, 6:9], int(G[k, 9]),
-                        mu, P[M_], P[G_], P[R_])
+                    x += collision_time.linear(rvw, i, s[i], G[k, 0], G[k, 1], G[k, 2], G[k, 3:6], G[k, 6:9],
+                                               int(G[k, 9]), mu, P[G_], P[R_], E)
                 elif k < nl + nc:
-                    x += solve.ball_circular_cushion_collision_time(rvw[i], s[i], G[k, 0], G[k, 1], G[k, 2], mu,
-                                                                    P[M_], P[G_], P[R_])
+                    x += collision_time.circular(rvw, i, s[i], G[k, 0], G[k, 1], G[k, 2], mu, P[G_], P[R_])
                 else:
-                    x += solve.ball_pocket_collision_time(rvw[i], s[i], G[k, 0], G[k, 1], G[k, 2], mu, P[M_],
-                                                          P[G_], P[R_])
+                    x += collision_time.pocket(rvw, i, s[i], G[k, 0], G[k, 1], G[k, 2], mu, P[G_], P[R_])
     return x
 
 
@@ -182,18 +181,19 @@ def alone(shots, passes: int) -> float:
     return best / len(shots)
 
 
-def process_cpu(engine_name: str, cold: bool) -> float:
+def process_cpu(engine_name: str, cold: bool) -> tuple[float, float]:
     """CPU seconds of a process that imports pool_marl and simulates one break, with an
-    empty numba cache (``cold``) or this environment's."""
+    empty numba cache (``cold``) or this environment's: until the break is simulated,
+    and the whole process (its exit included)."""
     env = dict(os.environ)
     with tempfile.TemporaryDirectory() as cache:
         if cold:
             env["NUMBA_CACHE_DIR"] = cache
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
-        subprocess.run([sys.executable, "-c", _FIRST_SHOT.replace("{engine}", engine_name)], check=True,
-                       capture_output=True, text=True, env=env)
+        out = subprocess.run([sys.executable, "-c", _FIRST_SHOT.replace("{engine}", engine_name)], check=True,
+                             capture_output=True, text=True, env=env).stdout
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return float(out.split()[-1]), (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
 def main(argv=None) -> int:
@@ -252,7 +252,8 @@ def main(argv=None) -> int:
         "| shots | n | events/shot | stock CPU | ours CPU | speed-up | stock events/s | ours events/s |",
         "|---|---|---|---|---|---|---|---|", *rows, "",
         "Cost per event against the floor: the collision-time kernels the compiled loop solved "
-        "for these shots (pooltool's numba `solve.*`, which every entry of its caches needs), each "
+        "for these shots (pooltool's `solve.*` as `pool_marl/engine/collision_time.py` writes them "
+        "out, which every entry of its caches needs), each "
         "timed alone in a compiled loop over moving ball states of the same shots, times how often "
         "ours called it:", "",
         "| shots | stock µs/event | ours µs/event | kernels alone µs/event | kernels per event "
@@ -270,11 +271,13 @@ def main(argv=None) -> int:
         stock_cold, ours_cold = process_cpu("stock", True), process_cpu("compiled", True)
         ours_warm = process_cpu("compiled", False)
         text += [
-            "A fresh process that imports pool_marl and simulates one break, CPU seconds of the "
-            f"whole process: with an empty numba cache (`NUMBA_CACHE_DIR` a fresh directory), stock "
-            f"pooltool {stock_cold:.0f} s, ours {ours_cold:.0f} s (this compiles the pooltool kernels "
-            f"each path uses and, for ours, the compiled loop); with the cache warm, ours "
-            f"{ours_warm:.1f} s (imports included).", ""]
+            "A fresh process that imports pool_marl and simulates one break, CPU seconds from the "
+            "process's start until the break is simulated (and of the whole process, its exit "
+            "included): with an empty numba cache (`NUMBA_CACHE_DIR` a fresh directory), stock "
+            f"pooltool {stock_cold[0]:.0f} s ({stock_cold[1]:.0f} s), ours {ours_cold[0]:.0f} s "
+            f"({ours_cold[1]:.0f} s): this compiles the pooltool kernels each path uses and, for ours, "
+            f"the compiled loop; with the cache warm, ours {ours_warm[0]:.1f} s ({ours_warm[1]:.1f} s), "
+            "imports included.", ""]
     print("\n".join(text))
     if a.out:
         Path(a.out).write_text("\n".join(text))

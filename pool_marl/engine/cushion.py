@@ -67,7 +67,7 @@ _BETA_T = 3.5  # sphere on a half-space, as in pooltool's model
 _BETA_N = 1.0
 _K_N = 1e3
 
-# The two functions whose root is a slip time.
+# The two functions whose root is a slip time (passed as np.int64: see jit.kernel).
 _INITIAL_STICK = 0
 _STICK = 1
 
@@ -336,10 +336,10 @@ def stronge_1d(v_t_0, v_n_0, m, beta_t, beta_n, mu, e_n, k_n, eta_squared):
             t_slip = t_c
         else:
             p = (v_t_0_by_v_n_0, omega_t, omega_n, mu, e_n, eta_squared, 0.0, 0.0, 0.0)
-            t_slip, ok = _toms748(_INITIAL_STICK, p, t_c, t_f)
+            t_slip, ok = _toms748(np.int64(_INITIAL_STICK), p, t_c, t_f)
             if not ok or not (t_c <= t_slip and t_slip <= t_f):
                 return np.nan, np.nan, FALLBACK
-        v_t_stick_to_slip = _sc.v_t_stick(t_slip, omega_t, v_t_0)
+        v_t_stick_to_slip = _sc.v_t_stick(t_slip, omega_t, v_t_0, 0.0, 0.0)  # its defaults
         v_t_f = v_t_stick_to_slip + mu * v_n_0 * beta_t_by_beta_n * e_n * (
             1 + math.cos(omega_n * t_slip / e_n + _sc.t_c_shift(e_n))
         )
@@ -358,7 +358,7 @@ def stronge_1d(v_t_0, v_n_0, m, beta_t, beta_n, mu, e_n, k_n, eta_squared):
             t_slip = t_f
         else:
             p = (omega_n, mu, v_n_0, u_t_slip_to_stick, omega_t, t_stick, v_t_slip_to_stick, eta_squared, e_n)
-            t_slip, ok = _toms748(_STICK, p, t_c, t_f)
+            t_slip, ok = _toms748(np.int64(_STICK), p, t_c, t_f)
             if not ok or not (t_stick <= t_slip and t_slip <= t_f):
                 return np.nan, np.nan, FALLBACK
         v_t_stick_to_slip = _sc.v_t_stick(t_slip, omega_t, v_t_slip_to_stick, u_t_slip_to_stick, t_stick)

@@ -28,7 +28,12 @@ def kernel(fn=None, *, inline=False):
     of its own. numba links every callee's code into each compiled function and
     optimizes and generates machine code for the whole again, so each layer of the call
     tree compiled on its own repeats the work of everything below it; a Python call
-    still compiles it on its own."""
+    still compiles it on its own.
+
+    numba compiles a kernel once per distinct argument types, and a constant argument
+    (``f(x, 0)``) has a type of its own value (``Literal[int](0)``): a kernel called with
+    constants is passed ``np.int64(...)`` of them (or compiled into its caller), so that
+    it compiles once."""
     if fn is None:
         return lambda f: kernel(f, inline=inline)
     return njit(nogil=True, cache=True, error_model="numpy", inline="always" if inline else "never")(fn)

@@ -59,7 +59,7 @@ def any_energy(rvw, P):
     return False
 
 
-@kernel
+@kernel(inline=True)
 def _put(LI, LF, k, i, s_col, t_col, rvw_col, rvw, s, bt):
     LI[k, s_col] = s[i]
     LF[k, t_col] = bt[i]
@@ -71,7 +71,8 @@ def _put(LI, LF, k, i, s_col, t_col, rvw_col, rvw, s, bt):
 @kernel(inline=True)
 def init_state(n, width):
     """Fresh caches and loop state for a shot of ``n`` balls and ``width - n - 1`` table
-    objects: ``(T, Q, LZ, PR, PM, PT, LS, LT)`` (see :func:`search.refresh`)."""
+    objects: ``(T, Q, LZ, PR, PM, PT, E, LS, LT)`` (see :func:`search.refresh`; ``E``: a scratch
+    ball state)."""
     T = np.full((n, width), np.inf)
     Q = np.zeros((n, width), dtype=np.int64)
     LZ = np.zeros((n, width), dtype=np.bool_)
@@ -82,7 +83,8 @@ def init_state(n, width):
     LS[LAST_A] = LS[LAST_B] = -2
     LS[STICK_KNOWN] = 0
     LT = np.zeros(N_LT)
-    return T, Q, LZ, PR, PM, PT, LS, LT
+    E = np.empty((1, 3, 3))
+    return T, Q, LZ, PR, PM, PT, E, LS, LT
 
 
 @kernel(inline=True)
@@ -124,7 +126,7 @@ def _resolve(rvw, s, bt, P, G, C, MP, kind, i, j, t_ev):
 
 
 @kernel
-def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, LS, LT, LI, LF, H, Hs, history):
+def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, E, LS, LT, LI, LF, H, Hs, history):
     """Run (or resume) the shot; returns one of :data:`FINISHED` ... :data:`REFUSED`.
 
     Compiled as a function of its own (not into :func:`run_tables`): the shot path that
@@ -139,8 +141,8 @@ def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, L
     # jit.unowned); every slice and call below then skips numba's atomic counts
     rvw, s, bt, P, G, cnt, C, MP = (unowned(rvw), unowned(s), unowned(bt), unowned(P), unowned(G), unowned(cnt),
                                     unowned(C), unowned(MP))
-    T, Q, LZ, PR, PM, PT, LS, LT = (unowned(T), unowned(Q), unowned(LZ), unowned(PR), unowned(PM), unowned(PT),
-                                    unowned(LS), unowned(LT))
+    T, Q, LZ, PR, PM, PT, E, LS, LT = (unowned(T), unowned(Q), unowned(LZ), unowned(PR), unowned(PM),
+                                       unowned(PT), unowned(E), unowned(LS), unowned(LT))
     LI, LF, H, Hs = unowned(LI), unowned(LF), unowned(H), unowned(Hs)
     n = rvw.shape[0]
     cand_i = np.empty((6, 2), dtype=np.int64)
@@ -152,7 +154,7 @@ def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, L
         if k + 1 > LI.shape[0] or (history and LS[N_ROWS] + 2 > H.shape[0]):
             return LOG_FULL
         shot_t = LT[SHOT_T]
-        refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq, calls, LS[LAST_A], LS[LAST_B], shot_t)
+        refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, E, seq, calls, LS[LAST_A], LS[LAST_B], shot_t)
         if history:
             H[LS[N_ROWS]] = rvw
             Hs[LS[N_ROWS]] = s
@@ -162,7 +164,7 @@ def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, L
             LT[STICK_T] = 0.0 if C[V0] > 0 and not any_energy(rvw, P) else np.inf
             LS[STICK_KNOWN] = 1
         t_stick = LT[STICK_T] if LS[STICK_KNOWN] == 1 else np.inf
-        status, kind, i, j, t_ev = next_event(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, calls, cand_i, cand_t,
+        status, kind, i, j, t_ev = next_event(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, E, calls, cand_i, cand_t,
                                               with_stick,
                                               shot_t, t_stick)
         if status == DONE:
@@ -256,10 +258,10 @@ def run_tables(XY, ON, P, G, cnt, C, MP, cue_slot, max_events, LI, LF, RVW, S, O
                 m += 1
         s = np.zeros(n, dtype=np.int64)
         bt = np.zeros(n)
-        T, Q, LZ, PR, PM, PT, LS, LT = init_state(n, n + width)
+        T, Q, LZ, PR, PM, PT, E, LS, LT = init_state(n, n + width)
         H = np.empty((1, n, 3, 3))
         Hs = np.empty((1, n), dtype=np.int64)
-        status = run(rvw, s, bt, Pn, G, cnt, C[b], MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, LS, LT,
+        status = run(rvw, s, bt, Pn, G, cnt, C[b], MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, E, LS, LT,
                      LI[b], LF[b], H, Hs, no_history)
         RVW[b, :n] = rvw
         S[b, :n] = s

@@ -5,7 +5,8 @@ evolution of every ball to the next event.
 
 Entries are numbered in the order pooltool's dicts receive them (``Q``), so that the
 least number wins a tie of times within a kind of event, as pooltool's ``min`` over a
-dict does. Collision times are pooltool's own numba kernels (``solve.*``).
+dict does. Collision times are pooltool's kernels (``solve.*``) as
+:mod:`pool_marl.engine.collision_time` writes them out.
 
 Most entries never matter: a ball far from a pocket reaches it (if ever) long after
 its next transition, which invalidates the entry first. So an entry whose ball (or
@@ -24,9 +25,9 @@ import math
 
 import numpy as np
 
-from pooltool.evolution.event_based import solve
 from pooltool.ptmath.utils import norm3d
 
+from pool_marl.engine import collision_time
 from pool_marl.engine.evolve import evolve_ball
 from pool_marl.engine.jit import POCKETED, ROLLING, SLIDING, STATIONARY, kernel
 from pool_marl.engine.transition import next_transition
@@ -51,32 +52,28 @@ def _mu(P, i, s):
 
 
 @kernel
-def pair_time(rvw_i, rvw_j, si, sj, P, i, j, t):
-    """pooltool's ball-ball cache entry for balls ``i < j`` (in these states) at time
-    ``t``, past its checks for pocketed, resting and overlapping balls."""
-    return t + solve.ball_ball_collision_time(
-        rvw_i, rvw_j, si, sj, _mu(P, i, si), _mu(P, j, sj),
-        P[i, M_], P[j, M_], P[i, G_], P[j, G_], P[i, R_],
-    )
+def pair_time(rvw_i, ri, rvw_j, rj, si, sj, P, i, j, t):
+    """pooltool's ball-ball cache entry for balls ``i < j`` (in the states ``rvw_i[ri]``,
+    ``rvw_j[rj]``) at time ``t``, past its checks for pocketed, resting and overlapping
+    balls."""
+    return t + collision_time.ball_ball(rvw_i, ri, rvw_j, rj, si, sj, _mu(P, i, si), _mu(P, j, sj),
+                                        P[i, G_], P[j, G_], P[i, R_])
 
 
 @kernel
-def object_time(rvw_i, si, P, G, nl, nc, i, k, t):
-    """pooltool's cache entry for ball ``i`` (in this state) and table object ``k``
-    (the linear cushions, then the circular ones, then the pockets) at time ``t``."""
+def object_time(rvw, r, si, P, G, nl, nc, i, k, t, E):
+    """pooltool's cache entry for ball ``i`` (in the state ``rvw[r]``) and table object
+    ``k`` (the linear cushions, then the circular ones, then the pockets) at time ``t``
+    (``E``: a scratch state)."""
     if not _moving(si):
         return np.inf
-    mu, m, g, R = _mu(P, i, si), P[i, M_], P[i, G_], P[i, R_]
+    mu, g, R = _mu(P, i, si), P[i, G_], P[i, R_]
     if k < nl:
-        return t + solve.ball_linear_cushion_collision_time(
-            rvw_i, si, G[k, 0], G[k, 1], G[k, 2], G[k, 3:6], G[k, 6:9], int(G[k, 9]),
-            mu, m, g, R,
-        )
+        return t + collision_time.linear(rvw, r, si, G[k, 0], G[k, 1], G[k, 2], G[k, 3:6], G[k, 6:9], int(G[k, 9]),
+                                         mu, g, R, E)
     if k < nl + nc:
-        return t + solve.ball_circular_cushion_collision_time(
-            rvw_i, si, G[k, 0], G[k, 1], G[k, 2], mu, m, g, R
-        )
-    return t + solve.ball_pocket_collision_time(rvw_i, si, G[k, 0], G[k, 1], G[k, 2], mu, m, g, R)
+        return t + collision_time.circular(rvw, r, si, G[k, 0], G[k, 1], G[k, 2], mu, g, R)
+    return t + collision_time.pocket(rvw, r, si, G[k, 0], G[k, 1], G[k, 2], mu, g, R)
 
 
 _GAP = 1e-6  # metres taken off every distance before it bounds a time
@@ -233,7 +230,7 @@ def _object_gap(x, y, R, G, nl, nc, k):
 
 
 @kernel(inline=True)
-def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq_, calls, a, b, t):
+def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, E, seq_, calls, a, b, t):
     """Recompute what pooltool's caches drop after an event of balls ``a`` and ``b``
     (-1: none; ``a == -2``: every ball, the start), numbering the new entries in the
     order pooltool's dicts receive them. ``T[i, -1]`` is ball ``i``'s next transition
@@ -241,7 +238,7 @@ def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq_, calls, a, b, t):
     its states are kept: ``PR``, ``PM``, ``PT`` hold the states, motion states and
     clock a pair ``i < j`` was refreshed with at ``[i, j]`` (ball i) and ``[j, i]``
     (ball j), and those of ball ``i``'s table entries at ``[i, i]``. ``calls`` counts
-    the kernels solved (:func:`_count`)."""
+    the kernels solved (:func:`_count`); ``E`` is a scratch state."""
     n = rvw.shape[0]
     nl, nc, npk = cnt[0], cnt[1], cnt[2]
     every = a == -2
@@ -284,7 +281,7 @@ def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq_, calls, a, b, t):
                     PM[i, j], PM[j, i] = si, sj
                     PT[i, j] = t
                 else:
-                    T[i, j] = pair_time(rvw[i], rvw[j], si, sj, P, i, j, t)
+                    T[i, j] = pair_time(rvw, i, rvw, j, si, sj, P, i, j, t)
                     calls[0] += 1
     for lo, hi in ((0, nl), (nl, nl + nc), (nl + nc, nl + nc + npk)):
         for i in range(n):  # ball-major, then the table's dict order
@@ -308,7 +305,7 @@ def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, seq_, calls, a, b, t):
                             T[i, n + k] = bound
                             LZ[i, n + k] = True
                             continue
-                    T[i, n + k] = object_time(rvw[i], s[i], P, G, nl, nc, i, k, t)
+                    T[i, n + k] = object_time(rvw, i, s[i], P, G, nl, nc, i, k, t, E)
                     if speed > 0.0:
                         _count(calls, nl, nc, k)
     seq_[0] = seq
@@ -329,7 +326,7 @@ def _count(calls, nl, nc, k):
 
 
 @kernel(inline=True)
-def _settle(T, LZ, PR, PM, PT, P, G, cnt, calls, n, t_next):
+def _settle(T, LZ, PR, PM, PT, E, P, G, cnt, calls, n, t_next):
     """Solve every bounded entry whose bound is not later than ``t_next`` (from the
     states it was refreshed with); True if any was."""
     nl, nc = cnt[0], cnt[1]
@@ -340,10 +337,10 @@ def _settle(T, LZ, PR, PM, PT, P, G, cnt, calls, n, t_next):
                 LZ[i, c] = False
                 solved = True
                 if c < n:
-                    T[i, c] = pair_time(PR[i, c], PR[c, i], PM[i, c], PM[c, i], P, i, c, PT[i, c])
+                    T[i, c] = pair_time(PR[i], c, PR[c], i, PM[i, c], PM[c, i], P, i, c, PT[i, c])
                     calls[0] += 1
                 else:
-                    T[i, c] = object_time(PR[i, i], PM[i, i], P, G, nl, nc, i, c - n, PT[i, i])
+                    T[i, c] = object_time(PR[i], i, PM[i, i], P, G, nl, nc, i, c - n, PT[i, i], E)
                     _count(calls, nl, nc, c - n)
     return solved
 
@@ -377,13 +374,13 @@ def evolve_all(rvw, s, bt, P, t_now, t_event):
 
 
 @kernel(inline=True)
-def next_event(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, calls, cand_i, cand_t, with_stick, t, t_stick):
+def next_event(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, E, calls, cand_i, cand_t, with_stick, t, t_stick):
     """pooltool's ``get_next_event`` on the refreshed caches, and (unless it ties across
     kinds or is an anomaly) every ball evolved to it. Returns ``(status, kind, i, j,
     time)``: for a transition ``j`` is its kind, for a table object its column."""
     while True:
         first, bad = _candidates(T, Q, LZ, cnt, cand_i, cand_t, with_stick, rvw.shape[0], t_stick)
-        if not _settle(T, LZ, PR, PM, PT, P, G, cnt, calls, rvw.shape[0], cand_t[first]):
+        if not _settle(T, LZ, PR, PM, PT, E, P, G, cnt, calls, rvw.shape[0], cand_t[first]):
             break
     t_ev = cand_t[first]
     count = 0

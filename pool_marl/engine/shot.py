@@ -145,7 +145,7 @@ def run_log(shot: pt.System, engine=None, max_events: int = 0, history: bool = F
     bt = np.array([b.state.t for b in balls], dtype=np.float64)
     G, cnt, objects = _geometry(shot.table)
     C = np.array([cue.V0, cue.phi, cue.theta, cue.a, cue.b, cue.specs.M, cue.specs.end_mass], dtype=np.float64)
-    T, Q, LZ, PR, PM, PT, LS, LT = L.init_state(n, n + len(objects) + 1)
+    T, Q, LZ, PR, PM, PT, E, LS, LT = L.init_state(n, n + len(objects) + 1)
     cap = 64 if max_events <= 0 else min(max_events + 3, 1024)
     LI = np.zeros((cap, L.N_LI), dtype=np.int64)
     LF = np.zeros((cap, L.N_LF))
@@ -153,7 +153,7 @@ def run_log(shot: pt.System, engine=None, max_events: int = 0, history: bool = F
     Hs = np.empty((H.shape[0], n), dtype=np.int64)
     cue_i = ids.index(cue.cue_ball_id)
     while True:
-        status = L.run(rvw, s, bt, P, G, cnt, C, mp, cue_i, max_events, T, Q, LZ, PR, PM, PT, LS, LT, LI, LF, H, Hs,
+        status = L.run(rvw, s, bt, P, G, cnt, C, mp, cue_i, max_events, T, Q, LZ, PR, PM, PT, E, LS, LT, LI, LF, H, Hs,
                        history)
         if status == L.LOG_FULL:
             LI = np.concatenate([LI, np.zeros_like(LI)])
