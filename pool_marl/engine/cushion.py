@@ -22,10 +22,12 @@ cushion, a slip time outside its bracket, the model's final ``np.allclose`` chec
 real root): the caller then hands the event to stock pooltool, whose error is its own.
 Then ``rvw_out`` and ``s_out`` are meaningless.
 
-What makes it exact: pooltool's numba kernels (``cross``, ``norm3d``, ``unit_vector``,
-``surface_velocity``, ``solve_complex``, the Stronge closed forms) are called as they
-are; the Python parts (``make_kiss``, the model, the 1-D solve, ``toms748``) and the
-kernels that call BLAS are written out with the same operations in the same order.
+What makes it exact: pooltool's numba kernels ``solve_complex`` and the Stronge closed
+forms are called as they are; ``cross``, ``norm3d``, ``unit_vector`` and
+``surface_velocity``, the Python parts (``make_kiss``, the model, the 1-D solve,
+``toms748``) and the kernels that call BLAS are written out with the same operations in
+the same order, the vectors as tuples (:mod:`pool_marl.engine.vec`: no arrays to
+allocate).
 ``np.dot`` of 3-vectors is OpenBLAS's ``ddot``, which on this machine's kernels
 (Haswell, and Zen and Sandybridge forced with ``OPENBLAS_CORETYPE``) sums the products
 first to last from a zero, unfused; ``jit.dot`` does that, the same on every CPU (an
@@ -52,9 +54,9 @@ import numpy as np
 from pooltool.constants import MIN_DIST, pocketed, sliding, spinning, stationary
 from pooltool.physics.resolve import stronge_compliant as _sc
 from pooltool.ptmath.roots.quadratic import solve_complex
-from pooltool.ptmath.utils import cross, norm3d, surface_velocity, unit_vector
 
-from pool_marl.engine.jit import dot, kernel, square
+from pool_marl.engine import vec
+from pool_marl.engine.jit import kernel, square
 
 OK = 0
 FALLBACK = 1
@@ -373,13 +375,13 @@ def stronge_1d(v_t_0, v_n_0, m, beta_t, beta_n, mu, e_n, k_n, eta_squared):
 # ---------------------------------------------------------------- make_kiss and the model
 
 
-@_jit(inline=True)
+@_jit
 def _decompose_normal_tangent(v, n):
     """``ptmath.decompose_normal_tangent(v, n, flip_tangent_direction=True)``."""
-    v_n = dot(n, v)
-    n_cross_v = cross(n, v)
-    v_t = -norm3d(n_cross_v)
-    t = cross(n_cross_v, n) / v_t if v_t != 0 else np.zeros(3)
+    v_n = vec.dot(n, v)
+    n_cross_v = vec.cross(n, v)
+    v_t = -vec.norm(n_cross_v)
+    t = vec.over(vec.cross(n_cross_v, n), v_t) if v_t != 0 else (0.0, 0.0, 0.0)
     return v_n, v_t, t
 
 
@@ -388,55 +390,55 @@ def _nontranslating(s):
     return s == stationary or s == spinning or s == pocketed
 
 
-@_jit(inline=True)
+@_jit
 def _linear_normal(p1, p2):
     """``LinearCushionSegment.normal`` and ``unit_axis``."""
     p1x, p1y = p1[0], p1[1]
     p2x, p2y = p2[0], p2[1]
     lx = 1.0 if (p2x - p1x) == 0 else -(p2y - p1y) / (p2x - p1x)
     ly = 0.0 if (p2[0] - p1[0]) == 0 else 1.0
-    axis = p2 - p1
-    return unit_vector(np.array([lx, ly, 0.0])), axis / norm3d(axis)
+    axis = vec.sub(p2, p1)
+    return vec.unit((lx, ly, 0.0)), vec.over(axis, vec.norm(axis))
 
 
-@_jit(inline=True)
+@_jit
 def _kiss_linear(rvw, s, R, p1, p2, normal):
     """``CoreBallLCushionCollision.make_kiss`` on ``rvw`` in place: False where stock
     raises."""
     spacer = MIN_DIST
-    r = rvw[0]
-    v = rvw[1]
+    r = vec.row(rvw, 0)
+    v = vec.row(rvw, 1)
     if not _nontranslating(s):
-        n = normal if dot(normal, v) > 0 else -normal
-        d0 = dot(r - p1, n)
-        vn = dot(v, n)
+        n = normal if vec.dot(normal, v) > 0 else vec.neg(normal)
+        d0 = vec.dot(vec.sub(r, p1), n)
+        vn = vec.dot(v, n)
         t1 = (R + spacer - d0) / vn
         t2 = (-(R + spacer) - d0) / vn
         t = t1 if abs(t1) < abs(t2) else t2
-        if not norm3d(t * v) > 5 * spacer:
-            rvw[0] = r + t * v
+        if not vec.norm(vec.times(t, v)) > 5 * spacer:
+            vec.put(rvw, 0, vec.add(r, vec.times(t, v)))
             return True
-    diff = p2 - p1  # ptmath.point_on_line_closest_to_point(p1, p2, rvw[0])
-    length2 = dot(diff, diff)
+    diff = vec.sub(p2, p1)  # ptmath.point_on_line_closest_to_point(p1, p2, rvw[0])
+    length2 = vec.dot(diff, diff)
     if length2 == 0:  # a segment of no length: stock divides by zero and raises
         return False
-    c = p1 + diff * (-dot(p1 - rvw[0], diff) / length2)
-    c[2] = rvw[0, 2]
-    direction = unit_vector(rvw[0] - c)
-    rvw[0] = c + (R + spacer) * direction
+    c = vec.add(p1, vec.times(-vec.dot(vec.sub(p1, r), diff) / length2, diff))
+    c = (c[0], c[1], r[2])
+    direction = vec.unit(vec.sub(r, c))
+    vec.put(rvw, 0, vec.add(c, vec.times(R + spacer, direction)))
     return True
 
 
-@_jit(inline=True)
+@_jit
 def _kiss_circular(rvw, s, R, center, radius):
     """``CoreBallCCushionCollision.make_kiss`` on ``rvw`` in place: ``ok`` False
     where it finds no real root (stock: ``argmin`` of an empty array raises)."""
     spacer = MIN_DIST
-    r = rvw[0]
-    v = rvw[1]
+    r = vec.row(rvw, 0)
+    v = vec.row(rvw, 1)
     if not _nontranslating(s):
-        c = np.array([center[0], center[1], r[2]])
-        diff = r - c
+        c = (center[0], center[1], r[2])
+        diff = vec.sub(r, c)
         target = R + radius + spacer
         alpha = square(v[0]) + square(v[1])
         beta = 2 * (diff[0] * v[0] + diff[1] * v[1])
@@ -452,19 +454,20 @@ def _kiss_circular(rvw, s, R, center, radius):
                     t, best, found = x, abs(x), True
         if not found:
             return False
-        if not norm3d(t * v) > 5 * spacer:
-            rvw[0] = r + t * v
+        if not vec.norm(vec.times(t, v)) > 5 * spacer:
+            vec.put(rvw, 0, vec.add(r, vec.times(t, v)))
             return True
-    c = np.array([center[0], center[1], rvw[0, 2]])
-    direction = unit_vector(rvw[0] - c)
-    rvw[0] = c + (R + radius + spacer) * direction
+    c = (center[0], center[1], r[2])
+    direction = vec.unit(vec.sub(r, c))
+    vec.put(rvw, 0, vec.add(c, vec.times(R + radius + spacer, direction)))
     return True
 
 
 @_jit
 def _stronge_model(rvw, normal, R, m, f_c, e_c, omega_ratio):
     """The model's ``_solve`` on the kissing ``rvw`` (in place): the code."""
-    relative_contact_velocity = surface_velocity(rvw, -normal, R)
+    inward = vec.neg(normal)
+    relative_contact_velocity = vec.surface_velocity(vec.row(rvw, 1), vec.row(rvw, 2), inward, R)
     v_n_0, v_t_0, tangent = _decompose_normal_tangent(relative_contact_velocity, normal)
     beta_t_by_beta_n = _BETA_T / _BETA_N
     v_t_f, v_n_f, code = stronge_1d(
@@ -473,12 +476,14 @@ def _stronge_model(rvw, normal, R, m, f_c, e_c, omega_ratio):
     if code != OK:
         return code
     Dv_n = (v_n_f - v_n_0) / _BETA_N
-    rvw[1] += Dv_n * normal
+    v = vec.add(vec.row(rvw, 1), vec.times(Dv_n, normal))
     Dv_t = (v_t_f - v_t_0) / _BETA_T
-    rvw[1] += Dv_t * tangent
-    rvw[2] += (2.5 / R) * cross(-normal, Dv_t * tangent)
-    v_c_f = v_n_f * normal + v_t_f * tangent
-    after = surface_velocity(rvw, -normal, R)
+    v = vec.add(v, vec.times(Dv_t, tangent))
+    w = vec.add(vec.row(rvw, 2), vec.times(2.5 / R, vec.cross(inward, vec.times(Dv_t, tangent))))
+    vec.put(rvw, 1, v)
+    vec.put(rvw, 2, w)
+    v_c_f = vec.add(vec.times(v_n_f, normal), vec.times(v_t_f, tangent))
+    after = vec.surface_velocity(v, w, inward, R)
     for k in range(3):  # the model's assert np.allclose(v_c_f, after)
         if not _isclose(v_c_f[k], after[k], 1e-05, 1e-08):
             return FALLBACK
@@ -486,27 +491,29 @@ def _stronge_model(rvw, normal, R, m, f_c, e_c, omega_ratio):
     return OK
 
 
-@_jit(inline=True)
+@_jit
 def resolve_linear(rvw, s, R, m, f_c, e_c, p1, p2, omega_ratio):
     """``StrongeCompliantLinear(omega_ratio).resolve`` of a ball on the segment
     ``p1``-``p2``: ``(rvw_out, s_out, code)``."""
     out = rvw.copy()
+    p1, p2 = vec.of(p1), vec.of(p2)
     normal, unit_axis = _linear_normal(p1, p2)
     if not _kiss_linear(out, s, R, p1, p2, normal):
         return out, sliding, FALLBACK
-    r = out[0] - p1
-    normal_3d = unit_vector(r - dot(r, unit_axis) * unit_axis)
+    r = vec.sub(vec.row(out, 0), p1)
+    normal_3d = vec.unit(vec.sub(r, vec.times(vec.dot(r, unit_axis), unit_axis)))
     code = _stronge_model(out, normal_3d, R, m, f_c, e_c, omega_ratio)
     return out, sliding, code
 
 
-@_jit(inline=True)
+@_jit
 def resolve_circular(rvw, s, R, m, f_c, e_c, center, radius, omega_ratio):
     """``StrongeCompliantCircular(omega_ratio).resolve`` of a ball on the circular
     segment (``center``, ``radius``): ``(rvw_out, s_out, code)``."""
     out = rvw.copy()
+    center = vec.of(center)
     if not _kiss_circular(out, s, R, center, radius):
         return out, sliding, FALLBACK
-    normal_3d = unit_vector(out[0] - center)
+    normal_3d = vec.unit(vec.sub(vec.row(out, 0), center))
     code = _stronge_model(out, normal_3d, R, m, f_c, e_c, omega_ratio)
     return out, sliding, code

@@ -88,7 +88,7 @@ def test_rotation_as_pooltools_blas_rotation():
         if k % 5 == 0:
             v[rng.integers(3)] = special[rng.integers(len(special))]
         phi = float(rng.uniform(-7, 7)) if k % 9 else float(rng.choice([0.0, -0.0, np.pi, -np.pi / 2]))
-        assert ball_ball.rotate(v, phi).tobytes() == coordinate_rotation(v.copy(), phi).tobytes(), (v, phi)
+        assert np.array(ball_ball.rotate(*v, phi)).tobytes() == coordinate_rotation(v.copy(), phi).tobytes(), (v, phi)
 
 
 @pytest.mark.stock_bits
@@ -107,7 +107,8 @@ def test_frictional_inelastic_as_pooltools():
         rvw1[1:, :] = rng.normal(size=(2, 3)) * rng.choice([0.0, 0.01, 1.0, 5.0], size=(2, 3))
         rvw2[1:, :] = rng.normal(size=(2, 3)) * rng.choice([0.0, 0.01, 1.0], size=(2, 3))
         u_b, e_b = float(rng.uniform(0.0, 0.2)), float(rng.uniform(0.8, 1.0))
-        ours = ball_ball.frictional_inelastic(rvw1, rvw2, R, u_b, e_b)
+        ours = rvw1.copy(), rvw2.copy()
+        ball_ball.frictional_inelastic(*ours, R, u_b, e_b)
         stock = _resolve_ball_ball(rvw1.copy(), rvw2.copy(), R, u_b, e_b)
         assert ours[0].tobytes() == stock[0].tobytes() and ours[1].tobytes() == stock[1].tobytes(), k
 
