@@ -1,10 +1,12 @@
 """pooltool's default stick-ball strike: ``InstantaneousPoint`` (``cue_strike``, the
-contact point from the cue's ``a``, ``b`` and elevation) with its squirt angle.
+contact point from the cue's ``a``, ``b`` and elevation) with its squirt angle, in
+scalars (3-vectors as tuples, :mod:`pool_marl.engine.vec`).
 
 pooltool computes it in Python with numpy's float64 ``sin``, ``cos``, ``arctan2`` and
 ``sqrt``; here they are the C library's (``math.*``), which is what numpy's scalar
 float64 trigonometry falls back to on a CPU without AVX-512. Where numpy dispatches to
-its AVX-512 code, stock pooltool's strike differs in the last bits; this one does not."""
+its AVX-512 code, stock pooltool's strike differs in the last bits; this one does not.
+Its rotations (``ptmath.coordinate_rotation``, BLAS) are :func:`ball_ball.rotate`."""
 
 from __future__ import annotations
 
@@ -12,8 +14,8 @@ import math
 
 import numpy as np
 
-from pooltool.ptmath.utils import coordinate_rotation
-
+from pool_marl.engine import vec
+from pool_marl.engine.ball_ball import rotate
 from pool_marl.engine.jit import kernel, square
 
 _PI = np.pi
@@ -43,11 +45,10 @@ def cue_strike(m, M, R, V0, phi, theta, Qa, Qc, Qb):
     denominator = 1 + m / M + temp / I_m
     v = numerator / denominator
     nv = -v
-    v_B = np.array([nv * 0.0, nv * ct, nv * 0.0])
-    vec = np.array([-c * st + b * ct, a * st, -a * ct])
-    w_B = v / I_m * vec
+    v_B = (nv * 0.0, nv * ct, nv * 0.0)
+    w_B = vec.times(v / I_m, (-c * st + b * ct, a * st, -a * ct))
     rot_angle = phi + _PI / 2
-    return coordinate_rotation(v_B, rot_angle), coordinate_rotation(w_B, rot_angle)
+    return rotate(v_B[0], v_B[1], v_B[2], rot_angle), rotate(w_B[0], w_B[1], w_B[2], rot_angle)
 
 
 @kernel(inline=True)
@@ -60,6 +61,5 @@ def strike(rvw, m, R, M, end_mass, V0, phi, theta, a, b, english_throttle, squir
     ball_b = math.sin(theta_rad) * cue_c + math.cos(theta_rad) * b
     v, w = cue_strike(m, M, R, V0, phi, theta, R * ball_a, R * ball_c, R * ball_b)
     alpha = squirt_angle(m, end_mass, ball_a, squirt_throttle)
-    v = coordinate_rotation(v, alpha)
-    rvw[1] = v
-    rvw[2] = w * english_throttle
+    vec.put(rvw, 1, rotate(v[0], v[1], v[2], alpha))
+    vec.put(rvw, 2, vec.times(english_throttle, w))
