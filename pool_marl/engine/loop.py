@@ -68,6 +68,24 @@ def _put(LI, LF, k, i, s_col, t_col, rvw_col, rvw, s, bt):
             LF[k, rvw_col + 3 * r + c] = rvw[i, r, c]
 
 
+@kernel
+def _copy_state(rvw, i, new):
+    """``rvw[i] = new``, number by number (numba's slice assignment checks shapes)."""
+    for r in range(3):
+        for c in range(3):
+            rvw[i, r, c] = new[r, c]
+
+
+@kernel
+def _history_row(H, Hs, row, rvw, s):
+    """``H[row], Hs[row] = rvw, s``, number by number."""
+    for b in range(rvw.shape[0]):
+        Hs[row, b] = s[b]
+        for r in range(3):
+            for c in range(3):
+                H[row, b, r, c] = rvw[b, r, c]
+
+
 @kernel(inline=True)
 def init_state(n, width):
     """Fresh caches and loop state for a shot of ``n`` balls and ``width - n - 1`` table
@@ -119,7 +137,7 @@ def _resolve(rvw, s, bt, P, G, C, MP, kind, i, j, t_ev):
                                                         G[j, 3:6], G[j, 2], MP[OMEGA_CIRCULAR])
         if code != cushion.OK:
             return REFUSED
-        rvw[i] = new
+        _copy_state(rvw, i, new)
         s[i] = new_s
         bt[i] = t_ev
     return OK
@@ -156,8 +174,7 @@ def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, E
         shot_t = LT[SHOT_T]
         refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, E, seq, calls, LS[LAST_A], LS[LAST_B], shot_t)
         if history:
-            H[LS[N_ROWS]] = rvw
-            Hs[LS[N_ROWS]] = s
+            _history_row(H, Hs, LS[N_ROWS], rvw, s)
         LS[N_ROWS] += 1
         with_stick = shot_t == 0
         if with_stick and LS[STICK_KNOWN] == 0:
@@ -194,11 +211,12 @@ def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, E
         LT[SHOT_T] = t_ev
         if max_events > 0 and LS[NUM_EVENTS] > max_events:  # pooltool stops every ball
             for b in range(n):
-                rvw[b, 1:] = 0.0
+                for r in range(1, 3):
+                    for c in range(3):
+                        rvw[b, r, c] = 0.0
                 s[b] = STATIONARY
             if history:
-                H[LS[N_ROWS]] = rvw
-                Hs[LS[N_ROWS]] = s
+                _history_row(H, Hs, LS[N_ROWS], rvw, s)
             LS[N_ROWS] += 1
             return CAPPED
         LS[NUM_EVENTS] += 1
@@ -254,7 +272,8 @@ def run_tables(XY, ON, P, G, cnt, C, MP, cue_slot, max_events, LI, LF, RVW, S, O
                 rvw[m, 0, 0] = XY[b, k, 0]
                 rvw[m, 0, 1] = XY[b, k, 1]
                 rvw[m, 0, 2] = P[k, R_]
-                Pn[m] = P[k]
+                for c in range(P.shape[1]):
+                    Pn[m, c] = P[k, c]
                 m += 1
         s = np.zeros(n, dtype=np.int64)
         bt = np.zeros(n)
@@ -263,8 +282,12 @@ def run_tables(XY, ON, P, G, cnt, C, MP, cue_slot, max_events, LI, LF, RVW, S, O
         Hs = np.empty((1, n), dtype=np.int64)
         status = run(rvw, s, bt, Pn, G, cnt, C[b], MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, E, LS, LT,
                      LI[b], LF[b], H, Hs, no_history)
-        RVW[b, :n] = rvw
-        S[b, :n] = s
+        for m in range(n):
+            S[b, m] = s[m]
+            for r in range(3):
+                for c in range(3):
+                    RVW[b, m, r, c] = rvw[m, r, c]
         OUT[b, STATUS] = status
         OUT[b, LOGGED] = LS[N_LOGGED]
-        OUT[b, KERNELS:KERNELS + 4] = LS[CALLS:CALLS + 4]
+        for c in range(4):
+            OUT[b, KERNELS + c] = LS[CALLS + c]

@@ -25,9 +25,7 @@ import math
 
 import numpy as np
 
-from pooltool.ptmath.utils import norm3d
-
-from pool_marl.engine import collision_time
+from pool_marl.engine import collision_time, vec
 from pool_marl.engine.evolve import evolve_ball
 from pool_marl.engine.jit import POCKETED, ROLLING, SLIDING, STATIONARY, kernel
 from pool_marl.engine.transition import next_transition
@@ -243,7 +241,6 @@ def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, E, seq_, calls, a, b, t
     nl, nc, npk = cnt[0], cnt[1], cnt[2]
     every = a == -2
     tc = T.shape[1] - 1
-    d = np.empty(3)  # a pair's centres' difference (norm3d's argument, not a fresh array each)
     for i in range(n):
         if every or i == a or i == b:
             T[i, tc], Q[i, tc] = next_transition(rvw, i, s[i], bt[i], P[i, R_], P[i, US_], P[i, USP_], P[i, UR_],
@@ -261,9 +258,7 @@ def refresh(rvw, s, bt, P, G, cnt, T, Q, LZ, PR, PM, PT, E, seq_, calls, a, b, t
                 if si == POCKETED or sj == POCKETED or (not _moving(si) and not _moving(sj)):
                     T[i, j] = np.inf
                     continue
-                for c in range(3):
-                    d[c] = rvw[i, 0, c] - rvw[j, 0, c]
-                distance = norm3d(d)
+                distance = vec.norm(vec.sub(vec.row(rvw[i], 0), vec.row(rvw[j], 0)))  # ptmath.norm3d
                 if distance < P[i, R_] + P[j, R_]:
                     T[i, j] = t
                     continue
