@@ -8,7 +8,7 @@ machine and printed beside the text's.
 
 A figure is *portable* when no float feeds it (a count of tests, a record read back); it is *machine-dependent* when a seeded game feeds it: the
 players' float paths go through numpy's CPU-dispatched vector math and BLAS, and the
-shot's collision kernels through OpenBLAS's dot (docs/environment.md, "Same seed, same game"), so it holds on the kind of machine
+shot's through the C library's math (docs/environment.md, "Same seed, same game"), so it holds on the kind of machine
 that wrote it; and a *time* when it depends on the machine and its load. Portable figures must be equal;
 machine-dependent ones are equal on the machine that wrote them; times are compared
 within a factor of 1.5. The exit code is 1 when a portable figure differs.
@@ -165,21 +165,21 @@ FIGURES = [
            lambda: f"{cold_jit().cpu_s:.0f}", TIME),
     Figure("`pool-arena play --seed 7`: shots", "README.md", r"The game\s+above then played (\d+) shots",
            lambda: find(r"after (\d+) shots", play_seed_7().out), MACHINE,
-           "NewAgent and BasicAgentPro decide through numpy's vector math; the shot's kernels use OpenBLAS's dot"),
+           "NewAgent and BasicAgentPro decide through numpy's vector math"),
     Figure("`pool-arena play --seed 7`: CPU s", "README.md", r"played \d+ shots in (\d+) s of CPU",
            lambda: f"{play_seed_7().cpu_s:.0f}", TIME),
     Figure("tests in the default run", "README.md", r"the test run is (\d+) tests",
            lambda: find(r"(\d+)(?:/\d+)? tests? collected", collected_tests().out), PORTABLE),
     Figure("env_overhead.py, classroom, 8 games seed 0: shots", "benchmarks/results/env_overhead.md",
            r"noise on\) \| (\d+) in 8 games", lambda: find(r"noise on\) \| (\d+) in 8 games", env_overhead().out), MACHINE,
-           "pooltool's collision kernels, which the compiled shot calls, use np.dot: OpenBLAS picks its kernel by CPU"),
+           "a seeded game: the shot's floats follow the C library's math functions"),
     Figure("learned player vs random, 40 games: won-drawn-lost", "docs/training.md",
            r"vs `random`, 40 \(course rotation\) \| [^|]*\((\d+-\d+-\d+)\)",
            lambda: "-".join(re.search(r"\| training/checkpoints/ppo_pot \| \d+ \| (\d+) \| (\d+) \| (\d+) \|",
                                       learned_vs_random().out).groups()), MACHINE,
            "the learned player's network runs on numpy's vector math (tanh) and BLAS"),
     Figure("replay demo, game 0: shots", "docs/rendering.md", r"Game 0 of that demo \((\d+) shots\)",
-           lambda: demo_replay().out, MACHINE, "a seeded game: pooltool's collision kernels' np.dot (OpenBLAS, by CPU)"),
+           lambda: demo_replay().out, MACHINE, "a seeded game: the shot's floats follow the C library's math functions"),
     Figure("the README's evaluation commands at --games 4, min", "README.md",
            r"these commands with `--games 4` each \([^)]*\) took (\d+) min",
            lambda: minutes(readme_evaluation().wall_s), TIME, long=True),

@@ -1,8 +1,8 @@
 """Whether numba's on-disk cache of the physics is cold, and a one-line notice if it is.
 
 pooltool and :mod:`pool_marl.engine` compile their kernels with numba
-(``cache=True``) on the first simulation in an environment: about a minute and a half of
-CPU, then loaded from the cache in a fraction of a second. A first run that goes quiet for those minutes looks
+(``cache=True``) on the first simulation in an environment: about half a minute of CPU,
+then loaded from the cache in a fraction of a second. A first run that goes quiet that long looks
 hung, so :func:`notice_once` says, once per process and only when the cache is cold,
 what is happening.
 """
@@ -16,7 +16,7 @@ from types import ModuleType
 from typing import Any
 
 NOTICE = ("pool_marl: first simulation in this environment: compiling the physics with numba "
-          "(about a minute and a half of CPU, once; later runs load it from the cache)")
+          "(about half a minute of CPU, once; later runs load it from the cache)")
 
 _noticed = False
 
