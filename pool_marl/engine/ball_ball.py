@@ -148,16 +148,13 @@ def _row(a0, a1, a2, x0, x1, x2):
 
 
 @kernel
-def rotate(x, y, z, phi):
-    """``ptmath.coordinate_rotation((x, y, z), phi)``, bit for bit."""
+def rotate(v, phi):
+    """``ptmath.coordinate_rotation(v, phi)`` of a 3-vector (a tuple or an array), bit for
+    bit: a tuple."""
     c = np.cos(phi)
     s = np.sin(phi)
+    x, y, z = v[0], v[1], v[2]
     return _row(c, -s, 0.0, x, y, z), _row(s, c, 0.0, x, y, z), _row(0.0, 0.0, 1.0, x, y, z)
-
-
-@kernel
-def _rot(v, phi):
-    return rotate(v[0], v[1], v[2], phi)
 
 
 @kernel
@@ -168,8 +165,8 @@ def frictional_inelastic(rvw1, rvw2, R, u_b, e_b):
     theta = math.atan2(d[1], d[0]) - math.atan2(0.0, 1.0)  # ptmath.angle(d, unit_x)
     if theta < 0:
         theta = 2 * np.pi + theta
-    v1, w1 = _rot(vec.row(rvw1, 1), -theta), _rot(vec.row(rvw1, 2), -theta)
-    v2, w2 = _rot(vec.row(rvw2, 1), -theta), _rot(vec.row(rvw2, 2), -theta)
+    v1, w1 = rotate(vec.row(rvw1, 1), -theta), rotate(vec.row(rvw1, 2), -theta)
+    v2, w2 = rotate(vec.row(rvw2, 1), -theta), rotate(vec.row(rvw2, 2), -theta)
 
     v1_n_f = 0.5 * ((1.0 - e_b) * v1[0] + (1.0 + e_b) * v2[0])
     v2_n_f = 0.5 * ((1.0 + e_b) * v1[0] + (1.0 - e_b) * v2[0])
@@ -198,8 +195,8 @@ def frictional_inelastic(rvw1, rvw2, R, u_b, e_b):
 
     v1_f, w1_f = (v1_n_f, v1_f[1], v1_f[2]), (w1_n_f, w1_f[1], w1_f[2])
     v2_f, w2_f = (v2_n_f, v2_f[1], v2_f[2]), (w2_n_f, w2_f[1], w2_f[2])
-    v1_f, w1_f = _rot(v1_f, theta), _rot(w1_f, theta)
-    v2_f, w2_f = _rot(v2_f, theta), _rot(w2_f, theta)
+    v1_f, w1_f = rotate(v1_f, theta), rotate(w1_f, theta)
+    v2_f, w2_f = rotate(v2_f, theta), rotate(w2_f, theta)
     vec.put(rvw1, 1, (v1_f[0], v1_f[1], 0.0))
     vec.put(rvw1, 2, w1_f)
     vec.put(rvw2, 1, (v2_f[0], v2_f[1], 0.0))

@@ -17,14 +17,9 @@ import numpy as np
 from pooltool.ptmath.roots import quadratic, quartic
 from pooltool.ptmath.roots.core import get_real_positive_smallest_root
 
+from pool_marl.engine import vec
 from pool_marl.engine.evolve import angle, evolve_ball, rel_velocity, rotate
-from pool_marl.engine.jit import EPS, POCKETED, ROLLING, SPINNING, STATIONARY, kernel
-
-
-@kernel
-def _resting(s):
-    return s == SPINNING or s == POCKETED or s == STATIONARY
-
+from pool_marl.engine.jit import EPS, ROLLING, kernel, nontranslating
 
 # A ball's state is given as ``(rvw, i)``: the row ``rvw[i]`` of an array of states.
 
@@ -34,16 +29,16 @@ def _motion(rvw, i, s, mu, g, R):
     and the coefficients every kernel of ``solve`` starts with)."""
     r = rvw[i]
     phi = angle(r[1, 0], r[1, 1])
-    v = math.sqrt(r[1, 0] * r[1, 0] + r[1, 1] * r[1, 1] + r[1, 2] * r[1, 2])
+    v = vec.norm(vec.row(r, 1))
     if s == ROLLING:
         u0, u1 = 1.0, 0.0
     else:
-        ux, uy, uz = rel_velocity(rvw, i, R)
-        if ux == 0 and uy == 0 and uz == 0:
+        rel = rel_velocity(rvw, i, R)
+        if rel[0] == 0 and rel[1] == 0 and rel[2] == 0:
             u0, u1 = 1.0, 0.0
         else:
-            n = math.sqrt(ux * ux + uy * uy + uz * uz)
-            u0, u1, _ = rotate(ux / n, uy / n, uz / n, -phi)
+            ux, uy, uz = vec.unit(rel)
+            u0, u1, _ = rotate(ux, uy, uz, -phi)
     K = -0.5 * mu * g
     cos_phi = math.cos(phi)
     sin_phi = math.sin(phi)
@@ -55,11 +50,11 @@ def ball_ball(rvw1, i1, rvw2, i2, s1, s2, mu1, mu2, g1, g2, R):
     """``solve.ball_ball_collision_time`` of the balls in the states ``rvw1[i1]``, ``rvw2[i2]``."""
     c1x, c1y = rvw1[i1, 0, 0], rvw1[i1, 0, 1]
     c2x, c2y = rvw2[i2, 0, 0], rvw2[i2, 0, 1]
-    if _resting(s1):
+    if nontranslating(s1):
         a1x, a1y, b1x, b1y = 0.0, 0.0, 0.0, 0.0
     else:
         a1x, a1y, b1x, b1y = _motion(rvw1, i1, s1, mu1, g1, R)
-    if _resting(s2):
+    if nontranslating(s2):
         a2x, a2y, b2x, b2y = 0.0, 0.0, 0.0, 0.0
     else:
         a2x, a2y, b2x, b2y = _motion(rvw2, i2, s2, mu2, g2, R)
@@ -83,22 +78,15 @@ def _on_segment(rvw, i, s, p1, p2, mu, g, R, root, E):
             E[0, a, b] = rvw[i, a, b]
     # pooltool evolves with u_s = u_r = mu and u_sp = 1 (the integer: the same floats)
     evolve_ball(E, np.int64(0), s, R, mu, 1.0, mu, g, root)  # not a literal 0: see jit.kernel
-    d0, d1, d2 = p2[0] - p1[0], p2[1] - p1[1], p2[2] - p1[2]
-    s_score = -dot3(p1[0] - E[0, 0, 0], p1[1] - E[0, 0, 1], p1[2] - E[0, 0, 2], d0, d1, d2) / dot3(
-        d0, d1, d2, d0, d1, d2)
+    p1, d = vec.of(p1), vec.sub(vec.of(p2), vec.of(p1))
+    s_score = -vec.dot(vec.sub(p1, vec.row(E[0], 0)), d) / vec.dot(d, d)
     return 0 <= s_score <= 1
-
-
-@kernel
-def dot3(x0, x1, x2, y0, y1, y2):
-    """:func:`jit.dot` of two vectors given by their entries."""
-    return 0.0 + x0 * y0 + x1 * y1 + x2 * y2
 
 
 @kernel
 def linear(rvw, i, s, lx, ly, l0, p1, p2, direction, mu, g, R, E):
     """``solve.ball_linear_cushion_collision_time`` (``E``: a scratch state, ``(1, 3, 3)``)."""
-    if _resting(s):
+    if nontranslating(s):
         return np.inf
     ax, ay, bx, by = _motion(rvw, i, s, mu, g, R)
     cx, cy = rvw[i, 0, 0], rvw[i, 0, 1]
@@ -140,7 +128,7 @@ def _round_coeffs(rvw, i, s, a, b, mu, g, R):
 def circular(rvw, i, s, a, b, radius, mu, g, R):
     """``solve.ball_circular_cushion_collision_time`` (inf for a ball at rest, as
     pooltool's quartic of infinite coefficients gives)."""
-    if _resting(s):
+    if nontranslating(s):
         return np.inf
     A, B, C, D, cx, cy = _round_coeffs(rvw, i, s, a, b, mu, g, R)
     E = 0.5 * (a * a + b * b + cx * cx + cy * cy - (radius + R) * (radius + R)) - (cx * a + cy * b)
@@ -150,7 +138,7 @@ def circular(rvw, i, s, a, b, radius, mu, g, R):
 @kernel
 def pocket(rvw, i, s, a, b, radius, mu, g, R):
     """``solve.ball_pocket_collision_time`` (inf for a ball at rest)."""
-    if _resting(s):
+    if nontranslating(s):
         return np.inf
     A, B, C, D, cx, cy = _round_coeffs(rvw, i, s, a, b, mu, g, R)
     E = 0.5 * (a * a + b * b + cx * cx + cy * cy - radius * radius) - (cx * a + cy * b)

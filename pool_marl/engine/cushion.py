@@ -51,12 +51,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from pooltool.constants import MIN_DIST, pocketed, sliding, spinning, stationary
+from pooltool.constants import MIN_DIST, sliding
 from pooltool.physics.resolve import stronge_compliant as _sc
 from pooltool.ptmath.roots.quadratic import solve_complex
 
 from pool_marl.engine import vec
-from pool_marl.engine.jit import kernel, square
+from pool_marl.engine.jit import kernel, nontranslating, square
 
 OK = 0
 FALLBACK = 1
@@ -386,11 +386,6 @@ def _decompose_normal_tangent(v, n):
 
 
 @_jit
-def _nontranslating(s):
-    return s == stationary or s == spinning or s == pocketed
-
-
-@_jit
 def _linear_normal(p1, p2):
     """``LinearCushionSegment.normal`` and ``unit_axis``."""
     p1x, p1y = p1[0], p1[1]
@@ -408,7 +403,7 @@ def _kiss_linear(rvw, s, R, p1, p2, normal):
     spacer = MIN_DIST
     r = vec.row(rvw, 0)
     v = vec.row(rvw, 1)
-    if not _nontranslating(s):
+    if not nontranslating(s):
         n = normal if vec.dot(normal, v) > 0 else vec.neg(normal)
         d0 = vec.dot(vec.sub(r, p1), n)
         vn = vec.dot(v, n)
@@ -436,7 +431,7 @@ def _kiss_circular(rvw, s, R, center, radius):
     spacer = MIN_DIST
     r = vec.row(rvw, 0)
     v = vec.row(rvw, 1)
-    if not _nontranslating(s):
+    if not nontranslating(s):
         c = (center[0], center[1], r[2])
         diff = vec.sub(r, c)
         target = R + radius + spacer

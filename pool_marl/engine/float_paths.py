@@ -40,8 +40,7 @@ def _paths():
     unit = rng.uniform(0, 1, _N).tolist()
     gemv = "numba's np.dot of a 3x3 matrix and a 3-vector (ptmath.coordinate_rotation)"
     return (
-        (gemv, "ball_ball.rotate", coordinate_rotation, lambda x, p: ball_ball.rotate(x[0], x[1], x[2], p),
-         list(zip(v, phi))),
+        (gemv, "ball_ball.rotate", coordinate_rotation, ball_ball.rotate, list(zip(v, phi))),
         (gemv, "evolve.rotate", coordinate_rotation, lambda x, p: evolve.rotate(x[0], x[1], x[2], p),
          list(zip(v, phi))),
         ("numba's np.dot of two 3x3 matrices (ptmath.coordinate_rotation(M.T, phi).T)", "evolve.rotate_rows",

@@ -48,7 +48,7 @@ def cue_strike(m, M, R, V0, phi, theta, Qa, Qc, Qb):
     v_B = (nv * 0.0, nv * ct, nv * 0.0)
     w_B = vec.times(v / I_m, (-c * st + b * ct, a * st, -a * ct))
     rot_angle = phi + _PI / 2
-    return rotate(v_B[0], v_B[1], v_B[2], rot_angle), rotate(w_B[0], w_B[1], w_B[2], rot_angle)
+    return rotate(v_B, rot_angle), rotate(w_B, rot_angle)
 
 
 @kernel(inline=True)
@@ -61,5 +61,5 @@ def strike(rvw, m, R, M, end_mass, V0, phi, theta, a, b, english_throttle, squir
     ball_b = math.sin(theta_rad) * cue_c + math.cos(theta_rad) * b
     v, w = cue_strike(m, M, R, V0, phi, theta, R * ball_a, R * ball_c, R * ball_b)
     alpha = squirt_angle(m, end_mass, ball_a, squirt_throttle)
-    vec.put(rvw, 1, rotate(v[0], v[1], v[2], alpha))
+    vec.put(rvw, 1, rotate(v, alpha))
     vec.put(rvw, 2, vec.times(english_throttle, w))

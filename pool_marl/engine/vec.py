@@ -14,7 +14,9 @@ from pool_marl.engine.jit import kernel
 
 @kernel
 def row(rvw, r):
-    """Row ``r`` of a ball's state (0: position, 1: velocity, 2: spin)."""
+    """Row ``r`` of a ball's state (0: position, 1: velocity, 2: spin). Every call names
+    its row as a constant, so numba compiles this (and :func:`put`) once per row: three
+    one-line functions, where ``np.int64(r)`` at each call would only add noise."""
     return rvw[r, 0], rvw[r, 1], rvw[r, 2]
 
 

@@ -88,7 +88,7 @@ def test_rotation_as_pooltools_blas_rotation():
         if k % 5 == 0:
             v[rng.integers(3)] = special[rng.integers(len(special))]
         phi = float(rng.uniform(-7, 7)) if k % 9 else float(rng.choice([0.0, -0.0, np.pi, -np.pi / 2]))
-        assert np.array(ball_ball.rotate(*v, phi)).tobytes() == coordinate_rotation(v.copy(), phi).tobytes(), (v, phi)
+        assert np.array(ball_ball.rotate(v, phi)).tobytes() == coordinate_rotation(v.copy(), phi).tobytes(), (v, phi)
 
 
 @pytest.mark.stock_bits
