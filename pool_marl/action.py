@@ -3,6 +3,7 @@ under rules with ball in hand and a called 8, the cue ball placement and the poc
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -119,8 +120,28 @@ def check_bounds(arr: NDArray[np.float64]) -> None:
             raise ValueError(f"action.{name}={v} is outside [{lo}, {hi}]")
 
 
-def clip(arr: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Clip to the bounds as the environment does: phi modulo 360, the rest clipped."""
-    out = np.minimum(np.maximum(arr, LOW), HIGH)  # np.clip's result, without its overhead
-    out[1] = float(arr[1]) % 360.0  # the same as np.mod for floats
+def clip(values: Any) -> list[float]:
+    """Clip five numbers to the bounds as the environment does: phi modulo 360, the rest
+    clipped. Python floats: the numbers of ``np.minimum(np.maximum(values, LOW), HIGH)``
+    (of equal values, numpy's maximum and minimum keep the bound: -0.0 becomes 0.0),
+    without its cost."""
+    v = [float(x) for x in values]
+    out = [(x if x < hi else hi) if x > lo else lo for x, lo, hi in zip(v, _LOW, _HIGH)]
+    out[1] = v[1] % 360.0  # the same as np.mod for floats
     return out
+
+
+_LOW, _HIGH = LOW.tolist(), HIGH.tolist()
+
+
+def strike_values(action: Any, name: str = "action") -> list[float]:
+    """:func:`parse_action` as five Python floats (an :class:`Action` of finite numbers
+    read field by field; anything else, or a refusal, through :func:`parse_action`)."""
+    if isinstance(action, Action):
+        try:
+            v = [float(action.V0), float(action.phi), float(action.theta), float(action.a), float(action.b)]
+        except (TypeError, ValueError):
+            v = None
+        if v is not None and all(map(math.isfinite, v)):
+            return v
+    return parse_action(action, name).tolist()

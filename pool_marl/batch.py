@@ -1,12 +1,14 @@
 """Many independent shots in one call: :func:`simulate_batch`, the batch form of
 :func:`pool_marl.shot.simulate_and_judge`.
 
-The caller's thread prepares every shot and draws its noise in order (so a generator
-shared by the shots gives each the draws the serial loop would); then a pool of
-threads plays them (the compiled loop releases the GIL, so shots run on every core
-while another thread reads a log or judges); a shot the compiled loop hands to stock
-pooltool runs afterwards in the caller's thread. The outcomes come back in order,
-equal to one call each: a shot's result depends on its own input only.
+A pool of threads (the caller's among them) plays the shots in chunks. A thread
+prepares its chunk's shots as it takes the chunk, one thread at a time and in shot
+order, so a generator shared by the shots gives each the draws the serial loop would;
+it does so while the other threads' compiled loops run (they release the GIL), and then
+plays its chunk in one compiled call and reads and judges each shot while the others
+run theirs. A shot the compiled loop hands to stock pooltool runs afterwards in the
+caller's thread. The outcomes come back in order, equal to one call each: a shot's
+result depends on its own input only.
 """
 
 from __future__ import annotations
@@ -77,8 +79,9 @@ def simulate_batch(
             loop itself. Any count gives the same outcomes.
         engine: the physics engine (``physics.ENGINES``); stock pooltool plays serially.
 
-    Raises what the serial loop raises first (a refused action, noise without a rng),
-    before any shot is played; an error of a shot's own code, once every shot ran.
+    Raises the error the serial loop meets first (a refused action, noise without a
+    rng, a shot's own code), once the threads have stopped: no shot after a refused one
+    is played.
     """
     actions = list(actions)
     n = len(actions)
@@ -91,33 +94,53 @@ def simulate_batch(
     if threads == 1 or engine != "compiled" or n <= 1:
         return [simulate_and_judge(states[i], actions[i], rules=rules[i], rng=rngs[i], noise=noises[i],
                                    max_events=max_events, engine=engine) for i in range(n)]
-    shots = []  # (ruleset, prepared state, requested strike, played strike), in order
-    resolved: dict = {}  # rules_for by (the rules given, the state's rules): checked once
-    for i in range(n):
-        key = (rules[i] if rules[i] is None or isinstance(rules[i], str) else id(rules[i]), states[i].rules)
-        ruleset = resolved.get(key)
-        if ruleset is None:
-            ruleset = resolved[key] = rules_for(states[i], rules[i])
-        state, strike = ruleset.prepare(states[i], actions[i], clip=True)
-        shots.append((ruleset, state, strike, noisy(strike, rngs[i], noises[i])))
-    jit_cache.notice_once()
+    shots: list = []  # (ruleset, prepared state, requested strike, played strike), in order
     chunks = _chunks(n, threads)
+    resolved: dict = {}  # rules_for by (the rules given, the state's rules): checked once
+    preparing = threading.Lock()
+    refused: list = []  # (shot, the error preparing it raised): preparing stops there
+
+    def prepare(upto: int) -> int:
+        """Shots prepared and their noise drawn, in shot order, up to ``upto`` (by the
+        thread that first needs them, while the others' compiled loops run); returns
+        how many are prepared (fewer once one is refused)."""
+        with preparing:
+            while len(shots) < upto and not refused:
+                i = len(shots)
+                try:
+                    key = (rules[i] if rules[i] is None or isinstance(rules[i], str) else id(rules[i]),
+                           states[i].rules)
+                    ruleset = resolved.get(key)
+                    if ruleset is None:
+                        ruleset = resolved[key] = rules_for(states[i], rules[i])
+                    state, strike = ruleset.prepare(states[i], actions[i], clip=True)
+                    shots.append((ruleset, state, strike, noisy(strike, rngs[i], noises[i])))
+                except Exception as e:  # noqa: BLE001  raised by the chunk of shot i, after its earlier shots
+                    refused.append((i, e))
+            return len(shots)
 
     def play(c: int) -> list:
-        """Chunk ``c``'s shots: the compiled loop for all of them in one call without the
-        GIL, then each log read and judged (None for a shot stock pooltool must run, or
-        the compiled loop's reason)."""
+        """Chunk ``c``'s shots: prepared, the compiled loop for all of them in one call
+        without the GIL, then each log read and judged (the compiled loop's reason for
+        a shot stock pooltool must run). A refused shot's error is raised by its chunk
+        once the shots before it are judged (as the serial loop meets it)."""
         lo, hi = chunks[c], chunks[c + 1]
-        logs = compiled_logs([shots[i][1] for i in range(lo, hi)], [shots[i][3] for i in range(lo, hi)], max_events)
+        ready = min(hi, prepare(hi))
         out = []
-        for i, log in zip(range(lo, hi), logs):
-            if isinstance(log, str):
-                out.append(log)
-            else:
-                ruleset, state, strike, played = shots[i]
-                out.append(ruleset.judge(state, read_events(state, played, log, max_events, requested=strike)))
+        if ready > lo:
+            logs = compiled_logs([shots[i][1] for i in range(lo, ready)], [shots[i][3] for i in range(lo, ready)],
+                                 max_events)
+            for i, log in zip(range(lo, ready), logs):
+                if isinstance(log, str):
+                    out.append(log)
+                else:
+                    ruleset, state, strike, played = shots[i]
+                    out.append(ruleset.judge(state, read_events(state, played, log, max_events, requested=strike)))
+        if ready < hi and refused and lo <= refused[0][0] < hi:
+            raise refused[0][1]
         return out
 
+    jit_cache.notice_once()
     with compiled.collector_paused():
         out = [x for part in _run_threads(play, len(chunks) - 1, threads) for x in part]
         for i, outcome in enumerate(out):
@@ -160,7 +183,7 @@ def _run_threads(fn, n: int, threads: int) -> list:
     """``[fn(i) for i in range(n)]`` on ``threads`` threads (the caller's among them),
     each taking the next index as it is free. The first error by index is raised once
     all have stopped; an interruption of the caller (e.g. a decision alarm) stops the
-    others taking new shots."""
+    others taking new indices."""
     out: list = [None] * n
     errors: dict[int, BaseException] = {}
     indices = itertools.count()  # next() on it is atomic under the GIL
@@ -173,7 +196,7 @@ def _run_threads(fn, n: int, threads: int) -> list:
                 return
             try:
                 out[i] = fn(i)
-            except Exception as e:  # noqa: BLE001  re-raised in the caller, in shot order
+            except Exception as e:  # noqa: BLE001  re-raised in the caller, in index order
                 errors[i] = e
 
     workers = min(threads, n) - 1
@@ -181,7 +204,7 @@ def _run_threads(fn, n: int, threads: int) -> list:
     try:
         work()
     finally:
-        stop.set()  # taken shots finish; no new ones after an interruption
+        stop.set()  # taken indices finish; no new ones after an interruption
         for f in futures:
             f.result()
     if errors:

@@ -75,9 +75,9 @@ class NoiseModel:
             raise ValueError(f"noise sigmas must be 5 finite values >= 0, got {self.sigma}")
         object.__setattr__(self, "_scale", np.array(self.sigma, dtype=np.float64))
 
-    def apply(self, action: NDArray[np.float64], rng: np.random.Generator) -> NDArray[np.float64]:
-        """The action actually played: ``action`` plus noise, clipped. The draws are
-        ``rng.normal(0.0, sigma)``'s, bit for bit (its ``0.0 + sigma * z``), faster."""
+    def apply(self, action: NDArray[np.float64], rng: np.random.Generator) -> list[float]:
+        """The five numbers actually played: ``action`` plus noise, clipped. The draws
+        are ``rng.normal(0.0, sigma)``'s, bit for bit (its ``0.0 + sigma * z``), faster."""
         return clip(action + (0.0 + self._scale * rng.standard_normal(5)))
 
 

@@ -21,6 +21,7 @@ from pooltool.events import EventType
 from pooltool.objects.ball.datatypes import BallOrientation, BallState
 
 from pool_marl import jit_cache
+from pool_marl.engine import loop
 from pool_marl.engine import shot as compiled
 from pool_marl.engine.log import ShotLog
 from pool_marl.action import Action
@@ -216,33 +217,35 @@ def read_events(state: TableState, played: Action, system: pt.System | ShotLog, 
 
 def _read_log(state: TableState, played: Action, log: ShotLog, max_events: int,
               requested: Action | None) -> ShotEvents:
-    """:func:`read_events` of the compiled loop's event log (no pooltool objects)."""
-    first, cushions, pocketed, path, n = log.contacts(log.ids.index(CUE))
-    xy = state.xy.copy()
-    pk = state.pocketed.copy()
-    sunk = {b for b, _, _ in pocketed}  # a capped shot stops every ball, pocketed ones too
-    s = log.s.tolist()
-    for k, bid in enumerate(log.ids):
-        i = BALL_INDEX[bid]
-        if s[k] == _POCKETED or bid in sunk:
-            pk[i] = True
-            xy[i] = 0.0
+    """:func:`read_events` of the compiled loop's notes of a shot (no pooltool objects)."""
+    first = t_first = None
+    cushions, pocketed, path = [], [], []
+    ids, objects = log.slot_ids, log.objects
+    for (what, slot, pocket), (t, x, y) in zip(*log.notes):
+        if what == _NOTE_CUSHION:
+            cushions.append((ids[slot], t))
+        elif what == _NOTE_PATH:
+            path.append((x, y))
+        elif what == _NOTE_SUNK:
+            pocketed.append((ids[slot], objects[pocket].id, t))
         else:
-            xy[i] = log.rvw[k, 0, :2]
+            first, t_first = ids[slot], t
+    n = log.n_events
     return ShotEvents(
         action=played,
-        first_contact=None if first is None else first[0],
+        first_contact=first,
         cushions=tuple(cushions),
         pocketed=tuple(pocketed),
-        final=state.replace(xy=xy, pocketed=pk),
+        final=state.replace(xy=log.xy, pocketed=log.pocketed),
         n_events=n,
         capped=max_events > 0 and n > max_events + 1,
-        first_contact_time=None if first is None else first[1],
+        first_contact_time=t_first,
         requested=requested,
         cue_path=tuple(path),
     )
 
 
+_NOTE_CUSHION, _NOTE_PATH, _NOTE_SUNK = loop.CUSHION, loop.PATH, loop.SUNK
 _TABLES = compiled.Tables(BALL_IDS, [BALL_PARAMS] * len(BALL_IDS), TABLE, CUE, pt.Cue(cue_ball_id=CUE).specs)
 """The compiled loop's view of every shot's table: :func:`build_system`'s balls, table and cue."""
 

@@ -51,6 +51,11 @@ class ShotLog:
         capped: the shot reached ``max_events`` and pooltool stopped every ball.
         objects: the table objects in the log's order (linear cushions, circular ones,
             pockets); ``n_linear``, ``n_circular``: how many of the first two.
+        slot_ids, notes, xy, pocketed: what the judge reads, noted by the compiled loop
+            for a shot of :func:`pool_marl.engine.shot.run_tables` (else None): the
+            table's ball ids by slot; the notes (``(what, slot, pocket), (t, x, y)``
+            lists, :data:`pool_marl.engine.loop.FIRST` ... ``PATH``, in event order);
+            every slot's x, y and pocketed flag after the shot.
     """
 
     ids: list
@@ -67,6 +72,10 @@ class ShotLog:
     Hs: np.ndarray | None = None
     kernel_calls: tuple = (0, 0, 0, 0)
     """Collision-time kernels solved: ball-ball, linear cushion, circular cushion, pocket."""
+    slot_ids: tuple | None = None
+    notes: tuple | None = None
+    xy: np.ndarray | None = None
+    pocketed: np.ndarray | None = None
 
     @property
     def t(self):
@@ -158,29 +167,3 @@ class ShotLog:
             copy = ball.copy(drop_history=True)
             copy.state = self.state(k, which + when)
             setattr(agent, attr, copy)
-
-    # ---- what the judge reads --------------------------------------------------------
-
-    def contacts(self, cue_index: int):
-        """The shot as the judge reads it: ``(first, cushions, pocketed, path, n)``:
-        the first ball-ball event of the cue ball (``(other ball, time)`` or None), the
-        ``(ball, time)`` of every cushion event, ``(ball, pocket, time)`` of every pocket
-        event, the cue ball's ``(x, y)`` before each of its events up to that first
-        contact, and the number of events."""
-        first = None
-        cushions, pocketed, path = [], [], []
-        ids = self.ids
-        for k, (kind, a, other, t) in enumerate(self.rows()):
-            if first is None:
-                if a == cue_index:
-                    path.append(tuple(self.LF[k, L.RVW_A0:L.RVW_A0 + 2].tolist()))
-                elif kind == BALL_BALL and other == cue_index:
-                    path.append(tuple(self.LF[k, L.RVW_B0:L.RVW_B0 + 2].tolist()))
-            if kind == BALL_BALL:
-                if first is None and (a == cue_index or other == cue_index):
-                    first = (ids[other if a == cue_index else a], t)
-            elif kind == LINEAR or kind == CIRCULAR:
-                cushions.append((ids[a], t))
-            elif kind == POCKET:
-                pocketed.append((ids[a], self.objects[other].id, t))
-        return first, cushions, pocketed, path, self.n_events

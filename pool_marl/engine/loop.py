@@ -13,7 +13,7 @@ import numpy as np
 
 from pool_marl.engine import cushion
 from pool_marl.engine.ball_ball import resolve_ball_ball
-from pool_marl.engine.jit import SLIDING, STATIONARY, has_energy, kernel, unowned
+from pool_marl.engine.jit import POCKETED, SLIDING, STATIONARY, has_energy, kernel, unowned
 from pool_marl.engine.pocket import resolve_pocket
 from pool_marl.engine.search import (
     BALL_BALL, CIRCULAR, DONE, EB_, EC_, FC_, LINEAR, M_, OK, POCKET, R_, STICK, TIE, TRANSITION,
@@ -228,41 +228,128 @@ def run(rvw, s, bt, P, G, cnt, C, MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, E
 
 NO_CUE = 6
 """What :func:`run_tables` reports for a table without its cue ball."""
-STATUS, LOGGED, BALLS, KERNELS = 0, 1, 2, 3
+STATUS, LOGGED, BALLS, FIRST_ROW, FIRST_NOTE, NOTES, KERNELS = range(7)
 """Columns of :func:`run_tables`' ``OUT``: the shot's status, its events logged, the balls
-on its table, and from ``KERNELS`` on the four kernel counts (``LS[CALLS:]``)."""
+on its table, its first row in the log, its first note and its notes, and from
+``KERNELS`` on the four kernel counts (``LS[CALLS:]``)."""
 N_OUT = KERNELS + 4
+
+# What run_tables notes of a shot for its judge, a row per fact in event order
+# (NI: what, slot, pocket's row in G; NF: time, x, y).
+FIRST, CUSHION, SUNK, PATH = range(4)
+"""The cue ball's first contact with a ball (the other's slot, the time), a ball on a
+cushion (its slot, the time), a ball pocketed (its slot, the pocket, the time), the cue
+ball's (x, y) before an event of its own up to its first contact (that event
+included)."""
 
 
 @kernel
-def run_tables(XY, ON, P, G, cnt, C, MP, cue_slot, max_events, LI, LF, RVW, S, OUT):
-    """Every shot of a batch, each from a table at rest, in one call (no GIL).
+def _grown(A, rows, at_least):
+    """``A`` with at least ``at_least`` rows (twice as many as before, or more), its first ``rows`` rows
+    copied (number by number)."""
+    B = np.empty((max(2 * A.shape[0], at_least), A.shape[1]), dtype=A.dtype)
+    for k in range(rows):
+        for c in range(A.shape[1]):
+            B[k, c] = A[k, c]
+    return B
+
+
+@kernel(inline=True)
+def _note(NI, NF, row, what, slot, pocket, t, x, y):
+    NI[row, 0], NI[row, 1], NI[row, 2] = what, slot, pocket
+    NF[row, 0], NF[row, 1], NF[row, 2] = t, x, y
+
+
+@kernel
+def _read_shot(LI, LF, top, K, cue_i, slot_of, s, rvw, XY, ON, b, NI, NF, at, XYF, PKF):
+    """Shot ``b``'s notes from row ``at`` of ``NI``, ``NF`` (returns how many) and its
+    table after it: ``XYF[b]``, ``PKF[b]`` (a ball pocketed, in its final state or by
+    an event of a capped shot, at (0, 0))."""
+    n = s.shape[0]
+    sunk = np.zeros(n, dtype=np.bool_)
+    first = False
+    w = at
+    for k in range(top, top + K):
+        kind, a, o, t = LI[k, KIND], LI[k, BALL_A], LI[k, OTHER], LF[k, TIME]
+        if not first:
+            if a == cue_i:
+                _note(NI, NF, w, PATH, -1, -1, 0.0, LF[k, RVW_A0], LF[k, RVW_A0 + 1])
+                w += 1
+            elif kind == BALL_BALL and o == cue_i:
+                _note(NI, NF, w, PATH, -1, -1, 0.0, LF[k, RVW_B0], LF[k, RVW_B0 + 1])
+                w += 1
+        if kind == BALL_BALL:
+            if not first and (a == cue_i or o == cue_i):
+                first = True
+                _note(NI, NF, w, FIRST, slot_of[o if a == cue_i else a], -1, t, 0.0, 0.0)
+                w += 1
+        elif kind == LINEAR or kind == CIRCULAR:
+            _note(NI, NF, w, CUSHION, slot_of[a], -1, t, 0.0, 0.0)
+            w += 1
+        elif kind == POCKET:
+            _note(NI, NF, w, SUNK, slot_of[a], o, t, 0.0, 0.0)
+            sunk[a] = True
+            w += 1
+    m = 0
+    for k in range(ON.shape[1]):
+        if ON[b, k]:
+            if s[m] == POCKETED or sunk[m]:
+                XYF[b, k, 0] = XYF[b, k, 1] = 0.0
+                PKF[b, k] = True
+            else:
+                XYF[b, k, 0], XYF[b, k, 1] = rvw[m, 0, 0], rvw[m, 0, 1]
+                PKF[b, k] = False
+            m += 1
+        else:
+            XYF[b, k, 0], XYF[b, k, 1] = XY[b, k, 0], XY[b, k, 1]
+            PKF[b, k] = True
+    return w - at
+
+
+@kernel
+def run_tables(XY, ON, P, G, cnt, C, MP, cue_slot, max_events, rows, RVW, S, XYF, PKF, OUT):
+    """Every shot of a batch, each from a table at rest, in one call (no GIL); returns
+    the log of every shot and the notes of its judge, ``(LI, LF, NI, NF)``.
 
     Shot ``b``: the balls of the slots ``k`` with ``ON[b, k]`` (in slot order) rest at
     ``(XY[b, k, 0], XY[b, k, 1], P[k, R])`` (pooltool's state of a ball placed on the
     cloth), with parameters ``P[k]``; the cue (``C[b]``) strikes the ball of slot
-    ``cue_slot``. Its log goes to ``LI[b]``, ``LF[b]``, its balls' final states to
-    ``RVW[b, :n]``, ``S[b, :n]``, and ``OUT[b]`` gets its status (:data:`FINISHED` ...
-    :data:`REFUSED`, :data:`NO_CUE`), events logged, balls and kernel counts. A shot
-    whose log fills (:data:`LOG_FULL`) stops there; the caller runs it again with a
-    longer log."""
+    ``cue_slot``. Its events are the ``OUT[b, LOGGED]`` rows of the log from
+    ``OUT[b, FIRST_ROW]`` on, its notes (:data:`FIRST` ... :data:`PATH`) the
+    ``OUT[b, NOTES]`` rows from ``OUT[b, FIRST_NOTE]``; its balls' final states go to
+    ``RVW[b, :n]``, ``S[b, :n]``, the table after it to ``XYF[b]`` (every slot's x, y)
+    and ``PKF[b]`` (pocketed: the slots off the table before and those pocketed), and
+    ``OUT[b]`` gets its status (:data:`FINISHED` ... :data:`REFUSED`, :data:`NO_CUE`),
+    balls and kernel counts. The shots' logs follow one another in one log of ``rows``
+    rows at first, doubled whenever it fills (so a batch of short shots touches little
+    memory, and no shot runs twice)."""
     n_shots, n_slots = ON.shape
     width = G.shape[0] + 1
     # run's arguments typed as its Python caller passes them (not as literals), so that
     # both call one compiled run
     no_history = np.bool_(False)
+    LI = np.empty((max(rows, 1), N_LI), dtype=np.int64)
+    LF = np.empty((max(rows, 1), N_LF))
+    NI = np.empty((max(rows, 1), 3), dtype=np.int64)
+    NF = np.empty((max(rows, 1), 3))
+    top = 0
+    notes = 0
+    slot_of = np.empty(n_slots, dtype=np.int64)
     for b in range(n_shots):
+        OUT[b, FIRST_ROW] = top
+        OUT[b, FIRST_NOTE] = notes
+        OUT[b, LOGGED] = OUT[b, NOTES] = 0
         n = 0
         cue_i = np.int64(-1)
         for k in range(n_slots):
             if ON[b, k]:
                 if k == cue_slot:
                     cue_i = n
+                slot_of[n] = k
                 n += 1
         OUT[b, BALLS] = n
         if cue_i < 0:
             OUT[b, STATUS] = NO_CUE
-            OUT[b, LOGGED] = 0
             continue
         rvw = np.zeros((n, 3, 3))
         Pn = np.empty((n, P.shape[1]))
@@ -280,14 +367,28 @@ def run_tables(XY, ON, P, G, cnt, C, MP, cue_slot, max_events, LI, LF, RVW, S, O
         T, Q, LZ, PR, PM, PT, E, LS, LT = init_state(n, n + width)
         H = np.empty((1, n, 3, 3))
         Hs = np.empty((1, n), dtype=np.int64)
-        status = run(rvw, s, bt, Pn, G, cnt, C[b], MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, E, LS, LT,
-                     LI[b], LF[b], H, Hs, no_history)
+        while True:
+            status = run(rvw, s, bt, Pn, G, cnt, C[b], MP, cue_i, max_events, T, Q, LZ, PR, PM, PT, E, LS, LT,
+                         LI[top:], LF[top:], H, Hs, no_history)
+            if status != LOG_FULL:
+                break
+            LI = _grown(LI, top + LS[N_LOGGED], np.int64(0))  # the shot resumes where it stopped
+            LF = _grown(LF, top + LS[N_LOGGED], np.int64(0))
+        K = LS[N_LOGGED]
         for m in range(n):
             S[b, m] = s[m]
             for r in range(3):
                 for c in range(3):
                     RVW[b, m, r, c] = rvw[m, r, c]
         OUT[b, STATUS] = status
-        OUT[b, LOGGED] = LS[N_LOGGED]
+        OUT[b, LOGGED] = K
         for c in range(4):
             OUT[b, KERNELS + c] = LS[CALLS + c]
+        if status == FINISHED or status == CAPPED:
+            if notes + 2 * K > NI.shape[0]:  # a note or two an event at most
+                NI = _grown(NI, notes, notes + 2 * K)
+                NF = _grown(NF, notes, notes + 2 * K)
+            OUT[b, NOTES] = _read_shot(LI, LF, top, K, cue_i, slot_of, s, rvw, XY, ON, b, NI, NF, notes, XYF, PKF)
+            notes += OUT[b, NOTES]
+        top += K
+    return LI, LF, NI, NF

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import contextlib
 import gc
+import itertools
 
 import numpy as np
 
@@ -39,10 +40,8 @@ from pool_marl.engine.search import N_PARAMS
 STATS: dict = {"compiled": 0, "stock": 0, "last_reason": None, "reasons": {}}
 """Shots run by the compiled loop, shots handed to stock pooltool, and why."""
 
-LOG_ROWS = 8192
-"""Event-log rows a shot of :func:`run_tables` gets: the event cap + 3 (every shot fits
-its log, so none runs twice) up to this many; a shot with more events is run again with
-a longer log. Rows never written cost no memory (``np.empty``, pages touched as used)."""
+LOG_ROWS = 32
+"""Event-log rows :func:`run_tables` starts with per shot (the log doubles when full)."""
 
 _REASONS = {L.TIED: "tie between kinds of event", L.ANOMALOUS: "NaN or time backwards",
             L.REFUSED: "a resolver's assertion fails"}
@@ -209,27 +208,27 @@ def run_tables(tables: Tables, XY: np.ndarray, ON: np.ndarray, C: np.ndarray, ma
     CC = np.empty((n, L.N_C))
     CC[:, :5] = C
     CC[:, L.CUE_M], CC[:, L.END_MASS] = tables.M, tables.end_mass
-    return _run_tables(tables, np.ascontiguousarray(XY, dtype=np.float64), np.ascontiguousarray(ON, dtype=np.bool_),
-                       CC, mp, max_events, 64 if max_events <= 0 else min(max_events + 3, LOG_ROWS))
-
-
-def _run_tables(tables, XY, ON, CC, mp, max_events, cap) -> list:
-    n, slots = ON.shape
-    LI = np.empty((n, cap, L.N_LI), dtype=np.int64)
-    LF = np.empty((n, cap, L.N_LF))
+    XY = np.ascontiguousarray(XY, dtype=np.float64)
+    ON = np.ascontiguousarray(ON, dtype=np.bool_)
+    slots = ON.shape[1]
     RVW = np.empty((n, slots, 3, 3))
     S = np.empty((n, slots), dtype=np.int64)
+    XYF = np.empty((n, slots, 2))
+    PKF = np.empty((n, slots), dtype=np.bool_)
     OUT = np.empty((n, L.N_OUT), dtype=np.int64)
-    L.run_tables(XY, ON, tables.P, tables.G, tables.cnt, CC, mp, tables.cue, max_events, LI, LF, RVW, S, OUT)
+    LI, LF, NI, NF = L.run_tables(XY, ON, tables.P, tables.G, tables.cnt, CC, mp, tables.cue, max_events,
+                                  LOG_ROWS * n, RVW, S, XYF, PKF, OUT)
+    rows = OUT.tolist()
+    noted = rows[-1][L.FIRST_NOTE] + rows[-1][L.NOTES] if n else 0
+    ni, nf = NI[:noted].tolist(), NF[:noted].tolist()  # the notes of every shot, as Python numbers at once
     out: list = []
     ids, objects, nl, nc = tables.ids, tables.objects, int(tables.cnt[0]), int(tables.cnt[1])
-    for b, (status, logged, balls, *calls) in enumerate(OUT.tolist()):
+    for b, (status, logged, balls, first, note, notes, *calls) in enumerate(rows):
         if status == L.FINISHED or status == L.CAPPED:
-            on = ON[b].tolist()
-            out.append(ShotLog([ids[k] for k in range(slots) if on[k]], LI[b], LF[b], logged, RVW[b, :balls],
-                               S[b, :balls], status == L.CAPPED, objects, nl, nc, None, None, tuple(calls)))
-        elif status == L.LOG_FULL:
-            out.append(_run_tables(tables, XY[b:b + 1], ON[b:b + 1], CC[b:b + 1], mp, max_events, 4 * cap)[0])
+            events = slice(first, first + logged)
+            out.append(ShotLog(list(itertools.compress(ids, ON[b].tolist())), LI[events], LF[events], logged,
+                               RVW[b, :balls], S[b, :balls], status == L.CAPPED, objects, nl, nc, None, None,
+                               tuple(calls), ids, (ni[note:note + notes], nf[note:note + notes]), XYF[b], PKF[b]))
         else:
             out.append("no cue ball" if status == L.NO_CUE else _REASONS[status])
     return out
@@ -271,20 +270,6 @@ def simulate(
     if continuous:
         continuize(shot, dt=0.01 if dt is None else dt, inplace=True)
     return shot
-
-
-def log_or_stock(shot: pt.System, max_events: int = 0) -> ShotLog | None:
-    """The shot's :class:`ShotLog` from the compiled loop (``shot`` untouched), or None
-    once stock pooltool has simulated ``shot`` in place instead (its error, if any,
-    propagates)."""
-    try:
-        log = run_log(shot, None, max_events)
-    except Exception as e:  # noqa: BLE001  stock decides: the same result, or the same error
-        _count_stock(str(e) if isinstance(e, Fallback) else repr(e))
-        _stock.simulate(shot, None, True, False, None, None, INCLUDED_EVENTS, max_events)
-        return None
-    STATS["compiled"] += 1
-    return log
 
 
 def stock_in_place(shot: pt.System, max_events: int, reason: str) -> None:

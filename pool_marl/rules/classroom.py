@@ -32,7 +32,7 @@ import attrs
 import numpy as np
 from gymnasium import spaces
 
-from pool_marl.action import HIGH, LOW, Action, check_bounds, parse_action
+from pool_marl.action import HIGH, LOW, Action, check_bounds, strike_values
 from pool_marl.action import clip as clip_action
 from pool_marl.physics import ShotEvents
 from pool_marl.rules.core import EndReason, Foul, ShotConstraints, ShotOutcome
@@ -76,12 +76,11 @@ class Classroom:
         return spaces.Box(LOW, HIGH, dtype=np.float64)
 
     def prepare(self, state: TableState, action: Any, *, clip: bool) -> tuple[TableState, Action]:
-        arr = parse_action(action)
+        values = strike_values(action)
         if clip:
-            arr = clip_action(arr)
-        else:
-            check_bounds(arr)
-        return state, Action.from_array(arr)
+            return state, Action(*clip_action(values))
+        check_bounds(values)
+        return state, Action(*values)
 
     def constraints(self, state: TableState) -> ShotConstraints:
         """No ball in hand, no call, no break rule: only :meth:`legal_targets`."""

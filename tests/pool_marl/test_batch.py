@@ -106,6 +106,30 @@ def test_an_error_of_a_shot_is_raised_in_shot_order(monkeypatch):
     assert len(seen) == len(states)  # every shot ran
 
 
+@pytest.mark.parametrize("bug", [None, 3, 40])
+def test_a_refused_shot_in_the_batch_raises_as_the_serial_loop_does(monkeypatch, bug):
+    """The shots are prepared by the threads as they need them: a refused action (shot
+    30) is raised once the shots before it are judged, unless one of those raised first
+    (a judge's error at shot 3); a judge's error after it (40) is never met."""
+    state, _ = game_tables("classroom", 1, seed=5)[0]
+    actions = [[1.0 + 0.05 * k, 7.0 * k, 0.0, 0.0, 0.0] for k in range(64)]
+    actions[30] = [1.0, float("nan"), 0.0, 0.0, 0.0]
+    ruleset = get_ruleset("classroom")
+    judge = type(ruleset).judge
+    judged: list = []
+
+    def judging(self, s, shot):
+        judged.append(shot.requested.phi)
+        if bug is not None and shot.requested.phi == 7.0 * bug:
+            raise KeyError(f"bug at {bug}")
+        return judge(self, s, shot)
+
+    monkeypatch.setattr(type(ruleset), "judge", judging)
+    with pytest.raises(KeyError if bug == 3 else ValueError, match="bug at 3" if bug == 3 else "action.phi is nan"):
+        simulate_batch(state, actions, rules=ruleset, threads=2)
+    assert {7.0 * k for k in range(4 if bug == 3 else 30)} <= set(judged) and max(judged) < 7.0 * 30
+
+
 def test_the_threads_run_at_the_same_time():
     barrier = threading.Barrier(2, timeout=30)
     names = batch._run_threads(lambda i: (barrier.wait(), threading.current_thread().name)[1], 2, 2)

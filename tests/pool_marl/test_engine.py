@@ -113,11 +113,11 @@ def check(shots, max_stock: int = 0) -> int:
         events, balls, *rest = stock  # stock's signature with the final states only
         stock_final = (events, {bid: b[1] for bid, b in balls.items()}, *rest)
         assert outcome(state, action, max_events, fast=True, history=False) == stock_final, where
-        log = engine.log_or_stock(build_system(state, action), max_events)
-        if log is not None:
+        log = physics.compiled_logs([state], [action], max_events)[0]
+        if not isinstance(log, str):  # what the judge reads off the compiled loop's notes is what it reads off stock's System
             assert read_events(state, action, log, max_events) == read_events(state, action, systems[0], max_events), \
                 where
-            assert same_log(physics.compiled_logs([state], [action], max_events)[0], log), where
+            assert same_log(log, engine.run_log(build_system(state, action), None, max_events)), where
         n_events += len(stock[0])
     # the comparison is only worth something if the compiled loop ran (not its fallback);
     # a shot where pooltool raises is handed to stock so that it raises the same
@@ -262,8 +262,9 @@ def test_shots_on_threads_are_the_shots_alone():
 
 def test_logs_straight_from_tables_equal_the_systems_logs():
     """``physics.compiled_logs`` (the arrays from the TableStates, many shots in one
-    call; a log that fills is run again longer) gives each shot the log ``run_log``
-    gives for its System; a table without its cue ball is refused with a reason."""
+    call, one log that grows as they fill it) gives each shot the log ``run_log`` gives
+    for its System, and notes what the judge reads off that System; a table without
+    its cue ball is refused with a reason."""
     shots = breaks(2, 31) + layouts(6, 32, n_balls=3) + layouts(4, 33)
     for max_events in (0, 7, 5000):
         one_call = physics.compiled_logs([s for s, _, _ in shots], [a for _, a, _ in shots], max_events)
@@ -271,6 +272,9 @@ def test_logs_straight_from_tables_equal_the_systems_logs():
             via_system = engine.run_log(build_system(state, action), None, max_events)
             assert same_log(log, via_system) and same_log(physics.compiled_logs([state], [action], max_events)[0],
                                                           via_system)
+            # the judge's reading of the loop's notes is its reading of the System the log writes
+            assert read_events(state, action, log, max_events) == read_events(
+                state, action, engine.simulate(build_system(state, action), max_events=max_events), max_events)
     with_cue = TableState.from_layout({"cue": (0.4, 0.4), "1": (0.5, 0.5), "2": (0.6, 1.0)})
     no_cue = with_cue.replace(pocketed=np.array([True] + [False] * 15) | with_cue.pocketed)
     assert physics.compiled_logs([no_cue], [Action(2.0, 90.0)], 10) == ["no cue ball"]

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from pool_marl.action import HIGH, LOW, Action, parse_action, parse_point
+from pool_marl.action import HIGH, LOW, Action, parse_point, strike_values
 from pool_marl.rules.standard.placement import SURFACE
 from pool_marl.table_state import POCKET_IDS
 
@@ -31,7 +31,7 @@ def parse(action: Any) -> Action:
     ``pocket`` optional; ``pocket`` an index into ``POCKET_IDS`` or an id), an
     :class:`Action`, or five numbers. Raises ``ValueError`` naming the field."""
     if isinstance(action, Action):
-        arr = parse_action(action)
+        arr = strike_values(action)
         cue, pocket = action.cue, action.pocket
         if cue is not None:
             cue = parse_point(cue, "action.cue")
@@ -41,13 +41,13 @@ def parse(action: Any) -> Action:
             raise ValueError(f"action: unknown keys {unknown} (use {KEYS})")
         if "shot" not in action:
             raise ValueError("action['shot']: missing (the five numbers V0, phi, theta, a, b)")
-        arr = parse_action(action["shot"], "action['shot']")
+        arr = strike_values(action["shot"], "action['shot']")
         cue = action.get("cue")
         cue = None if cue is None else parse_point(cue, "action['cue']")
         pocket = action.get("pocket")
     else:
-        arr, cue, pocket = parse_action(action), None, None
-    return Action(*arr.tolist(), cue=cue, pocket=pocket_id(pocket))
+        arr, cue, pocket = strike_values(action), None, None
+    return Action(*arr, cue=cue, pocket=pocket_id(pocket))
 
 
 def pocket_id(pocket: Any) -> str | None:

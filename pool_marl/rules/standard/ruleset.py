@@ -70,11 +70,11 @@ class Standard:
                 point); a missing placement under ball in hand or call on the 8.
         """
         asked = _action.parse(action)
-        arr = asked.to_array()
+        values = [asked.V0, asked.phi, asked.theta, asked.a, asked.b]
         if clip:
-            arr = clip_action(arr)
+            values = clip_action(values)
         else:
-            check_bounds(arr)
+            check_bounds(values)
         cue, pocket = None, None
         if state.ball_in_hand is not None:
             if asked.cue is None:
@@ -85,7 +85,7 @@ class Standard:
             if asked.pocket is None:
                 raise ValueError(f"action['pocket']: missing; shooting the 8, call a pocket {POCKET_IDS}")
             pocket = asked.pocket
-        return state, Action(*arr.tolist(), cue=cue, pocket=pocket)
+        return state, Action(*values, cue=cue, pocket=pocket)
 
     # -- what the next shot allows ---------------------------------------------------
     def constraints(self, state: TableState) -> ShotConstraints:
