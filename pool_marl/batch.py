@@ -108,13 +108,14 @@ def simulate_batch(
             while len(shots) < upto and not refused:
                 i = len(shots)
                 try:
-                    key = (rules[i] if rules[i] is None or isinstance(rules[i], str) else id(rules[i]),
-                           states[i].rules)
+                    given, state = rules[i], states[i]
+                    key = (given if given is None or isinstance(given, str) else id(given), state.rules)
                     ruleset = resolved.get(key)
                     if ruleset is None:
-                        ruleset = resolved[key] = rules_for(states[i], rules[i])
-                    state, strike = ruleset.prepare(states[i], actions[i], clip=True)
-                    shots.append((ruleset, state, strike, noisy(strike, rngs[i], noises[i])))
+                        ruleset = resolved[key] = rules_for(state, given)
+                    state, strike = ruleset.prepare(state, actions[i], clip=True)
+                    z = noises[i]
+                    shots.append((ruleset, state, strike, strike if z is None else noisy(strike, rngs[i], z)))
                 except Exception as e:  # noqa: BLE001  raised by the chunk of shot i, after its earlier shots
                     refused.append((i, e))
             return len(shots)
@@ -128,14 +129,11 @@ def simulate_batch(
         ready = min(hi, prepare(hi))
         out = []
         if ready > lo:
-            logs = compiled_logs([shots[i][1] for i in range(lo, ready)], [shots[i][3] for i in range(lo, ready)],
-                                 max_events)
-            for i, log in zip(range(lo, ready), logs):
-                if isinstance(log, str):
-                    out.append(log)
-                else:
-                    ruleset, state, strike, played = shots[i]
-                    out.append(ruleset.judge(state, read_events(state, played, log, max_events, requested=strike)))
+            mine = shots[lo:ready]
+            logs = compiled_logs([x[1] for x in mine], [x[3] for x in mine], max_events)
+            for (ruleset, state, strike, played), log in zip(mine, logs):
+                out.append(log if isinstance(log, str) else
+                           ruleset.judge(state, read_events(state, played, log, max_events, requested=strike)))
         if ready < hi and refused and lo <= refused[0][0] < hi:
             raise refused[0][1]
         return out
@@ -143,12 +141,11 @@ def simulate_batch(
     jit_cache.notice_once()
     with compiled.collector_paused():
         out = [x for part in _run_threads(play, len(chunks) - 1, threads) for x in part]
-        for i, outcome in enumerate(out):
-            if isinstance(outcome, str):  # the serial path: stock pooltool (counted), or its error
-                ruleset, state, strike, played = shots[i]
-                out[i] = ruleset.judge(state, shot_events(state, played, strike, max_events, engine, log=outcome)[0])
-            else:
-                compiled.STATS["compiled"] += 1
+        handed = [i for i, outcome in enumerate(out) if isinstance(outcome, str)]
+        compiled.STATS["compiled"] += n - len(handed)
+        for i in handed:  # the serial path: stock pooltool (counted), or its error
+            ruleset, state, strike, played = shots[i]
+            out[i] = ruleset.judge(state, shot_events(state, played, strike, max_events, engine, log=out[i])[0])
     return out
 
 

@@ -58,7 +58,7 @@ class ShotLog:
             every slot's x, y and pocketed flag after the shot.
     """
 
-    ids: list
+    ids: tuple
     LI: np.ndarray
     LF: np.ndarray
     n_events: int

@@ -129,7 +129,7 @@ def run_log(shot: pt.System, engine=None, max_events: int = 0, history: bool = F
     if mp is None:
         raise Fallback("a model other than pooltool's defaults")
     balls = list(shot.balls.values())
-    ids = [b.id for b in balls]
+    ids = tuple(b.id for b in balls)
     cue = shot.cue
     if not balls or cue.cue_ball_id not in ids:
         raise Fallback("no cue ball")
@@ -223,12 +223,17 @@ def run_tables(tables: Tables, XY: np.ndarray, ON: np.ndarray, C: np.ndarray, ma
     ni, nf = NI[:noted].tolist(), NF[:noted].tolist()  # the notes of every shot, as Python numbers at once
     out: list = []
     ids, objects, nl, nc = tables.ids, tables.objects, int(tables.cnt[0]), int(tables.cnt[1])
+    on_ids: dict = {}  # the balls' ids by the table's slots on it
     for b, (status, logged, balls, first, note, notes, *calls) in enumerate(rows):
         if status == L.FINISHED or status == L.CAPPED:
+            on = ON[b].tobytes()
+            balls_ids = on_ids.get(on)
+            if balls_ids is None:
+                balls_ids = on_ids[on] = tuple(itertools.compress(ids, ON[b].tolist()))
             events = slice(first, first + logged)
-            out.append(ShotLog(list(itertools.compress(ids, ON[b].tolist())), LI[events], LF[events], logged,
-                               RVW[b, :balls], S[b, :balls], status == L.CAPPED, objects, nl, nc, None, None,
-                               tuple(calls), ids, (ni[note:note + notes], nf[note:note + notes]), XYF[b], PKF[b]))
+            out.append(ShotLog(balls_ids, LI[events], LF[events], logged, RVW[b, :balls], S[b, :balls],
+                               status == L.CAPPED, objects, nl, nc, None, None, tuple(calls), ids,
+                               (ni[note:note + notes], nf[note:note + notes]), XYF[b], PKF[b]))
         else:
             out.append("no cue ball" if status == L.NO_CUE else _REASONS[status])
     return out
