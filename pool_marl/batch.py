@@ -13,8 +13,9 @@ result depends on its own input only.
 
 from __future__ import annotations
 
-import itertools
+import math
 import threading
+import time
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
@@ -95,18 +96,24 @@ def simulate_batch(
         return [simulate_and_judge(states[i], actions[i], rules=rules[i], rng=rngs[i], noise=noises[i],
                                    max_events=max_events, engine=engine) for i in range(n)]
     shots: list = []  # (ruleset, prepared state, requested strike, played strike), in order
-    chunks = _chunks(n, threads)
+    chunks = _Chunks(n, threads)
     resolved: dict = {}  # rules_for by (the rules given, the state's rules): checked once
-    preparing = threading.Lock()
+    taking = threading.Lock()
     refused: list = []  # (shot, the error preparing it raised): preparing stops there
+    played: dict[int, list] = {}  # a chunk's first shot: its outcomes (or reasons to run on stock)
+    failed: dict[int, BaseException] = {}  # a chunk's first shot: the error it met first
 
-    def prepare(upto: int) -> int:
-        """Shots prepared and their noise drawn, in shot order, up to ``upto`` (by the
-        thread that first needs them, while the others' compiled loops run); returns
-        how many are prepared (fewer once one is refused)."""
-        with preparing:
-            while len(shots) < upto and not refused:
-                i = len(shots)
+    def take() -> tuple[int, int, int] | None:
+        """The next chunk ``(lo, ready, hi)`` for the thread that comes free, its shots
+        prepared and their noise drawn, one thread at a time and in shot order (while
+        the other threads' compiled loops run); ``ready < hi`` once a shot is refused;
+        None when no shot is left."""
+        with taking:
+            lo = chunks.next
+            if lo >= n or refused:
+                return None
+            hi = chunks.next = lo + chunks.size(lo)
+            for i in range(lo, hi):
                 try:
                     given, state = rules[i], states[i]
                     key = (given if given is None or isinstance(given, str) else id(given), state.rules)
@@ -116,51 +123,84 @@ def simulate_batch(
                     state, strike = ruleset.prepare(state, actions[i], clip=True)
                     z = noises[i]
                     shots.append((ruleset, state, strike, strike if z is None else noisy(strike, rngs[i], z)))
-                except Exception as e:  # noqa: BLE001  raised by the chunk of shot i, after its earlier shots
-                    refused.append((i, e))
-            return len(shots)
+                except Exception as e:  # noqa: BLE001  raised by this chunk, after its earlier shots
+                    refused.append(e)
+                    return lo, i, hi
+            return lo, hi, hi
 
-    def play(c: int) -> list:
-        """Chunk ``c``'s shots: prepared, the compiled loop for all of them in one call
-        without the GIL, then each log read and judged (the compiled loop's reason for
-        a shot stock pooltool must run). A refused shot's error is raised by its chunk
-        once the shots before it are judged (as the serial loop meets it)."""
-        lo, hi = chunks[c], chunks[c + 1]
-        ready = min(hi, prepare(hi))
-        out = []
-        if ready > lo:
-            mine = shots[lo:ready]
-            logs = compiled_logs([x[1] for x in mine], [x[3] for x in mine], max_events)
-            for (ruleset, state, strike, played), log in zip(mine, logs):
-                out.append(log if isinstance(log, str) else
-                           ruleset.judge(state, read_events(state, played, log, max_events, requested=strike)))
-        if ready < hi and refused and lo <= refused[0][0] < hi:
-            raise refused[0][1]
+    def play(lo: int, hi: int) -> list:
+        """Shots ``lo`` to ``hi``: the compiled loop for all of them in one call without
+        the GIL, then each log read and judged (the compiled loop's reason for a shot
+        stock pooltool must run)."""
+        t = time.perf_counter()
+        mine = shots[lo:hi]
+        logs = compiled_logs([x[1] for x in mine], [x[3] for x in mine], max_events)
+        out = [log if isinstance(log, str) else
+               ruleset.judge(state, read_events(state, played_, log, max_events, requested=strike))
+               for (ruleset, state, strike, played_), log in zip(mine, logs)]
+        chunks.timed(hi - lo, time.perf_counter() - t)
         return out
+
+    def work(stop: threading.Event) -> None:
+        """A thread's part: chunks taken and played until none is left (or ``stop``);
+        the error of a chunk is kept by its first shot, as the serial loop meets it
+        (a refused shot's once the shots before it are judged)."""
+        while not stop.is_set() and (taken := take()) is not None:
+            lo, ready, hi = taken
+            try:
+                if ready > lo:
+                    played[lo] = play(lo, ready)
+                if ready < hi:
+                    raise refused[0]
+            except Exception as e:  # noqa: BLE001  re-raised in the caller, in shot order
+                failed[lo] = e
 
     jit_cache.notice_once()
     with compiled.collector_paused():
-        out = [x for part in _run_threads(play, len(chunks) - 1, threads) for x in part]
+        _run_threads(work, threads)
+        if failed:
+            raise failed[min(failed)]
+        out = [x for lo in sorted(played) for x in played[lo]]
         handed = [i for i, outcome in enumerate(out) if isinstance(outcome, str)]
         compiled.STATS["compiled"] += n - len(handed)
         for i in handed:  # the serial path: stock pooltool (counted), or its error
-            ruleset, state, strike, played = shots[i]
-            out[i] = ruleset.judge(state, shot_events(state, played, strike, max_events, engine, log=out[i])[0])
+            ruleset, state, strike, played_ = shots[i]
+            out[i] = ruleset.judge(state, shot_events(state, played_, strike, max_events, engine, log=out[i])[0])
     return out
 
 
-def _chunks(n: int, threads: int) -> list[int]:
-    """Bounds of the chunks ``n`` shots are played in, taken in order by the threads as
+MIN_CHUNK_S = 500e-6
+"""The least time a chunk of shots should take to play (at the pace of the chunks
+played so far): a chunk's fixed Python and each hand-over of the GIL between threads
+cost tens of microseconds, which shots of few events would otherwise pay every shot
+or two."""
+
+
+class _Chunks:
+    """The chunks a batch's shots are played in, in shot order, taken by the threads as
     they come free: each a quarter of a thread's share of the shots left (at most 16,
-    at least 1), so chunks shrink towards the end. Shots differ widely in length and
-    nothing tells which will be long; small last chunks keep one thread
-    from finishing a long chunk alone while the others wait (one call a chunk keeps
-    the Python per call small)."""
-    bounds = [0]
-    while bounds[-1] < n:
-        left = n - bounds[-1]
-        bounds.append(bounds[-1] + max(1, min(16, -(-left // (4 * threads)))))
-    return bounds
+    at least 1), so chunks shrink towards the end, yet no shorter than
+    :data:`MIN_CHUNK_S` at the pace measured so far. Shots differ widely in length and
+    nothing tells which will be long; small last chunks keep one thread from finishing
+    a long chunk alone while the others wait, and one call a chunk keeps the Python per
+    call small. The sizes depend on the pace, the outcomes do not."""
+
+    def __init__(self, n: int, threads: int) -> None:
+        self.n, self.threads, self.next = n, threads, 0
+        self._shots, self._seconds = 0, 0.0
+
+    def size(self, lo: int) -> int:
+        """The size of the chunk starting at shot ``lo``."""
+        left = self.n - lo
+        size = max(1, min(16, -(-left // (4 * self.threads))))
+        if self._shots and self._seconds > 0:
+            size = max(size, math.ceil(MIN_CHUNK_S * self._shots / self._seconds))
+        return min(size, left)
+
+    def timed(self, shots: int, seconds: float) -> None:
+        """``shots`` were played in ``seconds``."""
+        self._shots += shots
+        self._seconds += seconds
 
 
 _POOLS: dict[int, ThreadPoolExecutor] = {}
@@ -176,34 +216,17 @@ def _pool(workers: int) -> ThreadPoolExecutor:
         return pool
 
 
-def _run_threads(fn, n: int, threads: int) -> list:
-    """``[fn(i) for i in range(n)]`` on ``threads`` threads (the caller's among them),
-    each taking the next index as it is free. The first error by index is raised once
-    all have stopped; an interruption of the caller (e.g. a decision alarm) stops the
-    others taking new indices."""
-    out: list = [None] * n
-    errors: dict[int, BaseException] = {}
-    indices = itertools.count()  # next() on it is atomic under the GIL
+def _run_threads(work, threads: int) -> None:
+    """``work(stop)`` on ``threads`` threads at once (the caller's among them) until
+    each returns. ``stop`` (a ``threading.Event``) is set once the caller's own returns
+    or is interrupted (e.g. a decision alarm), so the others take no new work; an
+    error escaping a ``work`` is raised once all have stopped."""
     stop = threading.Event()
-
-    def work() -> None:
-        while not stop.is_set():
-            i = next(indices)
-            if i >= n:
-                return
-            try:
-                out[i] = fn(i)
-            except Exception as e:  # noqa: BLE001  re-raised in the caller, in index order
-                errors[i] = e
-
-    workers = min(threads, n) - 1
-    futures = [_pool(workers).submit(work) for _ in range(workers)] if workers else []
+    workers = threads - 1
+    futures = [_pool(workers).submit(work, stop) for _ in range(workers)] if workers else []
     try:
-        work()
+        work(stop)
     finally:
-        stop.set()  # taken indices finish; no new ones after an interruption
+        stop.set()
         for f in futures:
             f.result()
-    if errors:
-        raise errors[min(errors)]
-    return out

@@ -132,7 +132,8 @@ def test_a_refused_shot_in_the_batch_raises_as_the_serial_loop_does(monkeypatch,
 
 def test_the_threads_run_at_the_same_time():
     barrier = threading.Barrier(2, timeout=30)
-    names = batch._run_threads(lambda i: (barrier.wait(), threading.current_thread().name)[1], 2, 2)
+    names: list = []
+    batch._run_threads(lambda stop: (barrier.wait(), names.append(threading.current_thread().name)), 2)
     assert len(set(names)) == 2
 
 
@@ -144,10 +145,27 @@ def test_stock_pooltool_plays_the_batch_serially_with_the_same_outcomes(monkeypa
     assert simulate_batch(states, actions, threads=2, engine="stock") == reference
 
 
+def sizes(chunks: batch._Chunks, pace: float | None = None) -> list[int]:
+    """The chunk sizes ``chunks`` hands out (the shots played at ``pace`` seconds each)."""
+    out = []
+    while chunks.next < chunks.n:
+        out.append(chunks.size(chunks.next))
+        chunks.next += out[-1]
+        if pace is not None:
+            chunks.timed(out[-1], pace * out[-1])
+    return out
+
+
 @pytest.mark.parametrize("n, threads", [(1, 2), (5, 2), (64, 2), (64, 1), (1000, 3)])
 def test_chunks_cover_the_shots_and_shrink_towards_the_end(n, threads):
-    bounds = batch._chunks(n, threads)
-    sizes = [b - a for a, b in zip(bounds, bounds[1:])]
-    assert bounds[0] == 0 and bounds[-1] == n and all(s >= 1 for s in sizes)
-    assert sizes == sorted(sizes, reverse=True) and max(sizes) <= 16
-    assert sizes[-1] == 1  # the last shot alone: no thread is left with a long chunk at the end
+    for pace in (None, 1e-3):  # no pace known yet, or shots slower than the least chunk
+        got = sizes(batch._Chunks(n, threads), pace)
+        assert sum(got) == n and all(s >= 1 for s in got)
+        assert got == sorted(got, reverse=True) and max(got) <= 16
+        assert got[-1] == 1  # the last shot alone: no thread is left with a long chunk at the end
+
+
+def test_short_shots_are_played_in_chunks_of_the_least_time():
+    pace = batch.MIN_CHUNK_S / 4.5  # five shots take the least time a chunk should, four less
+    got = sizes(batch._Chunks(64, 2), pace)
+    assert sum(got) == 64 and got[0] == 8 and min(got[:-1]) == 5 and got[-1] <= 5
