@@ -3,12 +3,18 @@
 Shots: 64 of each set (full-rack breaks, mid-game tables of random games, 3-ball
 tables; ``shot_sets.py``) through ``pool_marl.batch.simulate_batch``, one batch a set,
 on 1 and 2 threads in alternating order, ``--rounds`` times; wall time and the process's
-CPU time (every thread), and the outcomes checked equal. One more serial pass times the
+CPU time (every thread), and the outcomes checked equal. The speed-up is the ratio of
+the summed wall times, and also the median of the rounds' own ratios (each round's pair
+of batches a few milliseconds apart: the machine's speed drifting between rounds
+cancels out). One more serial pass times the
 compiled loop itself (``engine.loop.run_tables``, CPU time of the thread) against the whole
 batch: the rest is Python (preparing, building the arrays, reading the log, judging),
 which holds the GIL: one thread's Python runs while another's compiled loop does, so
 on 2 idle cores 2 threads give at most min(2, 1 / Python share, 1 / the longest shot's
 share) (the Python of all shots in turn; a shot is never split between threads).
+Before each round, the compiled loop alone (4 breaks in one call, no Python per shot)
+runs on 1 new thread and then on 2 at once: the median of its ratios says what two
+threads gave on this machine meanwhile (2.00x on two idle cores).
 
 Decisions: NewAgent and the champion on the same mid-game positions, a fresh player
 seeded per position, each configuration in its own process: the agents of git ``--before``
@@ -32,6 +38,7 @@ import tarfile
 import tempfile
 import time
 from pathlib import Path
+
 
 from timing import report
 
@@ -79,17 +86,45 @@ def compiled_share(shots) -> tuple[float, float]:
     return sum(spent) / total, max(spent) / total
 
 
+def machine_pair(shots) -> float:
+    """What two threads give on this machine right now, without the GIL in the way: the
+    compiled loop alone (``physics.compiled_logs``: one call, no Python per shot) on
+    ``shots`` on one new thread, then on each of two at the same time; the ratio of the
+    work done per second (2 on two idle cores; less where a virtual machine's cores
+    are shared, or where one thread alone runs faster than two together)."""
+    import threading
+
+    from pool_marl.physics import MAX_EVENTS, compiled_logs
+
+    states, played = [s for s, _, _ in shots], [x for _, x, _ in shots]
+
+    def on(k: int) -> float:
+        threads = [threading.Thread(target=compiled_logs, args=(states, played, MAX_EVENTS)) for _ in range(k)]
+        t = time.perf_counter()
+        for th in threads:
+            th.start()
+        for th in threads:
+            th.join()
+        return time.perf_counter() - t
+
+    return 2 * on(1) / on(2)
+
+
 def shots_table(a) -> list[str]:
     sets = shot_sets(a.seed, a.shots)
     run_batch(sets["3-ball tables"][:4], 2)  # warm: the JIT cache loaded, the pool started
+    probe = sets["full-rack breaks"][:4]
     lines = [f"### The batch call, {a.shots} shots a set, {a.rounds} rounds (1 and 2 threads alternating)", "",
-             "| set | shots | 1 thread wall s | 2 threads wall s | speed-up (wall) | CPU s 1 / 2 | "
-             "cores used (CPU / wall, 2 threads) | compiled loop share of the CPU (serial) | longest shot's share "
-             "| bound on 2 idle cores |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "| set | shots | 1 thread wall s | 2 threads wall s | speed-up (wall) | median of the rounds' speed-ups "
+             "| CPU s 1 / 2 | cores used (CPU / wall, 2 threads) | compiled loop share of the CPU (serial) "
+             "| longest shot's share | bound on 2 idle cores | the machine's 2 threads meanwhile |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for name, shots in sets.items():
         wall, cpu = {1: [], 2: []}, {1: [], 2: []}
         ref = None
+        machine = []
         for r in range(a.rounds):
+            machine.append(machine_pair(probe))
             for t in ((1, 2) if r % 2 == 0 else (2, 1)):
                 out, w, c = run_batch(shots, t)
                 wall[t].append(w)
@@ -100,16 +135,17 @@ def shots_table(a) -> list[str]:
                     raise SystemExit(f"{name}: outcomes differ between thread counts")
         share, longest = compiled_share(shots)
         w1, w2 = sum(wall[1]), sum(wall[2])
+        paired = statistics.median(x / y for x, y in zip(wall[1], wall[2]))
         lines.append(f"| {name} | {len(shots)} | {w1 / a.rounds:.4f} | {w2 / a.rounds:.4f} | {w1 / w2:.2f}x | "
-                     f"{sum(cpu[1]) / a.rounds:.4f} / {sum(cpu[2]) / a.rounds:.4f} | {sum(cpu[2]) / w2:.2f} | "
-                     f"{share:.0%} | {longest:.0%} | {min(2, 1 / (1 - share), 1 / longest):.2f}x |")
+                     f"{paired:.2f}x | {sum(cpu[1]) / a.rounds:.4f} / {sum(cpu[2]) / a.rounds:.4f} | {sum(cpu[2]) / w2:.2f} | "
+                     f"{share:.0%} | {longest:.0%} | {min(2, 1 / (1 - share), 1 / longest):.2f}x | "
+                     f"{statistics.median(machine):.2f}x |")
     return lines
 
 
 DECIDE = """
 import json, sys, time
 sys.path.insert(0, {agents_root!r})
-import numpy as np
 import agents
 from pool_marl import decode_observation
 names, threads, rules = {names!r}, {threads!r}, {rules!r}
@@ -190,7 +226,7 @@ def decisions_table(a, rules: str) -> list[str]:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--shots", type=int, default=64)
-    p.add_argument("--rounds", type=int, default=5)
+    p.add_argument("--rounds", type=int, default=25, help="rounds of 1 and 2 threads, alternating, per set")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--positions", type=int, default=12)
     p.add_argument("--decision-rounds", type=int, default=2)

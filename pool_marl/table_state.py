@@ -176,20 +176,25 @@ class TableState:
         array of the right dtype and shape is taken over, not copied (it is made
         read-only, so the caller must not write it afterwards); anything else goes
         through the field's converter, as in ``attrs.evolve``."""
-        if not changes.keys() <= _FIELD_SET:
-            raise TypeError(f"TableState.replace: unknown fields {sorted(changes.keys() - _FIELD_SET)}")
         new = object.__new__(TableState)
-        for name in _FIELD_NAMES:
-            if name not in changes:
-                object.__setattr__(new, name, getattr(self, name))
-                continue
-            v = changes[name]
-            taken = name in _ARRAYS and isinstance(v, np.ndarray) and (v.dtype, v.shape) == _ARRAYS[name]
-            if taken:
+        put = object.__setattr__
+        # every field copied, written out (a loop over the fields costs twice as much)
+        put(new, "xy", self.xy)
+        put(new, "pocketed", self.pocketed)
+        put(new, "shooter", self.shooter)
+        put(new, "groups", self.groups)
+        put(new, "shot_count", self.shot_count)
+        put(new, "ball_in_hand", self.ball_in_hand)
+        put(new, "break_shot", self.break_shot)
+        put(new, "rules", self.rules)
+        for name, v in changes.items():
+            if name in _ARRAYS and isinstance(v, np.ndarray) and (v.dtype, v.shape) == _ARRAYS[name]:
                 v.flags.writeable = False
             elif name in _CONVERTERS:
                 v = _CONVERTERS[name](v)
-            object.__setattr__(new, name, v)
+            elif name not in _FIELD_SET:
+                raise TypeError(f"TableState.replace: unknown fields {sorted(changes.keys() - _FIELD_SET)}")
+            put(new, name, v)
         return new
 
     @classmethod
@@ -258,8 +263,7 @@ class TableState:
         return {b: self.position(b) for b in self.balls_on_table()}
 
 
-_FIELD_NAMES: tuple[str, ...] = tuple(f.name for f in attrs.fields(TableState))
-_FIELD_SET = frozenset(_FIELD_NAMES)
+_FIELD_SET = frozenset(f.name for f in attrs.fields(TableState))
 _CONVERTERS = {f.name: f.converter for f in attrs.fields(TableState) if f.converter is not None}
 _ARRAYS: dict[str, tuple[np.dtype, tuple[int, ...]]] = {
     "xy": (np.dtype(np.float64), (16, 2)), "pocketed": (np.dtype(np.bool_), (16,))}

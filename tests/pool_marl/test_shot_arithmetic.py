@@ -52,6 +52,10 @@ def test_replace_is_evolve_without_copies():
     assert lists == new.replace(shooter=0, groups=(Group.SOLID, Group.STRIPE), shot_count=0, ball_in_hand=None,
                                 break_shot=False) and lists.pocketed.dtype == bool
     assert s.replace(shooter=1).xy is s.xy and isinstance(s.replace(), TableState)
+    named = s.replace(rules="standard", shooter=1)
+    for f in attrs.fields(TableState):  # every field copied (replace names them one by one)
+        assert getattr(named, f.name) is getattr(attrs.evolve(s, rules="standard", shooter=1), f.name) or f.name in (
+            "xy", "pocketed") and getattr(named, f.name) is getattr(s, f.name), f.name
     with pytest.raises(TypeError, match="unknown fields"):
         s.replace(shoter=1)
 
