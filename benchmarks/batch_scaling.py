@@ -2,11 +2,12 @@
 
 Shots: 64 of each set (full-rack breaks, mid-game tables of random games, 3-ball
 tables; ``shot_sets.py``) through ``pool_marl.batch.simulate_batch``, one batch a set,
-on 1 and 2 threads in alternating order, ``--rounds`` times; wall time and the process's
+on 1 and 2 threads, and through the serial loop (one ``simulate_and_judge`` a shot),
+in turn (the order reversed every other round), ``--rounds`` times; wall time and the process's
 CPU time (every thread), and the outcomes checked equal. The speed-up is the ratio of
 the summed wall times, and also the median of the rounds' own ratios (each round's pair
 of batches a few milliseconds apart: the machine's speed drifting between rounds
-cancels out). One more serial pass times the
+cancels out); against the serial loop too. One more pass on 1 thread times the
 compiled loop itself (``engine.loop.run_tables``, CPU time of the thread) against the whole
 batch: the rest is Python (preparing, building the arrays, reading the log, judging),
 which holds the GIL: one thread's Python runs while another's compiled loop does, so
@@ -53,18 +54,25 @@ def shot_sets(seed: int, n: int) -> dict:
             "3-ball tables": layouts(n, seed + 2000, n_balls=3)}
 
 
-def run_batch(shots, threads: int):
+def run_batch(shots, threads: int | None):
+    """The shots in one batch call on ``threads`` threads (None: the serial loop, one
+    ``simulate_and_judge`` a shot); their outcomes, wall and CPU seconds."""
+    from pool_marl import simulate_and_judge
     from pool_marl.batch import simulate_batch
 
     states, actions = [s for s, _, _ in shots], [a for _, a, _ in shots]
     t0, c0 = time.perf_counter(), time.process_time()
-    out = simulate_batch(states, actions, rules="classroom", threads=threads)
+    if threads is None:
+        out = [simulate_and_judge(s, x, rules="classroom") for s, x in zip(states, actions)]
+    else:
+        out = simulate_batch(states, actions, rules="classroom", threads=threads)
     return out, time.perf_counter() - t0, time.process_time() - c0
 
 
 def compiled_share(shots) -> tuple[float, float]:
-    """The share of a serial batch's CPU time (this thread's) in the compiled loop
-    (``engine.loop.run_tables``), and the longest shot's share of it."""
+    """The share of a batch's CPU time on 1 thread in the compiled loop
+    (``engine.loop.run_tables``), and the longest shot's loop (timed alone, in the serial
+    loop's one call a shot) against that batch's CPU time."""
     import pool_marl.engine.loop as L
 
     run, spent = L.run_tables, []
@@ -81,9 +89,12 @@ def compiled_share(shots) -> tuple[float, float]:
         t = time.thread_time()
         run_batch(shots, 1)
         total = time.thread_time() - t
+        share = sum(spent) / total
+        spent.clear()
+        run_batch(shots, None)
     finally:
         L.run_tables = run
-    return sum(spent) / total, max(spent) / total
+    return share, max(spent) / total
 
 
 def machine_pair(shots) -> float:
@@ -114,18 +125,20 @@ def shots_table(a) -> list[str]:
     sets = shot_sets(a.seed, a.shots)
     run_batch(sets["3-ball tables"][:4], 2)  # warm: the JIT cache loaded, the pool started
     probe = sets["full-rack breaks"][:4]
-    lines = [f"### The batch call, {a.shots} shots a set, {a.rounds} rounds (1 and 2 threads alternating)", "",
-             "| set | shots | 1 thread wall s | 2 threads wall s | speed-up (wall) | median of the rounds' speed-ups "
-             "| CPU s 1 / 2 | cores used (CPU / wall, 2 threads) | compiled loop share of the CPU (serial) "
+    lines = [f"### The batch call, {a.shots} shots a set, {a.rounds} rounds (the serial loop, 1 and 2 threads, "
+             "in turn)", "",
+             "| set | shots | serial loop wall s | 1 thread wall s | 2 threads wall s | speed-up (wall) "
+             "| median of the rounds' speed-ups | 2 threads against the serial loop (median) "
+             "| CPU s 1 / 2 | cores used (CPU / wall, 2 threads) | compiled loop share of the CPU (1 thread) "
              "| longest shot's share | bound on 2 idle cores | the machine's 2 threads meanwhile |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for name, shots in sets.items():
-        wall, cpu = {1: [], 2: []}, {1: [], 2: []}
+        wall, cpu = {None: [], 1: [], 2: []}, {None: [], 1: [], 2: []}
         ref = None
         machine = []
         for r in range(a.rounds):
             machine.append(machine_pair(probe))
-            for t in ((1, 2) if r % 2 == 0 else (2, 1)):
+            for t in ((None, 1, 2) if r % 2 == 0 else (2, 1, None)):
                 out, w, c = run_batch(shots, t)
                 wall[t].append(w)
                 cpu[t].append(c)
@@ -136,8 +149,10 @@ def shots_table(a) -> list[str]:
         share, longest = compiled_share(shots)
         w1, w2 = sum(wall[1]), sum(wall[2])
         paired = statistics.median(x / y for x, y in zip(wall[1], wall[2]))
-        lines.append(f"| {name} | {len(shots)} | {w1 / a.rounds:.4f} | {w2 / a.rounds:.4f} | {w1 / w2:.2f}x | "
-                     f"{paired:.2f}x | {sum(cpu[1]) / a.rounds:.4f} / {sum(cpu[2]) / a.rounds:.4f} | {sum(cpu[2]) / w2:.2f} | "
+        serial = statistics.median(x / y for x, y in zip(wall[None], wall[2]))
+        lines.append(f"| {name} | {len(shots)} | {sum(wall[None]) / a.rounds:.4f} | {w1 / a.rounds:.4f} | "
+                     f"{w2 / a.rounds:.4f} | {w1 / w2:.2f}x | {paired:.2f}x | {serial:.2f}x | "
+                     f"{sum(cpu[1]) / a.rounds:.4f} / {sum(cpu[2]) / a.rounds:.4f} | {sum(cpu[2]) / w2:.2f} | "
                      f"{share:.0%} | {longest:.0%} | {min(2, 1 / (1 - share), 1 / longest):.2f}x | "
                      f"{statistics.median(machine):.2f}x |")
     return lines

@@ -76,9 +76,11 @@ def simulate_batch(
         rng: the noise's generator: one shared by the shots (drawn in shot order, as the
             serial loop draws), or a list of one a shot (None for a shot without noise).
         noise: the noise (a :class:`NoiseModel` or a spec), or a list of one a shot.
-        threads: threads playing the shots (None: the process's cores); 1 is the serial
-            loop itself. Any count gives the same outcomes.
-        engine: the physics engine (``physics.ENGINES``); stock pooltool plays serially.
+        threads: threads playing the shots (None: the process's cores); 1 plays them on
+            the caller's thread, :data:`ONE_THREAD_CHUNK` a compiled call. Any count
+            gives the same outcomes.
+        engine: the physics engine (``physics.ENGINES``); stock pooltool plays the
+            serial loop itself (as does a batch of one shot).
 
     Raises the error the serial loop meets first (a refused action, noise without a
     rng, a shot's own code), once the threads have stopped: no shot after a refused one
@@ -92,7 +94,7 @@ def simulate_batch(
     noises = _per_shot(noise, n, "noise")
     threads = thread_count(threads)
     engine = engine_name(engine)
-    if threads == 1 or engine != "compiled" or n <= 1:
+    if engine != "compiled" or n <= 1:
         return [simulate_and_judge(states[i], actions[i], rules=rules[i], rng=rngs[i], noise=noises[i],
                                    max_events=max_events, engine=engine) for i in range(n)]
     shots: list = []  # (ruleset, prepared state, requested strike, played strike), in order
@@ -176,6 +178,10 @@ cost tens of microseconds, which shots of few events would otherwise pay every s
 or two."""
 
 
+ONE_THREAD_CHUNK = 64
+"""The shots of one compiled call when a batch plays on one thread."""
+
+
 class _Chunks:
     """The chunks a batch's shots are played in, in shot order, taken by the threads as
     they come free: each a quarter of a thread's share of the shots left (at most 16,
@@ -192,6 +198,8 @@ class _Chunks:
     def size(self, lo: int) -> int:
         """The size of the chunk starting at shot ``lo``."""
         left = self.n - lo
+        if self.threads == 1:  # no thread to balance with: as few calls as the memory of the logs allows
+            return min(left, ONE_THREAD_CHUNK)
         size = max(1, min(16, -(-left // (4 * self.threads))))
         if self._shots and self._seconds > 0:
             size = max(size, math.ceil(MIN_CHUNK_S * self._shots / self._seconds))

@@ -156,13 +156,17 @@ def sizes(chunks: batch._Chunks, pace: float | None = None) -> list[int]:
     return out
 
 
-@pytest.mark.parametrize("n, threads", [(1, 2), (5, 2), (64, 2), (64, 1), (1000, 3)])
+@pytest.mark.parametrize("n, threads", [(1, 2), (5, 2), (64, 2), (1000, 3)])
 def test_chunks_cover_the_shots_and_shrink_towards_the_end(n, threads):
     for pace in (None, 1e-3):  # no pace known yet, or shots slower than the least chunk
         got = sizes(batch._Chunks(n, threads), pace)
         assert sum(got) == n and all(s >= 1 for s in got)
         assert got == sorted(got, reverse=True) and max(got) <= 16
         assert got[-1] == 1  # the last shot alone: no thread is left with a long chunk at the end
+
+
+def test_one_thread_plays_few_long_chunks():
+    assert sizes(batch._Chunks(200, 1), 1e-3) == [batch.ONE_THREAD_CHUNK] * 3 + [200 - 3 * batch.ONE_THREAD_CHUNK]
 
 
 def test_short_shots_are_played_in_chunks_of_the_least_time():
