@@ -161,6 +161,7 @@ def shots_table(a) -> list[str]:
 DECIDE = """
 import json, sys, time
 sys.path.insert(0, {agents_root!r})
+import numpy as np
 import agents
 from pool_marl import decode_observation
 names, threads, rules = {names!r}, {threads!r}, {rules!r}
