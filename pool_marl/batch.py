@@ -137,10 +137,17 @@ def simulate_batch(
         t = time.perf_counter()
         mine = shots[lo:hi]
         logs = compiled_logs([x[1] for x in mine], [x[3] for x in mine], max_events)
-        out = [log if isinstance(log, str) else
-               ruleset.judge(state, read_events(state, played_, log, max_events, requested=strike))
-               for (ruleset, state, strike, played_), log in zip(mine, logs)]
+        out, error = [], None
+        for (ruleset, state, strike, played_), log in zip(mine, logs):
+            try:
+                out.append(log if isinstance(log, str) else
+                           ruleset.judge(state, read_events(state, played_, log, max_events, requested=strike)))
+            except Exception as e:  # noqa: BLE001  every shot judged (as on any chunking); the first error raised
+                error = error or e
+                out.append(None)
         chunks.timed(hi - lo, time.perf_counter() - t)
+        if error is not None:
+            raise error
         return out
 
     def work(stop: threading.Event) -> None:

@@ -86,7 +86,9 @@ def test_shots_the_compiled_loop_hands_back_run_on_stock_in_the_callers_thread(m
     assert compiled.STATS["reasons"]["tie between kinds of event"] > before.get("tie between kinds of event", 0)
 
 
-def test_an_error_of_a_shot_is_raised_in_shot_order(monkeypatch):
+@pytest.mark.parametrize("least", [0.0, 1e3])  # chunks as small as the share says, or all in one after the first
+def test_an_error_of_a_shot_is_raised_in_shot_order(monkeypatch, least):
+    monkeypatch.setattr(batch, "MIN_CHUNK_S", least)
     shots = game_tables("classroom", 1, seed=8)
     states, actions = [s for s, _ in shots], [a for _, a in shots]
     ruleset = get_ruleset("classroom")
@@ -103,14 +105,17 @@ def test_an_error_of_a_shot_is_raised_in_shot_order(monkeypatch):
     monkeypatch.setattr(type(ruleset), "judge", failing)
     with pytest.raises(KeyError, match="bug at 2"):
         simulate_batch(states, actions, rules=ruleset, threads=2)
-    assert len(seen) == len(states)  # every shot ran
+    assert len(seen) == len(states)  # every shot ran, on any chunking
 
 
+@pytest.mark.parametrize("least", [0.0, 1e3])
 @pytest.mark.parametrize("bug", [None, 3, 40])
-def test_a_refused_shot_in_the_batch_raises_as_the_serial_loop_does(monkeypatch, bug):
+def test_a_refused_shot_in_the_batch_raises_as_the_serial_loop_does(monkeypatch, bug, least):
     """The shots are prepared by the threads as they need them: a refused action (shot
     30) is raised once the shots before it are judged, unless one of those raised first
-    (a judge's error at shot 3); a judge's error after it (40) is never met."""
+    (a judge's error at shot 3); a judge's error after it (40) is never met; on any
+    chunking."""
+    monkeypatch.setattr(batch, "MIN_CHUNK_S", least)
     state, _ = game_tables("classroom", 1, seed=5)[0]
     actions = [[1.0 + 0.05 * k, 7.0 * k, 0.0, 0.0, 0.0] for k in range(64)]
     actions[30] = [1.0, float("nan"), 0.0, 0.0, 0.0]
@@ -127,7 +132,7 @@ def test_a_refused_shot_in_the_batch_raises_as_the_serial_loop_does(monkeypatch,
     monkeypatch.setattr(type(ruleset), "judge", judging)
     with pytest.raises(KeyError if bug == 3 else ValueError, match="bug at 3" if bug == 3 else "action.phi is nan"):
         simulate_batch(state, actions, rules=ruleset, threads=2)
-    assert {7.0 * k for k in range(4 if bug == 3 else 30)} <= set(judged) and max(judged) < 7.0 * 30
+    assert {7.0 * k for k in range(30)} <= set(judged) and max(judged) < 7.0 * 30
 
 
 def test_the_threads_run_at_the_same_time():
