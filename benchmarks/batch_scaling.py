@@ -13,9 +13,10 @@ batch: the rest is Python (preparing, building the arrays, reading the log, judg
 which holds the GIL: one thread's Python runs while another's compiled loop does, so
 on 2 idle cores 2 threads give at most min(2, 1 / Python share, 1 / the longest shot's
 share) (the Python of all shots in turn; a shot is never split between threads).
-Before each round, the compiled loop alone (4 breaks in one call, no Python per shot)
-runs on 1 new thread and then on 2 at once: the median of its ratios says what two
-threads gave on this machine meanwhile (2.00x on two idle cores).
+Before each round, the compiled loop alone (the set in one call, no Python per shot)
+runs on 1 new thread and then on each of 2 at once: the median of its ratios says what
+two threads gave this set's shots on this machine meanwhile (2.00x on two idle cores),
+the ceiling of the batch call's speed-up.
 
 Decisions: NewAgent and the champion on the same mid-game positions, a fresh player
 seeded per position, each configuration in its own process: the agents of git ``--before``
@@ -98,11 +99,12 @@ def compiled_share(shots) -> tuple[float, float]:
 
 
 def machine_pair(shots) -> float:
-    """What two threads give on this machine right now, without the GIL in the way: the
-    compiled loop alone (``physics.compiled_logs``: one call, no Python per shot) on
-    ``shots`` on one new thread, then on each of two at the same time; the ratio of the
-    work done per second (2 on two idle cores; less where a virtual machine's cores
-    are shared, or where one thread alone runs faster than two together)."""
+    """What two threads give on this machine right now for the compiled loop alone, on
+    these shots without Python per shot or the GIL in the way: the whole set in one
+    ``physics.compiled_logs`` call on one new thread, then on each of two at the same
+    time; the ratio of the work done per second (2 on two idle cores; less where a
+    virtual machine's cores are shared, or where one thread alone runs faster than two
+    together)."""
     import threading
 
     from pool_marl.physics import MAX_EVENTS, compiled_logs
@@ -124,20 +126,19 @@ def machine_pair(shots) -> float:
 def shots_table(a) -> list[str]:
     sets = shot_sets(a.seed, a.shots)
     run_batch(sets["3-ball tables"][:4], 2)  # warm: the JIT cache loaded, the pool started
-    probe = sets["full-rack breaks"][:4]
     lines = [f"### The batch call, {a.shots} shots a set, {a.rounds} rounds (the serial loop, 1 and 2 threads, "
              "in turn)", "",
              "| set | shots | serial loop wall s | 1 thread wall s | 2 threads wall s | speed-up (wall) "
              "| median of the rounds' speed-ups | 2 threads against the serial loop (median) "
              "| CPU s 1 / 2 | cores used (CPU / wall, 2 threads) | compiled loop share of the CPU (1 thread) "
-             "| longest shot's share | bound on 2 idle cores | the machine's 2 threads meanwhile |",
+             "| longest shot's share | bound on 2 idle cores | the compiled loop alone on 2 threads meanwhile |",
              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for name, shots in sets.items():
         wall, cpu = {None: [], 1: [], 2: []}, {None: [], 1: [], 2: []}
         ref = None
         machine = []
         for r in range(a.rounds):
-            machine.append(machine_pair(probe))
+            machine.append(machine_pair(shots))
             for t in ((None, 1, 2) if r % 2 == 0 else (2, 1, None)):
                 out, w, c = run_batch(shots, t)
                 wall[t].append(w)
