@@ -101,7 +101,7 @@ def simulate_batch(
     chunks = _Chunks(n, threads)
     resolved: dict = {}  # rules_for by (the rules given, the state's rules): checked once
     taking = threading.Lock()
-    refused: list = []  # (shot, the error preparing it raised): preparing stops there
+    refused: list = []  # the error preparing a shot raised: preparing stops there
     played: dict[int, list] = {}  # a chunk's first shot: its outcomes (or reasons to run on stock)
     failed: dict[int, BaseException] = {}  # a chunk's first shot: the error it met first
 
