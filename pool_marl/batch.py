@@ -166,7 +166,7 @@ def simulate_batch(
 
     jit_cache.notice_once()
     with compiled.collector_paused():
-        _run_threads(work, threads)
+        _run_threads(work, min(threads, n))  # no more threads than shots: the rest would find no chunk
         if failed:
             raise failed[min(failed)]
         out = [x for lo in sorted(played) for x in played[lo]]

@@ -28,7 +28,7 @@ from pooltool.objects.ball.datatypes import BallHistory, BallState
 
 from pool_marl.engine import loop as L
 from pool_marl.engine import transition
-from pool_marl.engine.search import BALL_BALL, CIRCULAR, LINEAR, POCKET, STICK, TRANSITION
+from pool_marl.engine.search import BALL_BALL, LINEAR, POCKET, STICK, TRANSITION
 
 _TRANSITION_EVENTS = {
     transition.SPIN_STAT: spinning_stationary_transition,
